@@ -228,7 +228,9 @@ def windows(sc: Scenario, bus: Bus) -> dict[str, Any]:
     c0 = _first(bus.status, lambda r: r["state_name"] == "CONTACT")
     if c0 is not None:
         w["contact"] = [c0["step"], None]
-        c1 = _first(bus.status, lambda r: r["state_name"] != "CONTACT", c0["step"])
+        # the first later status (log order: a periodic status of the same step
+        # may precede the one that reports the change) in another state
+        c1 = next((r for r in bus.status if r["seq"] > c0["seq"] and r["state_name"] != "CONTACT"), None)
         w["contact"][1] = c1["step"] if c1 is not None else int(bus.status[-1]["step"])
     labels = []
     if sc.presend_motion:

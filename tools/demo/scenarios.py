@@ -274,10 +274,11 @@ def fault(name: str, sim_args: list[str], expect: str, *, kill: bool = False, sl
 
 #: The lockstep V-groove run with the task sent before the simulator's step 0:
 #: tare 200 steps, approach 26 mm at 10 mm/s, both contacts made at step
-#: 2807 (measured; the same in every run), the slide starts there at once.
+#: 2803 (measured; the same in every run of one build), the slide starts
+#: there at once.
 #: Faults are placed (spike) or drawn (the rate faults' seeds) inside
 #: FAULT_WINDOW, i.e. while sliding in two-point contact.
-CONTACT_STEP = 2807
+CONTACT_STEP = 2803
 FAULT_WINDOW = (3100, 3900)
 SPIKE_STEP = 3300
 FAULT_RATE = 0.0004
