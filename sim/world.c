@@ -155,6 +155,29 @@ static void make_contacts(sim_world *w, double h)
             c.surface.mode |= dContactApprox1 | dContactSlip1 | dContactSlip2;
             c.surface.slip1 = 1.0 / s->friction_damping_n_s_m;
             c.surface.slip2 = c.surface.slip1;
+            /* The pyramid bounds each friction direction on its own, so
+             * with ODE's arbitrary tangent axes a contact sliding fast along
+             * one axis still gets the viscous c_t v of the other: a friction
+             * force up to sqrt(2) mu N, not opposite the sliding velocity.
+             * Aligning the first direction with the sliding velocity makes
+             * it Coulomb's: mu N against the slip (the second axis has no
+             * slip, so no force), and c_t v below the bound as before. */
+            {
+                dVector3 vel;
+                double vt[3], vn;
+                dBodyGetPointVel(w->tool, g->point[0], g->point[1], g->point[2], vel);
+                vn = vel[0] * g->normal[0] + vel[1] * g->normal[1] + vel[2] * g->normal[2];
+                vt[0] = vel[0] - vn * g->normal[0];
+                vt[1] = vel[1] - vn * g->normal[1];
+                vt[2] = vel[2] - vn * g->normal[2];
+                vn = sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+                if (vn > 1e-9) {
+                    c.surface.mode |= dContactFDir1;
+                    c.fdir1[0] = vt[0] / vn;
+                    c.fdir1[1] = vt[1] / vn;
+                    c.fdir1[2] = vt[2] / vn;
+                }
+            }
         }
         c.surface.mu = s->friction;
         c.surface.soft_erp = hk / (hk + s->damping_n_s_m);

@@ -159,6 +159,12 @@ typedef struct {
     sc_real normal_speed_ratio_max;  /**< ... and only while the force loop's normal speed is at most this fraction of the contact-point speed; default 0.2 */
     sc_real contact_stiffness_n_m;   /**< expected contact stiffness (N/m): the velocity-based estimate adds back the pressing-in speed (d lambda/dt)/k; 0: not known, no correction; default 2e4 */
     sc_real normal_deviation_max_rad;/**< a tracked normal farther than this from its TASK_NORMAL is a GEOMETRY fault (rad); default 0.5 */
+    /* friction-aware force identification: contact k's force on the tool is
+     * lambda_k (e_k - a_k t_k), t_k the unit sliding direction of its vertex
+     * in the tangent plane (from the last joint command), a_k = min(mu,
+     * c_t |v_t| / lambda_k) (regularised Coulomb: full mu once sliding) */
+    sc_real friction_coefficient;    /**< mu of the contacts' Coulomb friction; 0: frictionless identification; default 0.15 (the simulator's contacts, as contact_stiffness_n_m) */
+    sc_real friction_damping_n_s_m;  /**< c_t: below the Coulomb bound the friction force is c_t times the sliding speed (N s/m); default 1e4 */
     /* motion specification */
     sc_real distance_gain_per_s;     /**< mode DISTANCES: rate = gain * (target - value) (1/s); default 2 */
     sc_real distance_rate_max_mps;   /**< mode DISTANCES: clamp of each distance rate (m/s); default 0.02 */

@@ -48,6 +48,8 @@ static const real_key real_keys[] = {
     RK(normal_speed_ratio_max, 0.0, 1.0),
     RK(contact_stiffness_n_m, 0.0, 1e9),
     RK(normal_deviation_max_rad, 0.001, 3.14159),
+    RK(friction_coefficient, 0.0, 2.0),
+    RK(friction_damping_n_s_m, 1.0, 1e9),
     RK(distance_gain_per_s, 0.0, 1e4),
     RK(distance_rate_max_mps, 1e-6, 1.0),
     RK(dls_damping, 0.0, 1.0),

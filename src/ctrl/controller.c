@@ -89,6 +89,8 @@ void sc_ctrl_params_default(sc_ctrl_params *p)
     p->force_filter_hz = (sc_real)10;
     p->normal_speed_ratio_max = (sc_real)0.2;
     p->normal_deviation_max_rad = (sc_real)0.5;
+    p->friction_coefficient = (sc_real)0.15;
+    p->friction_damping_n_s_m = (sc_real)1e4;
     p->distance_gain_per_s = (sc_real)2;
     p->distance_rate_max_mps = (sc_real)0.02;
     p->dls_damping = (sc_real)0.01;
@@ -167,6 +169,8 @@ sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
     REQUIRE(in_range(p->normal_speed_ratio_max, CM_ZERO, CM_ONE), "normal_speed_ratio_max");
     REQUIRE(in_range(p->contact_stiffness_n_m, CM_ZERO, (sc_real)1e9), "contact_stiffness_n_m");
     REQUIRE(in_range(p->normal_deviation_max_rad, (sc_real)0.001, PI_R), "normal_deviation_max_rad");
+    REQUIRE(in_range(p->friction_coefficient, CM_ZERO, (sc_real)2), "friction_coefficient");
+    REQUIRE(in_range(p->friction_damping_n_s_m, CM_ONE, (sc_real)1e9), "friction_damping_n_s_m");
     REQUIRE(in_range(p->distance_gain_per_s, CM_ZERO, (sc_real)1e4) && p->distance_gain_per_s * t <= CM_ONE,
             "distance_gain_per_s");
     REQUIRE(in_range(p->distance_rate_max_mps, (sc_real)1e-6, CM_ONE), "distance_rate_max_mps");
@@ -1263,8 +1267,9 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
 static sc_status run_dls(sc_ctrl *c, const sense_t *s, const sc_real twist[6], sc_real speed_lim, sc_real qd[6])
 {
     sc_ik_limits lim;
-    sc_real scale = CM_ONE;
-    unsigned i;
+    sc_real scale = CM_ONE, applied = CM_ONE, jscale = CM_ONE, cap, res[6], dq[6];
+    sc_status st;
+    unsigned i, k;
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
         const sc_real r = c->p.joint_speed_max_radps / c->arm.qd_max_rad_s[i];
         if (r < scale) {
@@ -1275,7 +1280,77 @@ static sc_status run_dls(sc_ctrl *c, const sense_t *s, const sc_real twist[6], s
     lim.speed_max_m_s = speed_lim;
     lim.rate_max_rad_s = c->p.rate_max_radps;
     lim.joint_speed_scale = scale;
-    return sc_kin_dls(&c->arm, s->jac, &s->metric, &lim, twist, qd, NULL);
+    st = sc_kin_dls(&c->arm, s->jac, &s->metric, &lim, twist, qd, &applied);
+    if (st != SC_OK || !(c->p.dls_damping > CM_ZERO)) {
+        return st;
+    }
+    /* One refinement step. The damping leaves the residual twist
+     * lambda^2 (Js Js^T + lambda^2)^-1 t, i.e. lambda^2 / (sigma^2 + lambda^2)
+     * of the target along each singular direction of the arm: far from a
+     * singularity a small, steady error that integrates into a drift (a
+     * rotation while sliding with roll, pitch and yaw held). Solving again
+     * for what the first solution misses leaves only its square; near a
+     * singularity the second solve is damped like the first. */
+    for (k = 0; k < 6u; ++k) {
+        res[k] = applied * twist[k];
+        for (i = 0; i < SC_ARM_JOINTS; ++i) {
+            res[k] -= s->jac->col[i][k] * qd[i];
+        }
+    }
+    st = sc_kin_dls(&c->arm, s->jac, &s->metric, &lim, res, dq, NULL);
+    if (st != SC_OK) {
+        return st;
+    }
+    for (i = 0; i < SC_ARM_JOINTS; ++i) {
+        qd[i] += dq[i];
+        cap = scale * c->arm.qd_max_rad_s[i]; /* the first solve's joint cap */
+        if (CM_FABS(qd[i]) * jscale > cap) {
+            jscale = cap / CM_FABS(qd[i]);
+        }
+    }
+    for (i = 0; i < SC_ARM_JOINTS; ++i) {
+        qd[i] *= jscale;
+    }
+    return SC_OK;
+}
+
+/* Friction-aware force directions (docs/controller.md, "Friction"): with
+ * Coulomb friction of coefficient mu, contact k pushes the tool with
+ * lambda_k (e_k - a_k t_k), t_k the unit direction in which its vertex
+ * slides over the surface (the tangential part of the vertex velocity of
+ * the twist last commanded, J qd_hold: what the velocity-servoed drives
+ * executed during the step this measurement ends), a_k = min(mu, c_t |v_t|
+ * / lambda_ref): the regularised Coulomb law, full friction mu lambda once
+ * the contact slides faster than mu lambda / c_t, a viscous c_t |v_t|
+ * below (lambda_ref: the filtered force of the slot, at least contact_on_n).
+ * Writes the force directions into g->col[k][0..2]. Cost: 6 x 6 + k x 20
+ * flops. */
+static void friction_columns(const sc_ctrl *c, const sense_t *s, const sc_contact cs[SC_CTRL_SLOTS], sc_basis *g)
+{
+    sc_real tw[6] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO};
+    unsigned i, k;
+    for (i = 0; i < SC_ARM_JOINTS; ++i) {
+        for (k = 0; k < 6u; ++k) {
+            tw[k] += s->jac->col[i][k] * c->qd_hold[i];
+        }
+    }
+    for (k = 0; k < c->n_slots; ++k) {
+        sc_real v[3], vt[3], sp, lref, a;
+        const sc_real *e = cs[k].normal;
+        sc_v3_cross(tw, s->vertex[k], v);
+        sc_v3_axpy(v, CM_ONE, tw + 3, v);
+        sc_v3_axpy(v, -sc_v3_dot(v, e), e, vt);
+        sp = sc_v3_norm(vt);
+        if (!(sp > (sc_real)1e-9)) {
+            continue;
+        }
+        lref = c->lambda_f[k] > c->p.contact_on_n ? c->lambda_f[k] : c->p.contact_on_n;
+        a = c->p.friction_damping_n_s_m * sp / lref;
+        if (a > c->p.friction_coefficient) {
+            a = c->p.friction_coefficient;
+        }
+        sc_v3_axpy(g->col[k], -a / sp, vt, g->col[k]);
+    }
 }
 
 static void run_cycle(sc_ctrl *c)
@@ -1375,7 +1450,12 @@ static void run_cycle(sc_ctrl *c)
         build_contacts(c, &s, cs);
         for (k = 0; k < c->n_slots; ++k) {
             sc_v3_copy(cs[k].normal, g.col[k]);
-            sc_v3_cross(cs[k].point, cs[k].normal, g.col[k] + 3);
+        }
+        if (c->p.friction_coefficient > CM_ZERO) {
+            friction_columns(c, &s, cs, &g);
+        }
+        for (k = 0; k < c->n_slots; ++k) {
+            sc_v3_cross(cs[k].point, g.col[k], g.col[k] + 3);
         }
         g.n = c->n_slots;
         st = sc_force_identify(&g, &s.metric, s.wrench_env, lambda, &residual);

@@ -15,6 +15,7 @@ void h_params(sc_ctrl_params *p)
 {
     sc_ctrl_params_default(p);
     p->tare_cycles = 20u;
+    p->friction_coefficient = 0; /* the kinematic plant's contacts are frictionless */
 }
 
 void h_q0(double q[6])

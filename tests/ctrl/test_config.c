@@ -141,7 +141,8 @@ static void test_config_every_key(void **state)
         "travel_max_m = 0.3\nspeed_fault_factor = 2\nstale_cycles = 3\ncrc_errors_max = 1\n"
         "counter_errors_max = 2\ntask_counter_strict = yes\nlockstep = off\ntare_cycles = 100\n"
         "tare_speed_max_radps = 0.02\nretract_distance_m = 0.03\nretract_speed_mps = 0.02\n"
-        "tracking_error_max_radps = 0.2\ntracking_cycles = 0\ncontact_on_cycles = 7\njoint_accel_max_radps2 = 3\n";
+        "tracking_error_max_radps = 0.2\ntracking_cycles = 0\ncontact_on_cycles = 7\njoint_accel_max_radps2 = 3\n"
+        "friction_coefficient = 0.3\nfriction_damping_n_s_m = 5e3\n";
     sc_ctrl_params p;
     char tool[SC_CTRL_PATH_MAX];
     (void)state;
@@ -167,6 +168,8 @@ static void test_config_every_key(void **state)
     assert_int_equal(p.contact_on_cycles, 7u);
     assert_true(fabs((double)p.joint_accel_max_radps2 - 3.0) < EPS);
     assert_true(fabs((double)p.tracking_error_max_radps - 0.2) < EPS);
+    assert_true(fabs((double)p.friction_coefficient - 0.3) < EPS);
+    assert_true(fabs((double)p.friction_damping_n_s_m - 5e3) < 1e-6);
 }
 
 static void expect_refused(const char *text, const char *key, const char *where)
