@@ -166,11 +166,12 @@ TEST_TARGETS += test-tools test-tools-vcan
 demo: setup all
 	$(VENV)/bin/python tools/demo/run_demo.py
 
-# The acceptance scenarios of docs/demo.md (minutes under emulation; not yet
-# part of make test, see the issue notes).
+# The acceptance scenarios of docs/demo.md: every scene, the faults and a new
+# user's scenes in closed loop on vcan0 (about 5 minutes under emulation).
 .PHONY: test-integration
 test-integration: setup all
 	$(VENV)/bin/python -m pytest -q tests/integration
+TEST_TARGETS += test-integration
 
 compile_commands.json:
 	$(PYTHON) scripts/compile_commands.py $(CC) "$(CSTD) $(WARN) $(OPT) $(INC)" $(CORE_SRC) > $@

@@ -16,10 +16,32 @@ int sim_fault_active(const sim_fault *f)
            f->cfg.corrupt_rate > 0.0;
 }
 
+/* Non-zero when the faults apply to frame `fr` offered at `step`. */
+static int targeted(const sim_fault_config *c, const sc_can_frame *fr, uint64_t step)
+{
+    unsigned k;
+    if (step < c->from_step || (c->until_step > 0u && step >= c->until_step)) {
+        return 0;
+    }
+    if (c->id_count == 0u) {
+        return 1;
+    }
+    for (k = 0; k < c->id_count && k < SIM_FAULT_MAX_IDS; ++k) {
+        if (c->ids[k] == fr->id) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 unsigned sim_fault_apply(sim_fault *f, const sc_can_frame *in, uint64_t step, sc_can_frame out[2])
 {
     sc_can_frame fr = *in;
     f->count.seen++;
+    if (!targeted(&f->cfg, &fr, step)) {
+        out[0] = fr;
+        return 1;
+    }
     if (sim_prng_chance(&f->prng, f->cfg.drop_rate)) {
         f->count.dropped++;
         return 0;

@@ -16,6 +16,8 @@
 
 /** Frames that can wait in the delay queue; a frame that finds it full passes undelayed (counted). */
 #define SIM_FAULT_QUEUE 64u
+/** Most CAN IDs in a fault's ID filter (--fault-ids). */
+#define SIM_FAULT_MAX_IDS 8u
 
 /** Fault rates (probabilities per frame, 0..1) and parameters. */
 typedef struct {
@@ -25,6 +27,10 @@ typedef struct {
     double duplicate_rate;  /**< frame is delivered twice */
     double corrupt_rate;    /**< one payload bit is flipped */
     uint64_t seed;          /**< PRNG seed */
+    uint64_t from_step;     /**< faults apply to frames offered at steps >= from_step (default 0) */
+    uint64_t until_step;    /**< ... and < until_step; 0 = no end */
+    uint32_t ids[SIM_FAULT_MAX_IDS]; /**< faults apply only to these CAN IDs ... */
+    unsigned id_count;      /**< ... when id_count > 0 (0: every ID) */
 } sim_fault_config;
 
 /** Counters of what was injected. */
@@ -56,8 +62,11 @@ int sim_fault_active(const sim_fault *f);
 /**
  * Pass frame `in` offered at step `step` through the injector: writes the
  * 0, 1 or 2 frames to deliver now into out[] and returns their number.
+ * A frame outside the window [from_step, until_step) or whose ID is not in
+ * the filter passes unchanged, without a PRNG draw (so a window or a filter
+ * leaves the decisions on the other frames as they would be alone).
  * Decisions, in order: drop; corrupt; delay (queued, 0 returned); duplicate.
- * Cost: O(1) (at most four PRNG draws).
+ * Cost: O(1) (at most four PRNG draws, SIM_FAULT_MAX_IDS compares).
  */
 unsigned sim_fault_apply(sim_fault *f, const sc_can_frame *in, uint64_t step, sc_can_frame out[2]);
 

@@ -63,6 +63,10 @@ static void usage(FILE *f)
           "  --fault-dir DIR        tx (default: the frames the simulator sends), rx (the commands it\n"
           "                         receives), or both\n"
           "  --fault-seed S         fault PRNG seed\n"
+          "  --fault-from-step S    the faults above start at step S (default 0) ...\n"
+          "  --fault-until-step S   ... and end before step S (default: never)\n"
+          "  --fault-ids LIST       ... and hit only these CAN IDs (e.g. 0x110 for FT_SENSOR:\n"
+          "                         --drop 1 --fault-ids 0x110 --fault-from-step S = a dead sensor)\n"
           "  --spike-steps LIST     add a spike to the published F/T reading at these steps (a,b,c)\n"
           "  --spike-size X         spike size (N or N m; default 50)\n"
           "  --spike-axis AXIS      fx fy fz mx my mz (sensor frame; default fz)\n"
@@ -110,7 +114,9 @@ typedef struct {
     int have_sensor_seed;
     double drop, delay_rate, duplicate, corrupt;
     int have_delay_rate;
-    uint64_t delay;
+    uint64_t delay, fault_from, fault_until;
+    uint32_t fault_ids[SIM_FAULT_MAX_IDS];
+    unsigned fault_id_count;
     unsigned fault_dir; /* bit 0 tx, bit 1 rx */
     sim_bus_config bus;
 } options;
@@ -193,6 +199,36 @@ static int parse_args(int argc, char **argv, options *o)
             NEEDS_VALUE();
             if (parse_u64(v, &o->fault_seed) != 0) {
                 return bad_arg(a, v);
+            }
+        } else if (strcmp(a, "--fault-from-step") == 0) {
+            NEEDS_VALUE();
+            if (parse_u64(v, &o->fault_from) != 0) {
+                return bad_arg(a, v);
+            }
+        } else if (strcmp(a, "--fault-until-step") == 0) {
+            NEEDS_VALUE();
+            if (parse_u64(v, &o->fault_until) != 0 || o->fault_until == 0u) {
+                return bad_arg(a, v);
+            }
+        } else if (strcmp(a, "--fault-ids") == 0) {
+            const char *p;
+            NEEDS_VALUE();
+            p = v;
+            o->fault_id_count = 0;
+            while (*p != '\0') {
+                char *end;
+                unsigned long id;
+                if (o->fault_id_count >= SIM_FAULT_MAX_IDS || *p < '0' || *p > '9') {
+                    return bad_arg(a, v);
+                }
+                errno = 0;
+                id = strtoul(p, &end, 0);
+                if (errno != 0 || end == p || id > 0x7FFu || (*end != ',' && *end != '\0') ||
+                    (*end == ',' && end[1] == '\0')) {
+                    return bad_arg(a, v);
+                }
+                o->fault_ids[o->fault_id_count++] = (uint32_t)id;
+                p = *end == ',' ? end + 1 : end;
             }
         } else if (strcmp(a, "--drop") == 0) {
             NEEDS_VALUE();
@@ -304,6 +340,14 @@ static int parse_args(int argc, char **argv, options *o)
         fc.delay_steps = (unsigned)o->delay;
         fc.delay_rate = o->delay > 0u ? (o->have_delay_rate ? o->delay_rate : 1.0) : 0.0;
         fc.seed = o->fault_seed;
+        fc.from_step = o->fault_from;
+        fc.until_step = o->fault_until;
+        memcpy(fc.ids, o->fault_ids, sizeof fc.ids);
+        fc.id_count = o->fault_id_count;
+        if (o->fault_until > 0u && o->fault_until <= o->fault_from) {
+            fprintf(stderr, "seamctl-sim: --fault-until-step must be after --fault-from-step\n");
+            return 2;
+        }
         if (o->fault_dir & 1u) {
             o->bus.tx_fault = fc;
         }

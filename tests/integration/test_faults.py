@@ -1,5 +1,5 @@
 """Fault runs: the V-groove slide with dropped frames, a corrupted frame, a
-stale (late) F/T sample, a force spike, and the simulator killed, each
+late F/T sample, a dead (stale) F/T stream, a force spike, and the simulator killed, each
 while sliding in two-point contact (tools/demo/scenarios.py:faults places
 them there). Each must end in a safe stop: every JOINT_CMD after the fault
 is mode STOP with zero velocities, the arm stops, CTRL_STATUS.fault names
@@ -12,7 +12,7 @@ import pytest
 
 from conftest import metrics_of
 
-FAULTS = ["fault_drop", "fault_corrupt", "fault_stale", "fault_spike", "fault_sim_killed"]
+FAULTS = ["fault_drop", "fault_corrupt", "fault_late", "fault_ft_stale", "fault_spike", "fault_sim_killed"]
 
 
 def _expected(name: str) -> list[str]:

@@ -58,6 +58,12 @@ line=$(grep -n '^angel_deg' "$tmp/typo2.scene" | cut -d: -f1)
 "$SIM" --scene sim/scenes/plane.scene > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "missing --can"
 "$SIM" --can vcan0 > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "missing --scene"
 "$SIM" --can vcan0 --scene sim/scenes/plane.scene --drop 2 > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "--drop 2"
+for bad_ids in "0x800" "x110" "0x110," "1,2,3,4,5,6,7,8,9"; do
+    "$SIM" --can vcan0 --scene sim/scenes/plane.scene --fault-ids "$bad_ids" > /dev/null 2> "$tmp/err"
+    [ $? -eq 2 ] && grep -q "bad value for --fault-ids" "$tmp/err" && ok || bad "--fault-ids $bad_ids"
+done
+"$SIM" --can vcan0 --scene sim/scenes/plane.scene --fault-from-step 10 --fault-until-step 5 > /dev/null 2> "$tmp/err"
+[ $? -eq 2 ] && grep -q "fault-until-step must be after" "$tmp/err" && ok || bad "--fault-until-step before from"
 "$SIM" --can vcan0 --scene sim/scenes/plane.scene --stuck-joint 7:10 > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "--stuck-joint 7"
 "$SIM" --frobnicate > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "unknown option"
 

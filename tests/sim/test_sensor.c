@@ -161,6 +161,60 @@ static void test_fault_injector(void **state)
     }
 }
 
+/* Window and ID filter: a dead F/T sensor (drop 1, ID 0x110, from step 50
+ * until 80) loses exactly its frames in the window, other IDs pass, and the
+ * decisions on targeted frames are the same PRNG stream as without a filter. */
+static void test_fault_window_and_ids(void **state)
+{
+    sim_fault_config cfg;
+    sim_fault f, g;
+    sc_can_frame ft, js, out[2];
+    unsigned n, ft_got = 0, js_got = 0;
+    (void)state;
+    memset(&ft, 0, sizeof ft);
+    memset(&js, 0, sizeof js);
+    ft.id = 0x110;
+    js.id = 0x100;
+    ft.len = js.len = 8u;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.drop_rate = 1.0;
+    cfg.from_step = 50u;
+    cfg.until_step = 80u;
+    cfg.ids[0] = 0x7FF;
+    cfg.ids[1] = 0x110;
+    cfg.id_count = 2u;
+    sim_fault_init(&f, &cfg);
+    for (n = 0; n < 100u; ++n) {
+        const unsigned k = sim_fault_apply(&f, &ft, n, out);
+        assert_int_equal(k, (n >= 50u && n < 80u) ? 0u : 1u);
+        ft_got += k;
+        js_got += sim_fault_apply(&f, &js, n, out);
+        assert_int_equal(out[0].id, 0x100);
+    }
+    assert_int_equal(ft_got, 70u);
+    assert_int_equal(js_got, 100u);
+    assert_int_equal(f.count.dropped, 30u);
+
+    /* a filtered stream draws only for targeted frames: same decisions */
+    memset(&cfg, 0, sizeof cfg);
+    cfg.drop_rate = 0.5;
+    cfg.seed = 7u;
+    sim_fault_init(&g, &cfg);
+    cfg.ids[0] = 0x110;
+    cfg.id_count = 1u;
+    sim_fault_init(&f, &cfg);
+    for (n = 0; n < 200u; ++n) {
+        const unsigned a = sim_fault_apply(&f, &ft, n, out);
+        assert_int_equal(sim_fault_apply(&f, &js, n, out), 1u);
+        assert_int_equal(a, sim_fault_apply(&g, &ft, n, out));
+    }
+    /* an empty window (until 0 = no end) from step 0 targets every frame */
+    memset(&cfg, 0, sizeof cfg);
+    cfg.drop_rate = 1.0;
+    sim_fault_init(&f, &cfg);
+    assert_int_equal(sim_fault_apply(&f, &js, 0u, out), 0u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -168,6 +222,7 @@ int main(void)
         cmocka_unit_test(test_filter_bias_saturation),
         cmocka_unit_test(test_noise),
         cmocka_unit_test(test_fault_injector),
+        cmocka_unit_test(test_fault_window_and_ids),
     };
     return cmocka_run_group_tests_name("sim_sensor", tests, NULL, NULL);
 }

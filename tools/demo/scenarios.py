@@ -348,25 +348,30 @@ def pick_seed(rate: float, window: tuple[int, int] = FAULT_WINDOW, frame: str | 
 
 
 def faults() -> list[Scenario]:
-    """Dropped and corrupted frames, a stale F/T sample, a force spike, the
-    simulator killed; each while sliding in two-point contact."""
+    """Dropped and corrupted frames, a late F/T sample, a dead F/T sensor, a
+    force spike, the simulator killed; each while sliding in two-point contact."""
     r = FAULT_RATE
     drop = pick_seed(r, frame="JOINT_STATE")
     corrupt = pick_seed(r, frame="FT_SENSOR")
-    stale = pick_seed(r, frame="FT_SENSOR")
+    late = pick_seed(r, frame="FT_SENSOR")
     out = [
         fault("fault_drop", ["--drop", str(r), "--fault-seed", str(drop)], "COUNTER|STATE_STALE"),
         fault("fault_corrupt", ["--corrupt", str(r), "--fault-seed", str(corrupt)], "CRC"),
-        fault("fault_stale", ["--delay", "3", "--delay-rate", str(r), "--fault-seed", str(stale)],
-              "FT_STALE|COUNTER"),
+        # one F/T sample 3 steps late: the alive counter skips before the stream is stale
+        fault("fault_late", ["--delay", "3", "--delay-rate", str(r), "--fault-seed", str(late)],
+              "COUNTER|FT_STALE"),
+        # the F/T sensor stops publishing (FT_SENSOR, 0x110) while JOINT_STATE goes on
+        fault("fault_ft_stale", ["--drop", "1", "--fault-ids", "0x110", "--fault-from-step", str(SPIKE_STEP)],
+              "FT_STALE"),
         fault("fault_spike", ["--spike-steps", str(SPIKE_STEP), "--spike-size", "200", "--spike-axis", "fz"],
               "FORCE_LIMIT"),
         fault("fault_sim_killed", [], "STATE_STALE|FT_STALE", kill=True),
     ]
-    for sc, seed in zip(out[:3], (drop, corrupt, stale)):
+    for sc, seed in zip(out[:3], (drop, corrupt, late)):
         step, frame = first_fault_step(seed, r) or (None, None)
         sc.tags.update(fault_step=step, fault_frame=frame, fault_seed=seed)
     out[3].tags.update(fault_step=SPIKE_STEP, fault_frame="FT_SENSOR")
+    out[4].tags.update(fault_step=SPIKE_STEP, fault_frame="FT_SENSOR")
     return out
 
 
