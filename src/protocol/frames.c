@@ -1,14 +1,25 @@
 /* Typed encode/decode of every seamctl frame on top of the code that
  * cantools generates from src/protocol/seamctl.dbc (build/gen/seamctl_dbc.h).
  * This file knows no bit position, scale or range: those all come from the
- * generated functions. What it adds: physical units in sc_real, range
- * checks before anything is packed, frame id/len/flags, the E2E CRC. */
-#include <math.h>
+ * generated code. What it adds: physical units in sc_real, range checks
+ * before anything is packed, frame id/len/flags, the E2E CRC.
+ *
+ * Scaling: the double build uses cantools' double functions
+ * (seamctl_dbc_*_encode/_decode); the float build (SC_REAL_FLOAT, the
+ * firmware) uses the exact integer/single-precision routines of scale.h with
+ * the constants gen_scale.py generates from the DBC (build/gen/seamctl_scale.h),
+ * which give the same raw values and decoded floats and use no double. */
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 #include "seamctl/protocol.h"
 #include "seamctl_dbc.h"
+#ifdef SC_REAL_FLOAT
+#include "scale.h"
+#include "seamctl_scale.h"
+#else
+#include <math.h>
+#endif
 
 /* ---- the constants of protocol.h must equal the DBC's -------------------- */
 #define SC_STATIC_ASSERT(cond, name) typedef char sc_static_assert_##name[(cond) ? 1 : -1]
@@ -72,6 +83,8 @@ CHECK_CHOICE(SC_MOTION_MODE_DISTANCES, SEAMCTL_DBC_TASK_MOTION_MODE_DISTANCES_CH
 
 /* ---- per-signal helpers --------------------------------------------------- */
 
+#define GEN(M, S, F) seamctl_dbc_##M##_##S##_##F
+#ifndef SC_REAL_FLOAT
 /* True when v is finite and round(v / lsb) lies inside the raw field's C type
  * (phys_lo, phys_hi: the physical values of the type's extremes), so that the
  * generated encoder's float-to-integer conversion is defined. The DBC range
@@ -82,19 +95,29 @@ static int fits_raw_type(double v, double phys_lo, double phys_hi, double lsb)
     return isfinite(v) && v > phys_lo - margin && v < phys_hi + margin;
 }
 
-#define GEN(M, S, F) seamctl_dbc_##M##_##S##_##F
 /* physical -> raw for a scaled signal whose raw field has C type limits LO, HI */
 #define ENC_SCALED(M, S, LO, HI, VALUE)                                                  \
     (fits_raw_type((double)(VALUE), GEN(M, S, decode)(LO), GEN(M, S, decode)(HI),        \
                    GEN(M, S, decode)(1) - GEN(M, S, decode)(0)) &&                       \
      ((raw.S = GEN(M, S, encode)((double)(VALUE))), GEN(M, S, is_in_range)(raw.S)))
+/* raw -> physical (sc_real), after the DBC range check */
+#define DEC_SCALED(M, S, DST) (GEN(M, S, is_in_range)(raw.S) && (((DST) = (sc_real)GEN(M, S, decode)(raw.S)), 1))
+#else
+/* The same in the float build: scale.h's exact routines (the type limits are
+ * in the generated constants, SEAMCTL_SCALE_<m>_<s>; the raw type is _T). */
+#define SCALE(M, S) SEAMCTL_SCALE_##M##_##S
+#define ENC_SCALED(M, S, LO, HI, VALUE)                                                        \
+    (sc_scale_encode(SCALE(M, S), (VALUE), &wide) &&                                           \
+     ((raw.S = (SEAMCTL_SCALE_##M##_##S##_T)wide), GEN(M, S, is_in_range)(raw.S)))
+#define DEC_SCALED(M, S, DST) \
+    (GEN(M, S, is_in_range)(raw.S) && (((DST) = sc_scale_decode(SCALE(M, S), (int32_t)raw.S)), 1))
+#endif
 #define ENC_I16(M, S, VALUE) ENC_SCALED(M, S, INT16_MIN, INT16_MAX, VALUE)
 #define ENC_U16(M, S, VALUE) ENC_SCALED(M, S, 0u, UINT16_MAX, VALUE)
 #define ENC_I32(M, S, VALUE) ENC_SCALED(M, S, INT32_MIN, INT32_MAX, VALUE)
 /* an integer signal (scale 1, offset 0) carried in the same C type */
 #define ENC_INT(M, S, VALUE) (((raw.S = (VALUE))), GEN(M, S, is_in_range)(raw.S))
-/* raw -> physical (sc_real) / integer, after the DBC range check */
-#define DEC_SCALED(M, S, DST) (GEN(M, S, is_in_range)(raw.S) && (((DST) = (sc_real)GEN(M, S, decode)(raw.S)), 1))
+/* raw -> integer, after the DBC range check */
 #define DEC_INT(M, S, DST) (GEN(M, S, is_in_range)(raw.S) && (((DST) = raw.S), 1))
 
 static sc_status encode_tail(int ok, int packed, uint32_t id, uint8_t len, sc_can_frame *out)
@@ -134,10 +157,17 @@ static sc_status decode_tail(int ok, uint8_t raw_counter, void *msg, size_t size
     return SC_OK;
 }
 
-/* Common prologue of every encoder / decoder. */
+/* Common prologue of every encoder / decoder (the float build's scaled
+ * encoders go through one int32_t; `(void)wide` for those with none). */
+#ifdef SC_REAL_FLOAT
+#define ENCODE_WIDE int32_t wide = 0; (void)wide;
+#else
+#define ENCODE_WIDE
+#endif
 #define ENCODE_BEGIN(M)                         \
     struct seamctl_dbc_##M##_t raw;             \
     int ok;                                     \
+    ENCODE_WIDE                                 \
     if (out != NULL) {                          \
         memset(out, 0, sizeof *out);            \
     }                                           \

@@ -2,6 +2,8 @@
 # The wire format has one definition, src/protocol/seamctl.dbc. cantools turns
 # it into build/gen/seamctl_dbc.[ch] (pack/unpack of raw signals); e2e.c and
 # frames.c build the typed, range-checked, CRC-protected layer on top.
+# gen_scale.py derives build/gen/seamctl_scale.h from it too: the constants
+# of the float build's exact scaling without double (scale.h).
 #   build/lib/libseamctl_proto.a     double (host: controller, simulator)
 #   build/lib/libseamctl_proto_f.a   float, -DSC_REAL_FLOAT (firmware scalar)
 # Link with -lm (round). Targets:
@@ -18,7 +20,7 @@ PROTO_DBC := src/protocol/seamctl.dbc
 PROTO_GEN := $(BUILD)/gen
 PROTO_SRC := src/protocol/e2e.c src/protocol/frames.c
 PROTO_HDR := include/seamctl/protocol.h include/seamctl/port.h include/seamctl/core.h \
-             $(PROTO_GEN)/seamctl_dbc.h
+             $(PROTO_GEN)/seamctl_dbc.h $(PROTO_GEN)/seamctl_scale.h src/protocol/scale.h
 
 # cantools and python-can in the venv. TODO(lead): list both in
 # tools/pyproject.toml; until then they are installed here, only if missing.
@@ -33,6 +35,11 @@ $(PROTO_GEN)/seamctl_dbc.c $(PROTO_GEN)/seamctl_dbc.h &: $(PROTO_DBC) | $(BUILD)
 	@mkdir -p $(PROTO_GEN)
 	$(VENV)/bin/python -m cantools generate_c_source --use-round --database-name seamctl_dbc \
 	  -o $(PROTO_GEN) $(PROTO_DBC)
+
+# The float build's scaling constants, from the DBC through cantools' Python API.
+$(PROTO_GEN)/seamctl_scale.h: $(PROTO_DBC) src/protocol/gen_scale.py | $(BUILD)/.proto-pydeps
+	@mkdir -p $(PROTO_GEN)
+	$(VENV)/bin/python src/protocol/gen_scale.py --out $@ $(PROTO_DBC)
 
 # Four builds: release double/float, sanitized test double/float.
 PROTO_CFLAGS_d      := $(OPT)
@@ -71,11 +78,27 @@ $(eval $(call proto_test_rules,d,))
 $(eval $(call proto_test_rules,f,-DSC_REAL_FLOAT))
 PROTO_TESTS := $(foreach v,d f,$(addprefix $(BUILD)/tests/protocol/$(v)/,$(PROTO_TEST_NAMES)))
 
-# proto_codec: the C side of the pytest cross-check (stdin/stdout, and vcan)
+# test_scale: the float build's scaling (scale.h) against cantools' double
+# functions, signal by signal; one build (the routines do not depend on
+# SC_REAL_FLOAT), -O2 with the sanitizers: it makes about 60 million comparisons.
+PROTO_SCALE_TEST := $(BUILD)/tests/protocol/test_scale
+$(PROTO_SCALE_TEST): tests/protocol/test_scale.c $(BUILD)/proto/test-d/seamctl_dbc.o $(PROTO_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CSTD) $(WARN) -Wno-missing-prototypes -O2 -g $(SAN) $(INC) -Isrc/protocol -I$(PROTO_GEN) $< \
+	  $(BUILD)/proto/test-d/seamctl_dbc.o -lcmocka -lm -o $@
+PROTO_TESTS += $(PROTO_SCALE_TEST)
+
+# proto_codec: the C side of the pytest cross-check (stdin/stdout, and vcan);
+# proto_codec_f the same over the float build (the firmware's codec), which
+# the cross-check runs through too.
 PROTO_CODEC := $(BUILD)/tests/protocol/proto_codec
+PROTO_CODEC_F := $(BUILD)/tests/protocol/proto_codec_f
 $(PROTO_CODEC): tests/protocol/proto_codec.c $(PROTO_OBJ_test-d) $(PORT_TEST_OBJ) $(BUILD)/test-d/core/status.o $(PROTO_HDR) $(PORT_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(PROTO_TEST_CFLAGS) -D_GNU_SOURCE $< $(PROTO_OBJ_test-d) $(PORT_TEST_OBJ) $(BUILD)/test-d/core/status.o -lm -o $@
+$(PROTO_CODEC_F): tests/protocol/proto_codec.c $(PROTO_OBJ_test-f) $(PORT_TEST_OBJ) $(BUILD)/test-f/core/status.o $(PROTO_HDR) $(PORT_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(PROTO_TEST_CFLAGS) -DSC_REAL_FLOAT -D_GNU_SOURCE $< $(PROTO_OBJ_test-f) $(PORT_TEST_OBJ) $(BUILD)/test-f/core/status.o -lm -o $@
 
 .PHONY: test-protocol check-proto-symbols busload bench-protocol
 check-proto-symbols: $(PROTO_LIB) $(PROTO_LIB_F)
@@ -87,9 +110,10 @@ check-proto-symbols: $(PROTO_LIB) $(PROTO_LIB_F)
 	  echo "check-proto-symbols: $$lib: external symbols: $$(echo $$syms)"; done; exit $$bad
 check-proto-symbols: SHELL := /bin/bash
 
-test-protocol: $(BUILD)/.setup-system $(BUILD)/.proto-pydeps $(PROTO_TESTS) $(PROTO_CODEC) check-proto-symbols
+test-protocol: $(BUILD)/.setup-system $(BUILD)/.proto-pydeps $(PROTO_TESTS) $(PROTO_CODEC) $(PROTO_CODEC_F) check-proto-symbols
 	@set -e; for t in $(PROTO_TESTS); do echo "== $$t"; $$t; done
-	SEAMCTL_PROTO_CODEC=$(PROTO_CODEC) SC_CAN_IF=$(SC_CAN_IF) $(VENV)/bin/python -m pytest -q tests/protocol
+	SEAMCTL_PROTO_CODEC=$(PROTO_CODEC) SEAMCTL_PROTO_CODEC_F=$(PROTO_CODEC_F) SC_CAN_IF=$(SC_CAN_IF) \
+	  $(VENV)/bin/python -m pytest -q tests/protocol
 
 busload:
 	@mkdir -p $(BUILD)/protocol

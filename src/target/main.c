@@ -26,8 +26,13 @@
 #include "semihost.h"
 #include "target.h"
 
-#define IO_BUF 256u
-#define CMDLINE_MAX 512u
+/* Harness buffers, small because the firmware's RAM figure counts them:
+ * I/O goes through them in chunks (any record size works; a smaller buffer
+ * only means more semihosting calls, outside every timed region), and the
+ * command line ("IMAGE TRACE OUT TRACE OUT", about 130 characters with the
+ * default build folder) must fit, or the image stops with an error. */
+#define IO_BUF 128u
+#define CMDLINE_MAX 256u
 #define CAL_ITER 2000u
 
 typedef struct {
@@ -254,9 +259,11 @@ int main(void)
     cal[1] = sc_counter_calibrate(2u * CAL_ITER);
     t0 = sc_counter_read();
     cal[2] = sc_counter_elapsed(t0, sc_counter_read());
-    if (sh_get_cmdline(cmdline, sizeof cmdline) == 0) {
-        n = split(cmdline, word, 17u);
+    if (sh_get_cmdline(cmdline, sizeof cmdline) != 0) {
+        sh_write0("seamctl firmware: the command line does not fit its buffer (CMDLINE_MAX)\n");
+        return 2;
     }
+    n = split(cmdline, word, 17u);
     /* word[0] is the image's own name */
     if (n < 3u) {
         return replay_pair("build/target/trace_core.bin", "build/target/out_core.bin", cal);

@@ -30,8 +30,17 @@ TGT_CFLAGS := $(CSTD) $(WARN) $(TGT_ARCH) $(TGT_OPT) -DSC_REAL_FLOAT -ffunction-
 # no _sbrk and no heap region in the linker script.
 TGT_NOHEAP := malloc free calloc realloc reallocf memalign aligned_alloc posix_memalign valloc pvalloc \
               _malloc_r _free_r _calloc_r _realloc_r _memalign_r _sbrk _sbrk_r
-TGT_STACK := 8192
-TGT_LDFLAGS := $(TGT_ARCH) -nostartfiles -T src/target/seamctl.ld -Wl,--gc-sections -Wl,--defsym=__stack_size=$(TGT_STACK) \
+# The stack reservation follows the static stack bound: a first link (with a
+# minimal stack) gives the image the analysis reads; report.py stack-size
+# writes bound(sc_reset_handler) + the exception margin (the hardware's
+# exception frame with FP context, 108 B, plus the fault handler's chain),
+# rounded up to 8, to $(TGT_DIR)/stack_size.txt; the image is linked with
+# that. TGT_STACK=<bytes> forces a size instead; either way `report.py
+# size-stack` fails the build when the bound plus margin exceeds the
+# reservation (docs/firmware.md, "Stack").
+TGT_STACK ?= auto
+TGT_STACK_FILE := $(TGT_DIR)/stack_size.txt
+TGT_LDFLAGS := $(TGT_ARCH) -nostartfiles -T src/target/seamctl.ld -Wl,--gc-sections \
                -Wl,--no-warn-rwx-segments $(foreach s,$(TGT_NOHEAP),-Wl,--wrap=$(s))
 TGT_LIBS  := -lm -lc -lgcc
 
@@ -42,7 +51,8 @@ TGT_SRC   := $(CORE_SRC) $(TGT_CTRL_SRC) $(TGT_OWN_SRC)
 TGT_OBJ   := $(addprefix $(TGT_DIR)/obj/,$(notdir $(TGT_SRC:.c=.o))) $(TGT_DIR)/obj/seamctl_dbc.o
 TGT_ELF   := $(TGT_DIR)/seamctl.elf
 TGT_FIELDS := $(TGT_DIR)/gen/replay_fields.h
-TGT_HDR   := $(CORE_HDR) $(TGT_OWN_HDR) src/ctrl/ctrl_math.h src/core/internal.h $(PROTO_GEN)/seamctl_dbc.h $(TGT_FIELDS)
+TGT_HDR   := $(CORE_HDR) $(TGT_OWN_HDR) src/ctrl/ctrl_math.h src/core/internal.h $(PROTO_GEN)/seamctl_dbc.h \
+             $(PROTO_GEN)/seamctl_scale.h src/protocol/scale.h $(TGT_FIELDS)
 
 # the replay's config tables, generated from the struct definitions
 $(TGT_FIELDS): src/target/gen_fields.py include/seamctl/kinematics.h include/seamctl/controller.h
@@ -66,9 +76,25 @@ $(TGT_DIR)/obj/%.o: $(1)/%.c $(TGT_HDR) | $(TGT_DIR)/.setup
 endef
 $(foreach d,src/core src/ctrl src/protocol src/target $(PROTO_GEN),$(eval $(call tgt_rule,$(d))))
 
-$(TGT_ELF): $(TGT_OBJ) src/target/seamctl.ld
-	@echo "  TGT-LD  $@"
-	$(Q)$(TGT_CC) $(TGT_LDFLAGS) -Wl,-Map=$(TGT_DIR)/seamctl.map $(TGT_OBJ) $(TGT_LIBS) -o $@
+TGT_PRE_ELF := $(TGT_DIR)/pre/seamctl.elf
+$(TGT_PRE_ELF): $(TGT_OBJ) src/target/seamctl.ld
+	@mkdir -p $(@D)
+	@echo "  TGT-LD  $@ (for the stack bound)"
+	$(Q)$(TGT_CC) $(TGT_LDFLAGS) -Wl,--defsym=__stack_size=8 -Wl,-Map=$(TGT_DIR)/pre/seamctl.map $(TGT_OBJ) \
+	  $(TGT_LIBS) -o $@
+ifeq ($(TGT_STACK),auto)
+$(TGT_STACK_FILE): $(TGT_PRE_ELF) src/target/report.py
+	$(PYTHON) src/target/report.py stack-size --elf $< --objdir $(TGT_DIR)/obj --objdump arm-none-eabi-objdump --out $@
+else
+$(TGT_STACK_FILE): FORCE_TGT_STACK
+	@mkdir -p $(@D)
+	@[ "$$(cat $@ 2>/dev/null)" = "$(TGT_STACK)" ] || echo "$(TGT_STACK)" > $@
+.PHONY: FORCE_TGT_STACK
+endif
+$(TGT_ELF): $(TGT_OBJ) src/target/seamctl.ld $(TGT_STACK_FILE)
+	@echo "  TGT-LD  $@ (stack $$(cat $(TGT_STACK_FILE)) B)"
+	$(Q)$(TGT_CC) $(TGT_LDFLAGS) -Wl,--defsym=__stack_size=$$(cat $(TGT_STACK_FILE)) -Wl,-Map=$(TGT_DIR)/seamctl.map \
+	  $(TGT_OBJ) $(TGT_LIBS) -o $@
 $(TGT_DIR)/seamctl.bin: $(TGT_ELF)
 	$(TGT_OBJCOPY) -O binary $< $@
 $(TGT_DIR)/seamctl.hex: $(TGT_ELF)
@@ -88,7 +114,7 @@ TGT_PROBES := malloc free calloc realloc
 target-noheap-check: $(TGT_OBJ) $(foreach p,$(TGT_PROBES),$(TGT_DIR)/noheap/probe_$(p).o)
 	@set -e; for p in $(TGT_PROBES); do \
 	  objs="$(filter-out $(TGT_DIR)/obj/main.o,$(TGT_OBJ)) $(TGT_DIR)/noheap/probe_$$p.o"; \
-	  if $(TGT_CC) $(TGT_LDFLAGS) $$objs $(TGT_LIBS) -o $(TGT_DIR)/noheap/$$p.elf > $(TGT_DIR)/noheap/$$p.log 2>&1; then \
+	  if $(TGT_CC) $(TGT_LDFLAGS) -Wl,--defsym=__stack_size=8 $$objs $(TGT_LIBS) -o $(TGT_DIR)/noheap/$$p.elf > $(TGT_DIR)/noheap/$$p.log 2>&1; then \
 	    echo "target-noheap-check: FAIL: an image calling $$p linked" >&2; exit 1; fi; \
 	  grep -q "undefined reference to \`__wrap_$$p'" $(TGT_DIR)/noheap/$$p.log || \
 	    { echo "target-noheap-check: FAIL: $$p: unexpected link error" >&2; cat $(TGT_DIR)/noheap/$$p.log >&2; exit 1; }; \

@@ -292,11 +292,31 @@ typedef struct {
     sc_real basis[4][6];
 } core_out;
 
-/* Models and scratch of one core cycle, static so the measured stack is
- * the routines' own (as in the controller, whose scratch is in sc_ctrl). */
-static sc_two_point core_two;
-static sc_three_point core_three;
-static sc_general core_general;
+/* The replay's static buffers. The core workload's models (static so the
+ * measured stack is the routines' own, as in the controller, whose scratch
+ * is in sc_ctrl) and the controller trace's configuration, step output and
+ * record are never live at the same time, so they share their memory: the
+ * firmware's RAM figure counts the harness too. (sc_ctrl_init copies the
+ * configuration into sc_ctrl, so the step may overwrite it.) */
+static union {
+    struct {
+        sc_two_point two;
+        sc_three_point three;
+        sc_general general;
+    } core;
+    struct {
+        sc_arm arm;
+        sc_ctrl_tool tool;
+        sc_ctrl_params params;
+        sc_ctrl_out out;
+        sc_proto_msg msg;
+        sc_can_frame again;
+        uint8_t rec[SC_REPLAY_STEP_REC_MAX];
+    } ctrl;
+} scratch;
+#define core_two (scratch.core.two)
+#define core_three (scratch.core.three)
+#define core_general (scratch.core.general)
 
 /* Kept out of line so the static stack analysis sees the step as one node. */
 #if defined(__GNUC__)
@@ -428,9 +448,9 @@ static uint32_t ticks_rx;
 
 static int replay_ctrl_init(const sc_replay_io *io)
 {
-    static sc_arm arm;
-    static sc_ctrl_tool tool;
-    static sc_ctrl_params params;
+    sc_arm *arm = &scratch.ctrl.arm;
+    sc_ctrl_tool *tool = &scratch.ctrl.tool;
+    sc_ctrl_params *params = &scratch.ctrl.params;
     value_source src;
     uint8_t b[8];
     sc_status st;
@@ -443,11 +463,11 @@ static int replay_ctrl_init(const sc_replay_io *io)
     src.array = NULL;
     src.io = io;
     src.failed = 0;
-    decode_all(&src, &arm, &tool, &params);
+    decode_all(&src, arm, tool, params);
     if (src.failed) {
         return SC_REPLAY_ERR_TRUNCATED;
     }
-    st = sc_ctrl_init(&ctrl, &arm, &tool, &params);
+    st = sc_ctrl_init(&ctrl, arm, tool, params);
     ctrl_ready = (st == SC_OK);
     ticks_rx = 0;
     b[0] = 'N';
@@ -523,38 +543,38 @@ size_t sc_replay_encode_step(const sc_ctrl *c, sc_status st, const sc_ctrl_out *
 
 static int replay_ctrl_step(const sc_replay_io *io)
 {
-    static sc_ctrl_out out;
-    uint8_t rec[SC_REPLAY_STEP_REC_MAX];
+    sc_ctrl_out *out = &scratch.ctrl.out;
+    uint8_t *rec = scratch.ctrl.rec;
     sc_status st;
     uint32_t t0, ticks;
     size_t n;
     uint32_t ticks_encode = 0;
     t0 = ticks_begin(io);
-    st = sc_ctrl_step(&ctrl, &out);
+    st = sc_ctrl_step(&ctrl, out);
     ticks = ticks_end(io, t0);
     /* The share of the step spent encoding its frames: decode each frame
      * sent and time encoding it again (only where there is a counter). The
      * typed encoders of the three frames the controller sends, so the
      * measurement links nothing the controller does not. */
     if (io->ticks_begin != NULL && st == SC_OK) {
-        static sc_proto_msg msg;
-        static sc_can_frame again;
+        sc_proto_msg *msg = &scratch.ctrl.msg;
+        sc_can_frame *again = &scratch.ctrl.again;
         unsigned k;
-        for (k = 0; k < out.n_frames && k < SC_CTRL_MAX_TX; ++k) {
-            if (sc_proto_decode(&out.frame[k], &msg) == SC_OK) {
+        for (k = 0; k < out->n_frames && k < SC_CTRL_MAX_TX; ++k) {
+            if (sc_proto_decode(&out->frame[k], msg) == SC_OK) {
                 t0 = ticks_begin(io);
-                if (msg.kind == SC_PROTO_JOINT_CMD) {
-                    (void)sc_proto_encode_joint_cmd(&msg.u.joint_cmd, msg.counter, &again);
-                } else if (msg.kind == SC_PROTO_CTRL_STATUS) {
-                    (void)sc_proto_encode_ctrl_status(&msg.u.ctrl_status, msg.counter, &again);
-                } else if (msg.kind == SC_PROTO_CTRL_MODEL) {
-                    (void)sc_proto_encode_ctrl_model(&msg.u.ctrl_model, msg.counter, &again);
+                if (msg->kind == SC_PROTO_JOINT_CMD) {
+                    (void)sc_proto_encode_joint_cmd(&msg->u.joint_cmd, msg->counter, again);
+                } else if (msg->kind == SC_PROTO_CTRL_STATUS) {
+                    (void)sc_proto_encode_ctrl_status(&msg->u.ctrl_status, msg->counter, again);
+                } else if (msg->kind == SC_PROTO_CTRL_MODEL) {
+                    (void)sc_proto_encode_ctrl_model(&msg->u.ctrl_model, msg->counter, again);
                 }
                 ticks_encode += ticks_end(io, t0);
             }
         }
     }
-    n = sc_replay_encode_step(&ctrl, st, &out, ticks, ticks_rx, ticks_encode, rec);
+    n = sc_replay_encode_step(&ctrl, st, out, ticks, ticks_rx, ticks_encode, rec);
     ticks_rx = 0;
     return put(io, rec, n) ? SC_REPLAY_OK : SC_REPLAY_ERR_WRITE;
 }

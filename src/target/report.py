@@ -3,13 +3,16 @@
 
 Subcommands (stdlib only; run by src/target/module.mk):
 
+  stack-size  the stack reservation an image needs: its static bound from
+              reset plus the exception margin (module.mk links with it)
   size-stack  flash and RAM use from the ELF's sections and the link map
               (split into the application: core, protocol, controller,
               start-up, libraries; and the test harness: replay, semihosting,
               counter, main), and the worst-case stack of every entry point
               from gcc's -fstack-usage (.su) and -fcallgraph-info=su (.ci)
               files, with library functions (no .su) bounded from their
-              disassembled prologues.
+              disassembled prologues; fails when the reservation is below
+              what stack-size requires.
   budget      build/target/budget.json from the replay outputs: per-cycle
               instruction counts of the two- and three-point steps on the
               emulated Cortex-M4F, flash, RAM and stack, and the method.
@@ -36,7 +39,17 @@ HARNESS_OBJECTS = {"replay.o", "main.o", "semihost.o", "counter.o"}
 # controller instance lives in replay.c, as it would in a firmware main).
 APP_SECTIONS = {".bss.ctrl": "sc_ctrl (controller state, in replay.o)"}
 # Entry points whose worst-case stack is reported.
-STACK_ROOTS = ["sc_ctrl_step", "sc_ctrl_rx", "sc_ctrl_init", "core_cycle", "main", "sc_reset_handler"]
+STACK_ROOTS = ["sc_ctrl_step", "sc_ctrl_rx", "sc_ctrl_init", "core_cycle", "main", "sc_reset_handler",
+               "hardfault_handler"]
+# The stack reservation: the whole image's bound from reset, plus an exception
+# taken at its deepest point: the frame the Cortex-M4F pushes with FP context
+# (r0-r3, r12, lr, pc, xPSR, s0-s15, FPSCR and a reserved word: 26 words) and
+# the alignment word it may add (STKALIGN), then the fault handler's own chain
+# (every handler is `fault(name)`: hardfault_handler stands for all). No
+# interrupt is enabled, so nothing else can nest.
+EXCEPTION_FRAME_BYTES = 26 * 4 + 4
+STACK_IMAGE_ROOT = "sc_reset_handler"
+STACK_FAULT_ROOT = "hardfault_handler"
 # Known targets of the replay's indirect calls (the sc_replay_io callbacks of main.c).
 INDIRECT_TARGETS = ["io_read", "io_write", "io_ticks_begin", "io_ticks_end"]
 BUDGET = {"two_point_max_instructions": 10000, "max_over_median": 1.1,
@@ -282,6 +295,29 @@ def count_vregs(s: str) -> int:
     return total
 
 
+# libgcc's software double-precision routines (the FPv4-SP FPU has none)
+SOFT_DOUBLE = re.compile(r"^__aeabi_(d\w+|[fil]2d|ui2d|ul2d|l2d)$|"
+                         r"^__(add|sub|mul|div)df3$|^__(extendsfdf2|truncdfsf2)$|^__fix(uns)?df\w+$|"
+                         r"^__float(un)?\w*df$|^__(eq|ne|lt|le|gt|ge|unord|cmp)df2$")
+
+
+def soft_double_callers(objdir: str, callees: Dict[str, Set[str]]) -> Dict[str, List[str]]:
+    """Our functions (from the .su files) that call a soft-double routine, per object."""
+    out: Dict[str, List[str]] = {}
+    for su in glob.glob(os.path.join(objdir, "*.su")):
+        obj = os.path.basename(su)[:-3] + ".o"
+        with open(su, encoding="utf-8") as fh:
+            for line in fh:
+                parts = line.split("\t")
+                if len(parts) != 3:
+                    continue
+                func = parts[0].rsplit(":", 1)[-1]
+                for name in [n for n in callees if n == func or n.startswith(func + ".")]:
+                    if any(SOFT_DOUBLE.match(c) for c in callees[name]):
+                        out.setdefault(obj, []).append(name)
+    return {k: sorted(set(v)) for k, v in sorted(out.items())}
+
+
 def stack_analysis(objdir: str, elf: str, objdump: str) -> dict:
     ci_frames, ci_edges, ci_names, ci_quals = parse_ci(objdir)
     dis_frames, dis_callees, dis_indirect, aliases = disassembly_frames(elf, objdump)
@@ -383,10 +419,37 @@ def stack_analysis(objdir: str, elf: str, objdump: str) -> dict:
                   "image's own code, disassembled prologues (push/vpush/sub sp) for library functions; "
                   "the replay's indirect calls resolved to the sc_replay_io callbacks of main.c",
         "roots": roots,
+        "soft_double_callers": soft_double_callers(objdir, dis_callees),
         "recursion": sorted(recursion),
         "unresolved": sorted(unresolved),
         "notes": sorted(set(notes)),
     }
+
+
+def stack_required(stack: dict) -> int:
+    """Bytes the stack reservation must have: the image's bound from reset plus
+    the exception margin (EXCEPTION_FRAME_BYTES + the fault handler's chain),
+    rounded up to 8 (AAPCS)."""
+    roots = stack["roots"]
+    need = roots[STACK_IMAGE_ROOT]["bytes"] + EXCEPTION_FRAME_BYTES + roots[STACK_FAULT_ROOT]["bytes"]
+    return (need + 7) // 8 * 8
+
+
+def cmd_stack_size(args: argparse.Namespace) -> int:
+    """Write the stack reservation the image needs (stack_required) to --out."""
+    stack = stack_analysis(args.objdir, args.elf, args.objdump)
+    if stack["recursion"] or stack["unresolved"] or STACK_IMAGE_ROOT not in stack["roots"] \
+            or STACK_FAULT_ROOT not in stack["roots"]:
+        print("report.py stack-size: no bound (recursion %s, unresolved %s, roots %s)" % (
+            stack["recursion"], stack["unresolved"], sorted(stack["roots"])), file=sys.stderr)
+        return 1
+    need = stack_required(stack)
+    with open(args.out, "w", encoding="utf-8") as fh:
+        fh.write("%d\n" % need)
+    print("stack reservation %d B = bound from reset %d B + exception frame %d B + fault handler %d B, "
+          "rounded up to 8" % (need, stack["roots"][STACK_IMAGE_ROOT]["bytes"], EXCEPTION_FRAME_BYTES,
+                                stack["roots"][STACK_FAULT_ROOT]["bytes"]))
+    return 0
 
 
 def cmd_size_stack(args: argparse.Namespace) -> int:
@@ -400,11 +463,31 @@ def cmd_size_stack(args: argparse.Namespace) -> int:
         text += "  RECURSION (the bound does not hold): %s\n" % ", ".join(stack["recursion"])
     for n in stack["notes"]:
         text += "  note: %s\n" % n
+    sd = stack["soft_double_callers"]
+    text += "\n  software double precision called by: %s\n" % (
+        "; ".join("%s%s: %s" % (o, " (harness)" if o in HARNESS_OBJECTS else "", ", ".join(f))
+                  for o, f in sd.items()) or "nothing")
+    ok = not stack["recursion"] and STACK_IMAGE_ROOT in stack["roots"] and STACK_FAULT_ROOT in stack["roots"]
+    need = stack_required(stack) if ok else None
+    reserved = size["stack_reserved_bytes"]
+    stack["required_bytes"] = need
+    stack["exception_frame_bytes"] = EXCEPTION_FRAME_BYTES
+    if need is not None:
+        text += ("\n  stack reservation %d B; needed %d B (bound from reset + exception frame %d B + fault "
+                 "handler %d B): %s\n" % (reserved, need, EXCEPTION_FRAME_BYTES,
+                                          stack["roots"][STACK_FAULT_ROOT]["bytes"],
+                                          "ok" if need <= reserved else "TOO SMALL"))
     with open(args.size_out, "w", encoding="utf-8") as fh:
         fh.write(text)
     with open(args.stack_out, "w", encoding="utf-8") as fh:
         json.dump({"size": size, "stack": stack}, fh, indent=2)
-    return 1 if stack["recursion"] else 0
+    if need is None or need > reserved:
+        print("report.py size-stack: FAIL: the stack reservation (%d B) is below the static bound plus the "
+              "exception margin (%s B); see %s" % (reserved, need, args.size_out), file=sys.stderr)
+        if os.path.exists(args.size_out):
+            os.remove(args.size_out)  # so that make retries and fails again
+        return 1
+    return 0
 
 
 # --------------------------------------------------------------- outputs ----
@@ -631,12 +714,18 @@ def main(argv: Optional[Iterable[str]] = None) -> int:
     a.add_argument("--objdump", default="arm-none-eabi-objdump")
     a.add_argument("--size-out", required=True)
     a.add_argument("--stack-out", required=True)
+    c = sub.add_parser("stack-size", help="the stack reservation the image needs (bytes, to --out)")
+    c.add_argument("--elf", required=True, help="an image linked from the same objects (any stack size)")
+    c.add_argument("--objdir", required=True, help="folder of the .o, .su and .ci files")
+    c.add_argument("--objdump", default="arm-none-eabi-objdump")
+    c.add_argument("--out", required=True)
     b = sub.add_parser("budget", help="build/target/budget.json from the replay outputs")
     b.add_argument("--dir", required=True, help="build/target")
     b.add_argument("--icount", type=int, required=True, help="the -icount shift QEMU ran with")
     b.add_argument("--out", required=True)
     args = ap.parse_args(list(argv) if argv is not None else None)
-    return cmd_size_stack(args) if args.cmd == "size-stack" else cmd_budget(args)
+    commands = {"size-stack": cmd_size_stack, "stack-size": cmd_stack_size, "budget": cmd_budget}
+    return commands[args.cmd](args)
 
 
 if __name__ == "__main__":

@@ -4,15 +4,21 @@ Fixtures:
 - ``db``: the DBC loaded with cantools (the reference implementation);
 - ``codec``: one running ``proto_codec`` process (the C side: encode/decode
   through include/seamctl/protocol.h), path from $SEAMCTL_PROTO_CODEC or
-  build/tests/protocol/proto_codec (``make test-protocol`` builds it).
+  build/tests/protocol/proto_codec (``make test-protocol`` builds it); the
+  fixture is parametrized: every test that uses it runs once with the double
+  build and once with the float build ($SEAMCTL_PROTO_CODEC_F,
+  build/tests/protocol/proto_codec_f: the firmware's codec, scale.h), whose
+  ``precision`` is "float";
 
 Shared helpers: ``crc16_ccitt_false`` (an independent Python CRC),
-``e2e_crc`` (the frame CRC over ID low, ID high, payload[:-2]).
+``e2e_crc`` (the frame CRC over ID low, ID high, payload[:-2]),
+``f32`` / ``f32_step`` (float32 rounding and neighbours).
 """
 
 from __future__ import annotations
 
 import os
+import struct
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
@@ -22,6 +28,22 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 DBC = ROOT / "src" / "protocol" / "seamctl.dbc"
 CODEC = Path(os.environ.get("SEAMCTL_PROTO_CODEC", ROOT / "build" / "tests" / "protocol" / "proto_codec")).resolve()
+CODEC_F = Path(os.environ.get("SEAMCTL_PROTO_CODEC_F",
+                              ROOT / "build" / "tests" / "protocol" / "proto_codec_f")).resolve()
+
+
+def f32(x: float) -> float:
+    """x rounded to the nearest float32 (what the float build's sc_real holds)."""
+    return struct.unpack("<f", struct.pack("<f", x))[0]
+
+
+def f32_step(f: float, up: bool) -> float:
+    """The float32 next to the float32 value f, towards +inf (up) or -inf."""
+    bits = struct.unpack("<I", struct.pack("<f", f))[0]
+    key = bits if bits < 0x80000000 else -(bits & 0x7FFFFFFF)
+    key += 1 if up else -1
+    bits = key if key >= 0 else (0x80000000 | -key)
+    return struct.unpack("<f", struct.pack("<I", bits))[0]
 
 
 def crc16_ccitt_false(data: bytes, crc: int = 0xFFFF) -> int:
@@ -42,7 +64,8 @@ def e2e_crc(frame_id: int, data: bytes) -> int:
 class Codec:
     """A line-oriented client of the proto_codec helper."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, precision: str = "double") -> None:
+        self.precision = precision
         self.proc = subprocess.Popen(
             [str(path)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1
         )
@@ -77,10 +100,11 @@ def db():
     return cantools.database.load_file(str(DBC))
 
 
-@pytest.fixture(scope="session")
-def codec() -> Iterator[Codec]:
-    if not CODEC.exists():
-        pytest.fail(f"{CODEC} is missing: run `make test-protocol`")
-    c = Codec(CODEC)
+@pytest.fixture(scope="session", params=["double", "float"])
+def codec(request) -> Iterator[Codec]:
+    path = CODEC if request.param == "double" else CODEC_F
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `make test-protocol`")
+    c = Codec(path, request.param)
     yield c
     c.close()

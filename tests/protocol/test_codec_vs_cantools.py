@@ -2,14 +2,24 @@
 every message: C-encoded bytes equal cantools' encoding of the same physical
 values with the same counter and an independently computed CRC; frames made
 by cantools decode in C to cantools' own decoding. Values are random and in
-range (a fixed seed), plus every signal at both ends of its range."""
+range (a fixed seed), plus every signal at both ends of its range.
+
+Every test runs over the double build and over the float build (the
+firmware's codec: scale.h, no double). For the float build the physical
+values are rounded to float32 first (what its sc_real holds), cantools
+encodes those very values, and a decoded value must equal cantools' decoding
+rounded to float32 exactly. An exact rounding tie is moved one float32 step
+toward zero: there Python's round() (half to even) and the C code's round()
+(half away) legitimately differ; tests/protocol/test_scale.c checks every tie
+against the cantools C functions."""
 
 from __future__ import annotations
 
 import random
+from fractions import Fraction
 
 import pytest
-from conftest import Codec, e2e_crc
+from conftest import Codec, e2e_crc, f32, f32_step
 
 E2E = {"counter", "crc"}
 N_RANDOM = 150
@@ -43,11 +53,32 @@ def random_value(sig, rng: random.Random, where: str = "random") -> float | int:
     return value
 
 
-def cantools_frame(db, msg, values: dict, counter: int) -> bytes:
-    """cantools encoding with counter and the E2E CRC filled in."""
-    data = msg.encode({**values, "counter": counter, "crc": 0}, strict=True)
+def as_float32(sig, value):
+    """A physical value as the float build holds it (integers unchanged), moved
+    off an exact rounding tie (see the module text)."""
+    if sig.scale == 1 and sig.offset == 0:
+        return value
+    v = f32(value)
+    if (Fraction(v) / Fraction(repr(sig.scale))).denominator == 2:
+        v = f32_step(v, v < 0)
+    return v
+
+
+def for_codec(codec: Codec, msg, values: dict) -> dict:
+    """The values the codec under test works with."""
+    if codec.precision == "double":
+        return values
+    sigs = {s.name: s for s in msg.signals}
+    return {k: as_float32(sigs[k], v) for k, v in values.items()}
+
+
+def cantools_frame(db, msg, values: dict, counter: int, strict: bool = True) -> bytes:
+    """cantools encoding with counter and the E2E CRC filled in. (strict=False
+    for float32 values: at a range end those may lie a hair outside [min|max]
+    while still rounding onto it.)"""
+    data = msg.encode({**values, "counter": counter, "crc": 0}, strict=strict)
     crc = e2e_crc(msg.frame_id, data)
-    data = msg.encode({**values, "counter": counter, "crc": crc}, strict=True)
+    data = msg.encode({**values, "counter": counter, "crc": crc}, strict=strict)
     # the DBC's crc signal is exactly the last two bytes, little-endian
     assert data[-2:] == crc.to_bytes(2, "little"), msg.name
     return bytes(data)
@@ -87,7 +118,8 @@ def test_c_encoder_matches_cantools(db, codec, name):
     rng = random.Random(f"encode-{name}")
     for i, values in enumerate(value_sets(msg, rng)):
         counter = (i * 37 + 11) % 256
-        expect = cantools_frame(db, msg, values, counter)
+        values = for_codec(codec, msg, values)
+        expect = cantools_frame(db, msg, values, counter, strict=codec.precision == "double")
         answer = c_encode(codec, msg, values, counter)
         assert answer == f"OK {msg.frame_id:03X} {msg.length} {expect.hex().upper()}", (values, counter)
 
@@ -99,14 +131,20 @@ def test_c_decoder_reads_cantools_frames(db, codec, name):
     signals = {s.name: s for s in msg.signals}
     for i, values in enumerate(value_sets(msg, rng)):
         counter = (i * 53 + 200) % 256
-        data = cantools_frame(db, msg, values, counter)
+        values = for_codec(codec, msg, values)
+        data = cantools_frame(db, msg, values, counter, strict=codec.precision == "double")
         got_name, got_counter, got = parse_decoded(codec.ask(f"D {msg.frame_id:X} {data.hex()}"))
         assert (got_name, got_counter) == (name, counter)
         ref = msg.decode(data, decode_choices=False, scaling=True)
         assert set(got) == set(ref) - E2E
         for k, v in got.items():
-            tol = 1e-12 * max(1.0, abs(ref[k]))
-            assert abs(v - ref[k]) <= tol, (k, v, ref[k])
+            integer = signals[k].scale == 1 and signals[k].offset == 0
+            if codec.precision == "double" or integer:
+                tol = 1e-12 * max(1.0, abs(ref[k]))
+                assert abs(v - ref[k]) <= tol, (k, v, ref[k])
+            else:  # exactly cantools' value rounded to float32
+                tol = 2.0 ** -24 * abs(ref[k])
+                assert v == f32(ref[k]), (k, v, ref[k])
             # and within half a step of what was sent
             assert abs(v - values[k]) <= 0.5 * signals[k].scale * (1 + 1e-9) + tol, (k, v, values[k])
 
@@ -142,9 +180,14 @@ def test_c_encoder_refuses_out_of_range(db, codec, name):
         if sig.scale == 1 and sig.offset == 0:
             # an integer field of the signal's width: only values above the DBC max exist
             beyond = [str(hi + 1)] if hi < (1 << sig.length) - 1 else []
-        else:
+        elif codec.precision == "double":
             beyond = [repr((hi + 1) * sig.scale + sig.offset), repr((lo - 1) * sig.scale + sig.offset),
                       "nan", "inf", "-inf"]
+        else:  # the nearest float32 values at or beyond one step outside
+            up, down = f32((hi + 1) * sig.scale), f32((lo - 1) * sig.scale)
+            up = up if up >= (hi + 1) * sig.scale else f32_step(up, True)
+            down = down if down <= (lo - 1) * sig.scale else f32_step(down, False)
+            beyond = [repr(up), repr(down), "nan", "inf", "-inf"]
         for text in beyond:
             answer = codec.ask(f"E {msg.name} 0 {sig.name}={text}")
             assert answer == "ERR SC_ERR_RANGE", (sig.name, text, answer)

@@ -11,10 +11,10 @@
 
 #include "seamctl/protocol.h"
 
-/* Reference CRC-16/CCITT-FALSE: the textbook shift register, one bit at a time. */
-static uint16_t ref_crc(const uint8_t *p, size_t n)
+/* Reference CRC-16/CCITT-FALSE: the textbook shift register, one bit at a
+ * time, from register value crc. */
+static uint16_t ref_crc_from(uint16_t crc, const uint8_t *p, size_t n)
 {
-    uint16_t crc = 0xFFFFu;
     size_t i;
     int b;
     for (i = 0; i < n; ++i) {
@@ -28,6 +28,11 @@ static uint16_t ref_crc(const uint8_t *p, size_t n)
         }
     }
     return crc;
+}
+
+static uint16_t ref_crc(const uint8_t *p, size_t n)
+{
+    return ref_crc_from(0xFFFFu, p, n);
 }
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15u;
@@ -63,6 +68,22 @@ static void test_crc_matches_reference(void **state)
         }
         for (n = 0; n <= 64u; ++n) {
             assert_int_equal(sc_crc16_ccitt(0xFFFFu, buf, n), ref_crc(buf, n));
+        }
+    }
+}
+
+/* One byte from every register high byte with every byte value: each of the
+ * 256 table entries (index (crc >> 8) ^ byte) reached 256 times, the low
+ * byte of the register random. */
+static void test_crc_every_table_entry(void **state)
+{
+    unsigned hi, b;
+    (void)state;
+    for (hi = 0; hi < 256u; ++hi) {
+        for (b = 0; b < 256u; ++b) {
+            const uint16_t crc = (uint16_t)((hi << 8) | rnd8());
+            const uint8_t byte = (uint8_t)b;
+            assert_int_equal(sc_crc16_ccitt(crc, &byte, 1u), ref_crc_from(crc, &byte, 1u));
         }
     }
 }
@@ -264,6 +285,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_crc_check_value),
         cmocka_unit_test(test_crc_matches_reference),
+        cmocka_unit_test(test_crc_every_table_entry),
         cmocka_unit_test(test_frame_crc_covers_id_then_payload),
         cmocka_unit_test(test_seal_verify_and_detection),
         cmocka_unit_test(test_seal_verify_bad_args),

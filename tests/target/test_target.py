@@ -358,8 +358,21 @@ def test_stack_measured_within_static_bound():
     print("stack: step measured %d B (static bound %d B), whole run %d B (static bound %d B), reserved %d B" % (
         ctrl_out["step_max"] + hook, roots["sc_ctrl_step"], ctrl_out["used"], roots["sc_reset_handler"],
         ctrl_out["size"]))
-    # the reservation covers the static worst case of the whole image
-    assert roots["sc_reset_handler"] <= ctrl_out["size"]
+    # the reservation covers the static worst case of the whole image plus an
+    # exception taken at its deepest point (report.py: stack_required)
+    assert roots["sc_reset_handler"] + st["exception_frame_bytes"] + roots["hardfault_handler"] \
+        <= st["required_bytes"] <= ctrl_out["size"]
+
+
+def test_application_uses_no_software_double():
+    """The float build scales the wire signals without double (src/protocol/scale.h):
+    only the test harness (the trace format carries doubles) calls libgcc's
+    soft-double routines."""
+    import json
+    with open(path("stack.json"), encoding="utf-8") as fh:
+        callers = json.load(fh)["stack"]["soft_double_callers"]
+    app = {obj: funcs for obj, funcs in callers.items() if obj not in report.HARNESS_OBJECTS}
+    assert not app, "application code calls software double precision: %s" % app
 
 
 # ---- the replay refuses a broken trace -------------------------------------------
