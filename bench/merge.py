@@ -171,8 +171,8 @@ def controller_step(build: Path) -> tuple[dict[str, Any] | None, str | None]:
     out: dict[str, Any] = {
         "measures": (
             "sc_ctrl_step as the controller runs it (freshness, FK + Jacobian, wrench compensation, contact "
-            "forces, normal tracking, contact model, motion + projection, force loop, DLS, limits, three "
-            "encodes), fed with the recorded frames of closed-loop runs against the simulator"
+            "forces, normal tracking, contact model, motion twist, force loop, DLS with one refinement step, "
+            "limits, the JOINT_CMD encode and the 10-cycle reports), fed with the recorded frames of closed-loop runs against the simulator"
         ),
         "method": {
             "inputs": (
@@ -308,7 +308,7 @@ def peers(build: Path, step: dict[str, Any] | None) -> tuple[dict[str, Any] | No
             "instructions": ratio(ins("ours_pipeline"), ins("eigen_pipeline")),
         },
         "kinematics_vs_kdl": {
-            "what": "ours_kinematics (sc_kin_fk + sc_kin_jacobian + sc_kin_dls) / kdl_kinematics (FK + Jacobian + wdls)",
+            "what": "ours_kinematics (sc_kin_prepared_fk_jacobian + sc_kin_dls_factor + sc_kin_dls_solve) / kdl_kinematics (FK + Jacobian + wdls)",
             "time": ratio(v["ours_kinematics"]["median_ns"], v["kdl_kinematics"]["median_ns"]),
             "instructions": ratio(ins("ours_kinematics"), ins("kdl_kinematics")),
         },
@@ -323,8 +323,9 @@ def peers(build: Path, step: dict[str, Any] | None) -> tuple[dict[str, Any] | No
             "one two-point CONTACT cycle (bench/peers/pipeline.h): FK, Jacobian, J qd, sensor/tool poses, "
             "gravity and bias compensation, wrench to base, contact points, contact forces by least squares in "
             "the metric (ColPivHouseholderQR in Eigen), J2 = [Roll Pitch Yaw Slide] from the seam geometry, "
-            "force-controlled twists (least-norm), motion J2*rates projected on span(J2), force loop, damped "
-            "least squares with Cartesian and joint speed limits"
+            "force-controlled twists (least-norm), motion J2*rates (in span(J2): not projected), force loop, "
+            "damped least squares with Cartesian and joint speed limits and one refinement step on the same "
+            "factorisation"
         ),
         "kinematics": "FK + Jacobian + DLS of the cycle's commanded twist (pipeline steps 1 and 9)",
         "inputs": "the 2000 cycles of the two-point recording's window (bench/controller_step export)",

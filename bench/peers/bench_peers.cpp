@@ -174,7 +174,7 @@ static int bench_check(bench_ctx &c, const char *out_path)
         d("eigen.basis", "1, m", "J2 columns (Roll Pitch Yaw Slide)").add(&o.basis[0][0], &e.basis[0][0], 24);
         span_max = std::max(span_max, bench_span_sine(o.basis, e.basis, 4, o.tool_point, c.cfg.metric_length));
         d("eigen.normal_twist", "rad/s, m/s", "force-controlled twists").add(&o.normal_twist[0][0], &e.normal_twist[0][0], 12);
-        d("eigen.twist_motion", "rad/s, m/s", "projected motion twist").add(o.twist_motion, e.twist_motion, 6);
+        d("eigen.twist_motion", "rad/s, m/s", "motion twist J2 * rates").add(o.twist_motion, e.twist_motion, 6);
         d("eigen.rate", "rad/s, m/s", "its coordinates in J2").add(o.rate, e.rate, 4);
         d("eigen.twist_cmd", "rad/s, m/s", "commanded twist").add(o.twist_cmd, e.twist_cmd, 6);
         d("eigen.qd_cmd", "rad/s", "joint velocities of the whole pipeline").add(o.qd_cmd, e.qd_cmd, 6);

@@ -1,9 +1,12 @@
 // The two-point pipeline (pipeline.h) written the way an Eigen user would:
 // fixed-size matrices throughout (Matrix<double,6,6>, Matrix<double,6,4>,
 // Isometry3d), one pass of forward kinematics that also yields the Jacobian,
-// ColPivHouseholderQR for the least squares (forces, projection),
-// HouseholderQR for the least-norm force-controlled twists, an LLT for the
-// damped least squares. No heap, no dynamic sizes. Compiled with -O2 like
+// ColPivHouseholderQR for the least squares of the forces, HouseholderQR
+// for the least-norm force-controlled twists, an LLT for the damped least
+// squares, reused for its refinement step (as the controller reuses its
+// factorisation). The motion twist J2 * rates is in span(J2) by
+// construction and is not projected (the controller stopped projecting it;
+// this peer did so only because ours did). No heap, no dynamic sizes. Compiled with -O2 like
 // the core (no -march: baseline x86-64, like the core).
 #include <Eigen/Dense>
 
@@ -84,11 +87,11 @@ void fk_jacobian(const bp_eigen &e, const Vec6 &q, Iso3 &flange, Mat6 &jac)
     flange = t;
 }
 
-// damped least squares in metric coordinates about tp, with the limits
-int dls(const bp_eigen &e, const Mat6 &jac, const Vec3 &tp, const Vec6 &twist, Vec6 &qd, double &scale_out)
+// one solve on a factored damped system: Cartesian limits on the twist,
+// qd = Js^T (Js Js^T + lambda^2 I)^-1 ts, joint limits on the result
+double dls_solve(const bp_eigen &e, const Mat6 &m, const Mat6 &js, const Eigen::LLT<Mat6> &llt, const Vec6 &twist,
+                 Vec6 &qd)
 {
-    const Mat6 m = twist_metric(tp, e.length);
-    const Mat6 js = m * jac;
     Vec6 ts = m * twist;
     double scale = 1.0;
     const double wn = twist.head<3>().norm(), vn = ts.tail<3>().norm();
@@ -99,17 +102,35 @@ int dls(const bp_eigen &e, const Mat6 &jac, const Vec3 &tp, const Vec6 &twist, V
         scale = e.speed_max / vn;
     }
     ts *= scale;
+    qd = js.transpose() * llt.solve(ts);
+    const Vec6 lim = e.joint_scale * e.qd_max;
+    const double jscale = std::min(1.0, (lim.array() / qd.array().abs()).minCoeff());
+    qd *= jscale;
+    return scale * jscale;
+}
+
+// damped least squares in metric coordinates about tp, with the limits;
+// `refine`: one more solve for the residual twist on the same factorisation
+int dls(const bp_eigen &e, const Mat6 &jac, const Vec3 &tp, const Vec6 &twist, bool refine, Vec6 &qd,
+        double &scale_out)
+{
+    const Mat6 m = twist_metric(tp, e.length);
+    const Mat6 js = m * jac;
     const Mat6 a = js * js.transpose() + e.damping * e.damping * Mat6::Identity();
     const Eigen::LLT<Mat6> llt(a);
     if (llt.info() != Eigen::Success) {
         qd.setZero();
         return 1;
     }
-    qd = js.transpose() * llt.solve(ts);
-    const Vec6 lim = e.joint_scale * e.qd_max;
-    const double jscale = std::min(1.0, (lim.array() / qd.array().abs()).minCoeff());
-    qd *= jscale;
-    scale_out = scale * jscale;
+    scale_out = dls_solve(e, m, js, llt, twist, qd);
+    if (refine && e.damping > 0.0) {
+        Vec6 dq;
+        const Vec6 res = scale_out * twist - jac * qd;
+        (void)dls_solve(e, m, js, llt, res, dq);
+        qd += dq;
+        const Vec6 lim = e.joint_scale * e.qd_max;
+        qd *= std::min(1.0, (lim.array() / qd.array().abs()).minCoeff());
+    }
     return 0;
 }
 
@@ -239,11 +260,8 @@ int bp_eigen_pipeline(const bp_eigen *ep, const bp_input *in, bp_output *out)
         normal_twist.col(k) << w, xs.col(k).tail<3>() - w.cross(tp);
     }
 
-    // motion part, projected on span(basis) in the metric; force loop
-    const Mat6 m = twist_metric(tp, e.length);
-    const Vec6 tm = basis * e.rates;
-    const Eigen::ColPivHouseholderQR<Mat64> proj_qr(m * basis);
-    const Vec4 rate = proj_qr.solve(m * tm);
+    // motion part J2 * rates (in span(J2) by construction); force loop
+    const Vec4 rate = e.rates;
     const Vec6 twist_motion = basis * rate;
     Vec6 twist = twist_motion;
     for (int k = 0; k < 2; ++k) {
@@ -253,7 +271,7 @@ int bp_eigen_pipeline(const bp_eigen *ep, const bp_input *in, bp_output *out)
 
     Vec6 qd;
     double scale = 0.0;
-    out->status = dls(e, jac, tp, twist, qd, scale);
+    out->status = dls(e, jac, tp, twist, true, qd, scale);
 
     // results (copied out for the check)
     Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&out->flange_rot[0][0]) = flange.linear();
@@ -286,7 +304,7 @@ int bp_eigen_kinematics(const bp_eigen *ep, const double q_in[6], const double t
     const Vec3 tp = flange * e.tool_point_flange;
     Vec6 qd;
     double scale = 0.0;
-    out->status = dls(e, jac, tp, Eigen::Map<const Vec6>(twist_in), qd, scale);
+    out->status = dls(e, jac, tp, Eigen::Map<const Vec6>(twist_in), false, qd, scale);
     Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&out->tool_rot[0][0]) = flange.linear();
     Eigen::Map<Vec3>(out->tool_point) = tp;
     Eigen::Map<Mat6>(&out->jac[0][0]) = jac;

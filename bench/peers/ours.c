@@ -1,9 +1,11 @@
 /*
  * The two-point pipeline (pipeline.h) with the seamctl core's public C API,
  * call for call as src/ctrl/controller.c makes them in a two-point CONTACT
- * step: sc_kin_fk, sc_kin_jacobian, sc_wrench_to_parent, sc_force_identify,
- * sc_two_point_compute, sc_general_compute (force-controlled twists),
- * sc_motion_global, sc_motion_project, sc_kin_dls.
+ * step: sc_kin_prepared_fk_jacobian (arm prepared once, sc_kin_prepare),
+ * sc_wrench_to_parent, sc_force_identify, sc_general_normal_twists
+ * (force-controlled twists), sc_two_point_compute, the motion twist J2 *
+ * rates (in span(J2) by construction, not projected), sc_kin_dls_factor and
+ * two sc_kin_dls_solve (the solve and its refinement step).
  */
 #include <stdlib.h>
 #include <string.h>
@@ -19,6 +21,7 @@
 
 struct bp_ours {
     sc_arm arm;
+    sc_kin_arm kin;
     sc_frame sensor_flange;
     sc_real tool_point_flange[3], vertex_flange[2][3], com_flange[3];
     sc_real radius, mass, gravity, ft_sign, length, gain, vmax;
@@ -65,6 +68,10 @@ bp_ours *bp_ours_create(const bp_config *cfg)
     o->lim.speed_max_m_s = cfg->speed_max;
     o->lim.rate_max_rad_s = cfg->rate_max;
     o->lim.joint_speed_scale = cfg->joint_speed_scale;
+    if (sc_kin_prepare(&o->arm, &o->kin) != SC_OK) {
+        free(o);
+        return NULL;
+    }
     return o;
 }
 
@@ -120,16 +127,14 @@ int bp_ours_pipeline(const bp_ours *o, const bp_input *in, bp_output *out)
     sc_basis jac, g;
     sc_contact cs[2];
     sc_two_point two;
-    sc_general gen;
+    sc_basis nt;
     sc_metric metric;
-    sc_real f_base[3], com_base[3], rel[3], com_s[3], g_s[6], w_s[6], tm[6];
+    sc_kin_dls_factored fac;
+    sc_real f_base[3], com_base[3], rel[3], com_s[3], g_s[6], w_s[6], res[6], dq[6], jscale = 1.0;
     sc_status st;
     unsigned i, k;
     memset(out, 0, sizeof *out);
-    st = sc_kin_fk(&o->arm, in->q, &flange, NULL);
-    if (st == SC_OK) {
-        st = sc_kin_jacobian(&o->arm, in->q, &jac);
-    }
+    st = sc_kin_prepared_fk_jacobian(&o->kin, in->q, &flange, &jac);
     if (st != SC_OK) {
         return out->status = (int)st;
     }
@@ -171,34 +176,59 @@ int bp_ours_pipeline(const bp_ours *o, const bp_input *in, bp_output *out)
     st = sc_force_identify(&g, &metric, out->wrench_env, out->lambda, &out->residual);
     /* the contact model, the force-controlled twists */
     if (st == SC_OK) {
-        st = sc_general_compute(cs, 2u, &metric, &gen);
+        st = sc_general_normal_twists(cs, 2u, &metric, &nt);
     }
     if (st == SC_OK) {
         st = sc_two_point_compute(cs, &two);
     }
-    /* motion part, projected; force loop */
-    if (st == SC_OK) {
-        st = sc_motion_global(&two.twist, o->rates, tm);
-    }
-    if (st == SC_OK) {
-        st = sc_motion_project(&two.twist, &metric, tm, out->twist_motion, out->rate);
-    }
     if (st != SC_OK) {
         return out->status = (int)st;
     }
+    /* motion part J2 * rates (in span(J2): no projection); force loop */
     for (i = 0; i < 4u; ++i) {
         memcpy(out->basis[i], two.twist.col[i], sizeof out->basis[i]);
+        out->rate[i] = o->rates[i];
+        for (k = 0; k < 6u; ++k) {
+            out->twist_motion[k] += o->rates[i] * two.twist.col[i][k];
+        }
     }
     memcpy(out->twist_cmd, out->twist_motion, sizeof out->twist_cmd);
     for (k = 0; k < 2u; ++k) {
         sc_real coef = o->gain * (out->lambda[k] - in->force_sp[k]);
         ours_clamp(&coef, o->vmax);
-        memcpy(out->normal_twist[k], gen.normal_twist.col[k], sizeof out->normal_twist[k]);
+        memcpy(out->normal_twist[k], nt.col[k], sizeof out->normal_twist[k]);
         for (i = 0; i < 6u; ++i) {
-            out->twist_cmd[i] += coef * gen.normal_twist.col[k][i];
+            out->twist_cmd[i] += coef * nt.col[k][i];
         }
     }
-    st = sc_kin_dls(&o->arm, &jac, &metric, &o->lim, out->twist_cmd, out->qd_cmd, &out->scale);
+    /* DLS on one factorisation, then the refinement step on the residual
+     * (src/ctrl/controller.c, run_dls) */
+    st = sc_kin_dls_factor(&jac, &metric, o->lim.damping, &fac);
+    if (st == SC_OK) {
+        st = sc_kin_dls_solve(&fac, o->kin.qd_max_rad_s, &o->lim, out->twist_cmd, out->qd_cmd, &out->scale);
+    }
+    if (st == SC_OK && o->lim.damping > 0.0) {
+        for (k = 0; k < 6u; ++k) {
+            res[k] = out->scale * out->twist_cmd[k];
+            for (i = 0; i < 6u; ++i) {
+                res[k] -= jac.col[i][k] * out->qd_cmd[i];
+            }
+        }
+        st = sc_kin_dls_solve(&fac, o->kin.qd_max_rad_s, &o->lim, res, dq, NULL);
+    }
+    if (st == SC_OK && o->lim.damping > 0.0) {
+        for (i = 0; i < 6u; ++i) {
+            const sc_real cap = o->lim.joint_speed_scale * o->kin.qd_max_rad_s[i];
+            const sc_real a = (out->qd_cmd[i] + dq[i] < 0.0) ? -(out->qd_cmd[i] + dq[i]) : out->qd_cmd[i] + dq[i];
+            out->qd_cmd[i] += dq[i];
+            if (a * jscale > cap) {
+                jscale = cap / a;
+            }
+        }
+        for (i = 0; i < 6u; ++i) {
+            out->qd_cmd[i] *= jscale;
+        }
+    }
     for (i = 0; i < 3u; ++i) {
         for (k = 0; k < 3u; ++k) {
             out->flange_rot[i][k] = flange.rot[i][k];
@@ -215,16 +245,17 @@ int bp_ours_kinematics(const bp_ours *o, const double q[6], const double twist[6
     sc_metric metric;
     sc_status st;
     unsigned i, k;
-    st = sc_kin_fk(&o->arm, q, &flange, NULL);
-    if (st == SC_OK) {
-        st = sc_kin_jacobian(&o->arm, q, &jac);
-    }
+    sc_kin_dls_factored fac;
+    st = sc_kin_prepared_fk_jacobian(&o->kin, q, &flange, &jac);
     if (st != SC_OK) {
         return out->status = (int)st;
     }
     metric.length_m = o->length;
     ours_to_parent(&flange, o->tool_point_flange, metric.origin);
-    st = sc_kin_dls(&o->arm, &jac, &metric, &o->lim, twist, out->qd, &out->scale);
+    st = sc_kin_dls_factor(&jac, &metric, o->lim.damping, &fac);
+    if (st == SC_OK) {
+        st = sc_kin_dls_solve(&fac, o->kin.qd_max_rad_s, &o->lim, twist, out->qd, &out->scale);
+    }
     for (i = 0; i < 3u; ++i) {
         for (k = 0; k < 3u; ++k) {
             out->tool_rot[i][k] = flange.rot[i][k];

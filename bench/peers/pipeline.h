@@ -20,15 +20,20 @@
  *     geometry (docs/contact-models.md, seam.h, two_point.h);
  *  6. the force-controlled twists: for each contact the least-norm twist
  *     (metric) that moves it alone along its normal at 1 m/s;
- *  7. the motion part J2 * rates, projected on span(J2) in the metric;
- *  8. the commanded twist: projection + sum_k clamp(k_f (lambda_k -
+ *  7. the motion part J2 * rates (in span(J2) by construction; the
+ *     controller does not project it, and neither does any peer);
+ *  8. the commanded twist: motion part + sum_k clamp(k_f (lambda_k -
  *     f_set_k)) * normal twist k;
  *  9. damped least squares in metric coordinates about the tool point,
  *     with the Cartesian limits (scaling the twist as a whole) and the joint
- *     speed limits (scaling the result as a whole).
+ *     speed limits (scaling the result as a whole), then one refinement
+ *     step: the residual twist solved again on the same factorisation,
+ *     added, and the joint limits applied again (src/ctrl/controller.c,
+ *     run_dls). The kinematics-only variants do not refine (KDL cannot).
  * The controller does more per step (supervision, filters, normal
- * tracking, distances, the acceleration limit, the wire's rounding, three
- * encodes): bench/controller_step.c times the whole step.
+ * tracking, the friction-aware force directions, the acceleration limit,
+ * the wire's rounding, the encodes): bench/controller_step.c times the
+ * whole step.
  */
 #ifndef SEAMCTL_BENCH_PEERS_PIPELINE_H
 #define SEAMCTL_BENCH_PEERS_PIPELINE_H
@@ -73,7 +78,7 @@ typedef struct {
     double lambda[2], residual;  /* N */
     double basis[4][6];          /* J2, columns Roll Pitch Yaw Slide, base frame */
     double normal_twist[2][6];   /* force-controlled twists, base frame */
-    double twist_motion[6];      /* projected motion twist */
+    double twist_motion[6];      /* motion twist J2 * rates */
     double rate[4];              /* its coordinates in J2 */
     double twist_cmd[6];         /* commanded twist */
     double qd_cmd[6];            /* joint velocities (rad/s) */

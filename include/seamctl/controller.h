@@ -94,6 +94,7 @@
 #include "seamctl/kinematics.h"
 #include "seamctl/kvconf.h"
 #include "seamctl/linalg.h"
+#include "seamctl/motion.h"
 #include "seamctl/port.h"
 #include "seamctl/protocol.h"
 #include "seamctl/three_point.h"
@@ -105,7 +106,11 @@
 #define SC_CTRL_MAX_VERTICES 8u
 /** Largest number of frames one step returns (JOINT_CMD, CTRL_STATUS, CTRL_MODEL). */
 #define SC_CTRL_MAX_TX 3u
-/** Cycles between two periodic CTRL_STATUS / CTRL_MODEL frames. */
+/** Cycles between two periodic CTRL_STATUS frames, and between two
+ * CTRL_MODEL frames. CTRL_STATUS goes out on the steps with
+ * (cycle - 1) % SC_CTRL_REPORT_CYCLES == 0 (and on any state or fault
+ * change), CTRL_MODEL on those with (cycle - 1) % SC_CTRL_REPORT_CYCLES ==
+ * SC_CTRL_REPORT_CYCLES / 2, so no step encodes both periodically. */
 #define SC_CTRL_REPORT_CYCLES 10u
 /** Error-frame class bit of a bus-off (Linux CAN_ERR_BUSOFF), in sc_can_frame::id of an error frame. */
 #define SC_CTRL_CAN_ERR_BUSOFF 0x40u
@@ -251,6 +256,8 @@ typedef struct {
     sc_real period_s;                    /**< p.period_us in seconds */
     sc_real tool_point_flange[3];        /**< the tool point used (params override or the tool's TCP) */
     sc_real cos_deviation;               /**< cos(p.normal_deviation_max_rad) */
+    sc_kin_arm kin;                      /**< the arm prepared once at init (checked, cos/sin of the DH alphas) */
+    sc_real dls_joint_scale;             /**< min over joints of p.joint_speed_max_radps / arm.qd_max_rad_s (<= 1) */
     const char *bad_field;               /**< name of the invalid key after a failed init, else NULL */
     int initialised;                     /**< 1 after a successful init */
 
@@ -317,14 +324,23 @@ typedef struct {
     uint32_t exec_ns;                    /**< last reported execution time */
     sc_ctrl_diag diag;                   /**< diagnostics of the last step */
 
-    /* scratch of one step (kept here, not on the stack: ~5 KiB) */
+    /* scratch of one step (kept here, not on the stack: 6796 B in float, 13 168 B in double) */
     sc_general work_force;               /**< general model of the force-controlled slots */
-    sc_general work_made;                /**< general model of the made slots */
-    sc_two_point work_two;               /**< two-point model */
-    sc_three_point work_three;           /**< three-point model */
+    /** A cycle builds either the general model of the made slots (a slot
+     *  lost or not yet made) or the full task's contact model, never both:
+     *  they share their storage. */
+    union {
+        sc_general made;                 /**< general model of the made slots */
+        struct {
+            sc_two_point two;            /**< two-point model */
+            sc_three_point three;        /**< three-point model */
+        } full;                          /**< the full task's contact model */
+    } work_model;
     sc_basis work_jac;                   /**< Jacobian */
     sc_basis work_basis;                 /**< active motion basis */
     sc_qr work_qr;                       /**< distance-rate solve */
+    sc_kin_dls_factored work_dls;        /**< the DLS factorisation, shared by its solve and the refinement */
+    sc_motion_local_scratch work_local;  /**< local motion specification (LOCAL mode), off the step's stack */
 } sc_ctrl;
 
 /** What one step sends. */

@@ -59,6 +59,23 @@ sc_status sc_metric_check(const sc_metric *metric);
 sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *metric, sc_general *out);
 
 /**
+ * The force-controlled twists of sc_general_compute() alone: column i of
+ * `normal_twist` (n = k, base frame of the contacts) is the least-norm twist
+ * in `metric` that moves contact i alone along +e_i at 1 m/s, the same
+ * numbers, bit for bit, as sc_general_compute()'s `normal_twist`. For a
+ * caller that needs neither the twist space basis nor G (e.g. a controller
+ * whose motion basis comes from the two- or three-point model). `metric` is
+ * required (no default).
+ * @retval SC_ERR_NULL_ARG, SC_ERR_BAD_COUNT, SC_ERR_NONFINITE_INPUT, SC_ERR_RANGE,
+ *         SC_ERR_ZERO_NORMAL, SC_ERR_NONUNIT_NORMAL, SC_ERR_BAD_PARAM (metric),
+ *         SC_ERR_DEPENDENT_CONTACTS, SC_ERR_NONFINITE_RESULT
+ * On failure *normal_twist is cleared (n = 0). Cost: one 6 x k QR and k
+ * transposed solves (~40 k^2 + 60 k flops, k <= 5); k = 0 gives n = 0.
+ */
+sc_status sc_general_normal_twists(const sc_contact *c, unsigned k, const sc_metric *metric,
+                                   sc_basis *normal_twist);
+
+/**
  * Numerical rank of a basis in the metric (relative tolerance SC_TOL_RANK).
  * `metric` may be NULL (length 1 m about the input-frame origin).
  * @retval SC_ERR_NULL_ARG, SC_ERR_BAD_COUNT (n > 6), SC_ERR_NONFINITE_INPUT

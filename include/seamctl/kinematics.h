@@ -99,4 +99,81 @@ sc_status sc_kin_dls(const sc_arm *arm, const sc_basis *jac, const sc_metric *me
                      const sc_ik_limits *limits, const sc_real twist[6], sc_real qdot[SC_ARM_JOINTS],
                      sc_real *scale_out);
 
+/**
+ * An arm prepared for the per-cycle kinematics (sc_kin_prepare()): the DH
+ * parameters with cos and sin of every constant link twist alpha_i taken
+ * once, and the joint speed limits. A controller prepares its arm once at
+ * start and then runs sc_kin_prepared_fk_jacobian() and the factored DLS
+ * (sc_kin_dls_factor(), sc_kin_dls_solve()) every cycle without
+ * re-checking the arm or re-evaluating the constant trigonometry.
+ */
+typedef struct {
+    sc_real a_m[SC_ARM_JOINTS];          /**< DH link length a_i (m) */
+    sc_real d_m[SC_ARM_JOINTS];          /**< DH link offset d_i (m) */
+    sc_real offset_rad[SC_ARM_JOINTS];   /**< joint zero offset (rad) */
+    sc_real cos_alpha[SC_ARM_JOINTS];    /**< cos(alpha_i) */
+    sc_real sin_alpha[SC_ARM_JOINTS];    /**< sin(alpha_i) */
+    sc_real qd_max_rad_s[SC_ARM_JOINTS]; /**< joint speed limit (rad/s), > 0 */
+} sc_kin_arm;
+
+/**
+ * Prepare `arm` for the per-cycle kinematics: sc_arm_check() once, then the
+ * constants of ::sc_kin_arm. On failure *out is zeroed.
+ * @retval SC_OK, SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT, SC_ERR_BAD_PARAM
+ * Cost: sc_arm_check() and 6 sin/cos pairs (once, at start).
+ */
+sc_status sc_kin_prepare(const sc_arm *arm, sc_kin_arm *out);
+
+/**
+ * sc_kin_fk_jacobian() on a prepared arm: the flange pose (frame 6, base
+ * frame) and the geometric Jacobian (jac->n = 6, columns `[z_i; o_i x z_i]`,
+ * base frame) from one forward-kinematics pass, with the same results as
+ * sc_kin_fk_jacobian() on the arm `k` was prepared from. The arm is not
+ * re-checked (sc_kin_prepare() did that).
+ * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT (q),
+ *         SC_ERR_NONFINITE_RESULT. On failure both outputs are zeroed.
+ * Cost: 6 sin/cos pairs of the joint angles, ~330 flops, no loop beyond the
+ * six joints.
+ */
+sc_status sc_kin_prepared_fk_jacobian(const sc_kin_arm *k, const sc_real q[SC_ARM_JOINTS], sc_frame *flange,
+                                      sc_basis *jac);
+
+/**
+ * A factored damped least-squares system (sc_kin_dls_factor()): the
+ * Jacobian in metric coordinates and the Cholesky factor of its damped
+ * normal matrix, so that several twists can be solved on one Jacobian at the
+ * cost of two triangular substitutions each (e.g. a refinement step).
+ */
+typedef struct {
+    sc_metric metric;                 /**< metric of the factorisation */
+    sc_real js[SC_ARM_JOINTS][6];     /**< js[i]: Jacobian column i in metric coordinates */
+    sc_real l[6][6];                  /**< lower Cholesky factor of Js Js^T + lambda^2 I (row-major) */
+} sc_kin_dls_factored;
+
+/**
+ * Factor the damped normal matrix `Js Js^T + damping^2 I` of `jac` (6
+ * columns, base frame) in the metric `metric`, as sc_kin_dls() does.
+ * @retval SC_ERR_NULL_ARG, SC_ERR_BAD_COUNT (jac->n != 6), SC_ERR_BAD_PARAM
+ *         (metric, damping < 0), SC_ERR_NONFINITE_INPUT (jac),
+ *         SC_ERR_SINGULAR (not positive definite: damping 0 at a singularity)
+ * On failure *out is zeroed. Cost: ~290 flops and 6 square roots.
+ */
+sc_status sc_kin_dls_factor(const sc_basis *jac, const sc_metric *metric, sc_real damping,
+                            sc_kin_dls_factored *out);
+
+/**
+ * Solve one twist on a factored system, exactly as sc_kin_dls() does after
+ * its factorisation: the twist (base frame) clamped to the Cartesian limits
+ * as a whole, `qdot = Js^T (Js Js^T + lambda^2 I)^-1 ts`, then scaled as a
+ * whole so that no joint exceeds `limits->joint_speed_scale *
+ * qd_max_rad_s[i]`. `limits->damping` is not used (it is in the factor).
+ * `scale_out` (may be NULL) receives the overall factor (1 = unlimited).
+ * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT (twist), SC_ERR_BAD_PARAM
+ *         (limits), SC_ERR_NONFINITE_RESULT
+ * On failure qdot is zeroed. Cost: ~190 flops, one division per joint limit hit.
+ */
+sc_status sc_kin_dls_solve(const sc_kin_dls_factored *f, const sc_real qd_max_rad_s[SC_ARM_JOINTS],
+                           const sc_ik_limits *limits, const sc_real twist[6], sc_real qdot[SC_ARM_JOINTS],
+                           sc_real *scale_out);
+
 #endif /* SEAMCTL_KINEMATICS_H */

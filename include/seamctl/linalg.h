@@ -89,4 +89,24 @@ void sc_qr_solve_transposed(const sc_qr *qr, const sc_real y[], sc_real x[6], sc
  */
 sc_status sc_chol_solve(unsigned n, sc_real a[6][6], const sc_real b[6], sc_real x[6]);
 
+/**
+ * The factorisation of sc_chol_solve() alone: the lower triangular `l` with
+ * `A = l l^T` for a symmetric positive definite n x n matrix A (n <= 6,
+ * row-major, only the lower triangle of `a` is read; entries of `l` above
+ * the diagonal and beyond n are left untouched).
+ * @retval SC_ERR_BAD_COUNT n not 1..6
+ * @retval SC_ERR_SINGULAR  a pivot is not positive (A not positive definite)
+ * Cost: n^3/6 flops, n square roots.
+ */
+sc_status sc_chol_factor(unsigned n, const sc_real a[6][6], sc_real l[6][6]);
+
+/**
+ * Solve `l l^T x = b` with the factor of sc_chol_factor() by forward and back
+ * substitution (x has 6 entries; those beyond n are zeroed). The result is
+ * the same, bit for bit, as sc_chol_solve() on the matrix that was factored.
+ * Cost: 2 n^2 flops. Cannot fail on a factor that sc_chol_factor() accepted
+ * (n is taken as 6 when it is not 1..6).
+ */
+void sc_chol_subst(unsigned n, const sc_real l[6][6], const sc_real b[6], sc_real x[6]);
+
 #endif /* SEAMCTL_LINALG_H */

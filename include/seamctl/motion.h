@@ -14,6 +14,7 @@
 #define SEAMCTL_MOTION_H
 
 #include "seamctl/core.h"
+#include "seamctl/linalg.h"
 #include "seamctl/three_point.h"
 
 /**
@@ -67,6 +68,30 @@ typedef struct {
  */
 sc_status sc_motion_local(const sc_basis *basis, const sc_local_spec *spec, const sc_metric *metric,
                           sc_real twist[6], sc_real qdot[]);
+
+/** Largest number of local set-points: six components per contact. */
+#define SC_MOTION_MAX_SETPOINTS (6u * SC_MAX_CONTACTS)
+
+/**
+ * Scratch of sc_motion_local_work(): two QR factorisations (the basis's,
+ * and one shared by the rank test of the set-points and the least-norm
+ * solve) and the set-point rows. Caller-owned, so that a controller keeps
+ * it out of its step's stack (sizeof: 2 sc_qr + 30 x 6 reals, about 2.9 KiB
+ * in float, 5.8 KiB in double). Its contents between calls mean nothing.
+ */
+typedef struct {
+    sc_qr qr_basis;                               /**< QR of the basis, metric coordinates */
+    sc_qr qr_s;                                   /**< QR of the set-point rows, then of (S B)^T */
+    sc_real rows[SC_MOTION_MAX_SETPOINTS][6];     /**< set-point covectors, then (S B)^T */
+} sc_motion_local_scratch;
+
+/**
+ * sc_motion_local() with caller-owned scratch: the same results, statuses
+ * and cost, with a stack frame of about 300 bytes instead of the scratch.
+ * `work` must not be NULL (SC_ERR_NULL_ARG).
+ */
+sc_status sc_motion_local_work(const sc_basis *basis, const sc_local_spec *spec, const sc_metric *metric,
+                               sc_motion_local_scratch *work, sc_real twist[6], sc_real qdot[]);
 
 /**
  * Projection of a desired twist on the span of `basis`, orthogonal in the

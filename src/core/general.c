@@ -68,10 +68,83 @@ void sc_covector_to_metric(const sc_metric *m, const sc_real row[6], sc_real rs[
     sc_v3_copy(row + 3, rs + 3);
 }
 
+/* The k constraint rows [p x e; e] of contacts c (checked) as covectors in
+ * metric coordinates, and their QR; the wrench columns too if `wrench` is
+ * not NULL. Fails with SC_ERR_NONFINITE_RESULT or SC_ERR_DEPENDENT_CONTACTS. */
+static sc_status constraint_qr(const sc_contact *c, unsigned k, const sc_metric *metric, sc_basis *wrench,
+                               sc_qr *qr)
+{
+    sc_real a[SC_MAX_CONTACTS][6];
+    unsigned i;
+    for (i = 0; i < k; ++i) {
+        sc_real row[6];
+        /* constraint row [p x e; e]: row . t = e . (v + w x p) */
+        sc_v3_cross(c[i].point, c[i].normal, row);
+        sc_v3_copy(c[i].normal, row + 3);
+        if (wrench != 0) {
+            sc_v3_copy(c[i].normal, wrench->col[i]);
+            sc_v3_copy(row, wrench->col[i] + 3);
+        }
+        sc_covector_to_metric(metric, row, a[i]);
+    }
+    if (!sc_all_finite(&a[0][0], 6u * k)) {
+        return SC_ERR_NONFINITE_RESULT;
+    }
+    (void)sc_qr_factor(6u, k, a, qr);
+    return (qr->rank < k) ? SC_ERR_DEPENDENT_CONTACTS : SC_OK;
+}
+
+/* Column i of the force-controlled twists from the constraint QR. */
+static void normal_twist_column(const sc_qr *qr, const sc_metric *metric, unsigned i, sc_real out[6])
+{
+    sc_real y[SC_MAX_CONTACTS] = {SC_ZERO, SC_ZERO, SC_ZERO, SC_ZERO, SC_ZERO};
+    sc_real x[6];
+    y[i] = SC_ONE;
+    sc_qr_solve_transposed(qr, y, x, 0);
+    sc_twist_from_metric(metric, x, out);
+}
+
+sc_status sc_general_normal_twists(const sc_contact *c, unsigned k, const sc_metric *metric,
+                                   sc_basis *normal_twist)
+{
+    sc_qr qr;
+    unsigned i;
+    sc_status st;
+    if (normal_twist == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    sc_basis_clear(normal_twist);
+    if (metric == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    if (k > SC_MAX_CONTACTS) {
+        return SC_ERR_BAD_COUNT;
+    }
+    st = sc_contacts_check(c, k);
+    if (st == SC_OK) {
+        st = sc_metric_check(metric);
+    }
+    if (st != SC_OK || k == 0u) {
+        return st;
+    }
+    st = constraint_qr(c, k, metric, 0, &qr);
+    if (st != SC_OK) {
+        return st;
+    }
+    for (i = 0; i < k; ++i) {
+        normal_twist_column(&qr, metric, i, normal_twist->col[i]);
+    }
+    normal_twist->n = k;
+    if (!sc_basis_finite(normal_twist)) {
+        sc_basis_clear(normal_twist);
+        return SC_ERR_NONFINITE_RESULT;
+    }
+    return SC_OK;
+}
+
 sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *metric, sc_general *out)
 {
     static const sc_general zero_model;
-    sc_real a[SC_MAX_CONTACTS][6];
     sc_qr qr;
     unsigned i, j;
     sc_status st;
@@ -101,13 +174,7 @@ sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *m
     out->wrench.n = k;
     out->normal_twist.n = k;
     for (i = 0; i < k; ++i) {
-        sc_real row[6];
         out->contact[i] = c[i];
-        screw_line(c[i].point, c[i].normal, out->wrench.col[i]);
-        /* constraint row [p x e; e]: row . t = e . (v + w x p) */
-        sc_v3_copy(out->wrench.col[i] + 3, row);
-        sc_v3_copy(c[i].normal, row + 3);
-        sc_covector_to_metric(&out->metric, row, a[i]);
     }
     if (k == 0u) {
         for (j = 0; j < 6u; ++j) {
@@ -116,14 +183,10 @@ sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *m
             sc_twist_from_metric(&out->metric, e, out->twist.col[j]);
         }
     } else {
-        if (!sc_all_finite(&a[0][0], 6u * k)) {
+        st = constraint_qr(c, k, &out->metric, &out->wrench, &qr);
+        if (st != SC_OK) {
             *out = zero_model;
-            return SC_ERR_NONFINITE_RESULT;
-        }
-        (void)sc_qr_factor(6u, k, a, &qr);
-        if (qr.rank < k) {
-            *out = zero_model;
-            return SC_ERR_DEPENDENT_CONTACTS;
+            return st;
         }
         for (j = k; j < 6u; ++j) {
             sc_real q[6];
@@ -131,11 +194,7 @@ sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *m
             sc_twist_from_metric(&out->metric, q, out->twist.col[j - k]);
         }
         for (i = 0; i < k; ++i) {
-            sc_real y[SC_MAX_CONTACTS] = {SC_ZERO, SC_ZERO, SC_ZERO, SC_ZERO, SC_ZERO};
-            sc_real x[6];
-            y[i] = SC_ONE;
-            sc_qr_solve_transposed(&qr, y, x, 0);
-            sc_twist_from_metric(&out->metric, x, out->normal_twist.col[i]);
+            normal_twist_column(&qr, &out->metric, i, out->normal_twist.col[i]);
         }
     }
     if (!sc_basis_finite(&out->twist) || !sc_basis_finite(&out->wrench) ||

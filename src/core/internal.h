@@ -84,6 +84,14 @@ static inline void screw_line(const sc_real point[3], const sc_real dir[3], sc_r
 /* Finite check of n consecutive reals. */
 int sc_all_finite(const sc_real *x, unsigned n);
 
+/* sin and cos of x (rad). Float builds: Cody-Waite reduction to
+ * |r| <= pi/4 and Taylor polynomials, absolute error below 1e-7 for
+ * |x| <= 1024 (newlib's sinf/cosf: 3.3e-8; tests/unit/test_kinematics.c
+ * checks it through the forward kinematics), ~40 flops, no libm call;
+ * larger or non-finite x go to sinf/cosf. Double builds: libm's sin and cos
+ * (one sincos call). Cannot fail. */
+void sc_sincos(sc_real x, sc_real *s, sc_real *c);
+
 /* Finite check of a struct made only of sc_real members (no padding). */
 #define SC_REAL_STRUCT_FINITE(ptr) \
     sc_all_finite((const sc_real *)(const void *)(ptr), (unsigned)(sizeof(*(ptr)) / (sizeof(sc_real))))

@@ -213,14 +213,9 @@ void sc_qr_solve_transposed(const sc_qr *qr, const sc_real y[], sc_real x[6], sc
     }
 }
 
-sc_status sc_chol_solve(unsigned n, sc_real a[6][6], const sc_real b[6], sc_real x[6])
+sc_status sc_chol_factor(unsigned n, const sc_real a[6][6], sc_real l[6][6])
 {
-    sc_real l[6][6];
-    sc_real y[6];
     unsigned i, j, k;
-    for (i = 0; i < 6u; ++i) {
-        x[i] = SC_ZERO;
-    }
     if (n < 1u || n > 6u) {
         return SC_ERR_BAD_COUNT;
     }
@@ -241,6 +236,19 @@ sc_status sc_chol_solve(unsigned n, sc_real a[6][6], const sc_real b[6], sc_real
             l[i][j] = s / l[j][j];
         }
     }
+    return SC_OK;
+}
+
+void sc_chol_subst(unsigned n, const sc_real l[6][6], const sc_real b[6], sc_real x[6])
+{
+    sc_real y[6];
+    unsigned i, k;
+    if (n < 1u || n > 6u) {
+        n = 6u;
+    }
+    for (i = 0; i < 6u; ++i) {
+        x[i] = SC_ZERO;
+    }
     for (i = 0; i < n; ++i) {
         sc_real s = b[i];
         for (k = 0; k < i; ++k) {
@@ -255,5 +263,20 @@ sc_status sc_chol_solve(unsigned n, sc_real a[6][6], const sc_real b[6], sc_real
         }
         x[i] = s / l[i][i];
     }
+}
+
+sc_status sc_chol_solve(unsigned n, sc_real a[6][6], const sc_real b[6], sc_real x[6])
+{
+    sc_real l[6][6];
+    sc_status st;
+    unsigned i;
+    for (i = 0; i < 6u; ++i) {
+        x[i] = SC_ZERO;
+    }
+    st = sc_chol_factor(n, (const sc_real(*)[6])a, l);
+    if (st != SC_OK) {
+        return st;
+    }
+    sc_chol_subst(n, (const sc_real(*)[6])l, b, x);
     return SC_OK;
 }

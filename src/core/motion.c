@@ -150,17 +150,19 @@ sc_status sc_motion_project(const sc_basis *basis, const sc_metric *metric, cons
     return finish(&m, &qr, n, ds, twist, qdot);
 }
 
-/* Maximum number of local set-points: six components per contact. */
-#define SC_MAX_SETPOINTS (6u * SC_MAX_CONTACTS)
-
 sc_status sc_motion_local(const sc_basis *basis, const sc_local_spec *spec, const sc_metric *metric,
                           sc_real twist[6], sc_real qdot[])
 {
+    sc_motion_local_scratch work;
+    return sc_motion_local_work(basis, spec, metric, &work, twist, qdot);
+}
+
+sc_status sc_motion_local_work(const sc_basis *basis, const sc_local_spec *spec, const sc_metric *metric,
+                               sc_motion_local_scratch *work, sc_real twist[6], sc_real qdot[])
+{
     sc_metric m;
-    sc_qr qr_basis, qr_s, qr_m;
-    sc_real rows[SC_MAX_SETPOINTS][6];  /* set-point covectors, metric coordinates */
-    sc_real mt[SC_MAX_SETPOINTS][6];    /* (S B)^T, n x nsp */
-    sc_real y[SC_MAX_SETPOINTS];
+    sc_real (*const rows)[6] = (work != 0) ? work->rows : 0; /* set-point covectors, metric coordinates */
+    sc_real y[SC_MOTION_MAX_SETPOINTS];
     sc_real b_cols[SC_MAX_DOF][6];
     sc_real z[6], ts[6], res, ynorm2 = SC_ZERO, rownorm_max = SC_ZERO;
     unsigned nsp = 0u, c, bit, r, col;
@@ -170,7 +172,7 @@ sc_status sc_motion_local(const sc_basis *basis, const sc_local_spec *spec, cons
     if (st != SC_OK) {
         return st;
     }
-    if (twist == 0 || spec == 0) {
+    if (twist == 0 || spec == 0 || work == 0) {
         return SC_ERR_NULL_ARG;
     }
     if (spec->n_contacts > SC_MAX_CONTACTS) {
@@ -224,19 +226,22 @@ sc_status sc_motion_local(const sc_basis *basis, const sc_local_spec *spec, cons
         return SC_ERR_NONFINITE_RESULT;
     }
     /* independent set-points: rank of S */
-    (void)sc_qr_factor(6u, nsp, rows, &qr_s);
-    if (qr_s.rank > n) {
+    (void)sc_qr_factor(6u, nsp, rows, &work->qr_s);
+    if (work->qr_s.rank > n) {
         return SC_ERR_OVERSPECIFIED;
     }
-    st = factor_basis(basis, &m, &qr_basis);
+    st = factor_basis(basis, &m, &work->qr_basis);
     if (st != SC_OK) {
         return st;
     }
     /* orthonormal basis B of the twist space (metric coordinates) */
     for (col = 0; col < n; ++col) {
-        (void)sc_qr_q_column(&qr_basis, col, b_cols[col]);
+        (void)sc_qr_q_column(&work->qr_basis, col, b_cols[col]);
     }
+    /* (S B)^T, n x nsp, row by row in place of S (each row of S is read only
+     * for its own row of (S B)^T) */
     for (r = 0; r < nsp; ++r) {
+        sc_real sb[6];
         for (col = 0; col < 6u; ++col) {
             sc_real s = SC_ZERO;
             unsigned i;
@@ -245,16 +250,19 @@ sc_status sc_motion_local(const sc_basis *basis, const sc_local_spec *spec, cons
                     s += rows[r][i] * b_cols[col][i];
                 }
             }
-            mt[r][col] = s;
+            sb[col] = s;
+        }
+        for (col = 0; col < 6u; ++col) {
+            rows[r][col] = sb[col];
         }
     }
     /* least-norm z with (S B) z = y. B is orthonormal, so a set-point row
      * that is (numerically) orthogonal to the twist space gives a column of
      * rounding noise; judge the rank against the size of the rows, not
      * against the largest surviving column. */
-    (void)sc_qr_factor(n, nsp, mt, &qr_m);
-    (void)sc_qr_set_rank(&qr_m, SC_TOL_RANK * rownorm_max);
-    sc_qr_solve_transposed(&qr_m, y, z, &res);
+    (void)sc_qr_factor(n, nsp, rows, &work->qr_s);
+    (void)sc_qr_set_rank(&work->qr_s, SC_TOL_RANK * rownorm_max);
+    sc_qr_solve_transposed(&work->qr_s, y, z, &res);
     if (!(res <= SC_TOL_CONSISTENT * SC_SQRT(ynorm2))) {
         return SC_ERR_CONTRADICTORY;
     }
@@ -264,7 +272,7 @@ sc_status sc_motion_local(const sc_basis *basis, const sc_local_spec *spec, cons
             ts[r] += b_cols[col][r] * z[col];
         }
     }
-    return finish(&m, &qr_basis, n, ts, twist, qdot);
+    return finish(&m, &work->qr_basis, n, ts, twist, qdot);
 }
 
 sc_status sc_motion_from_distance_rates(const sc_distances *dist, const sc_real ddot[], sc_real qdot[])

@@ -4,12 +4,19 @@
 
 int sc_all_finite(const sc_real *x, unsigned n)
 {
+    /* x * 0 is (+-)0 for a finite x and NaN for an infinity or a NaN, and a
+     * NaN survives the sum: one multiply-add per entry, no branch (IEEE
+     * arithmetic; the core is never built with -ffast-math) */
     unsigned i;
-    int ok = 1;
-    for (i = 0; i < n; ++i) {
-        ok &= SC_ISFINITE(x[i]) ? 1 : 0;
+    sc_real z0 = SC_ZERO, z1 = SC_ZERO;
+    for (i = 0; i + 1u < n; i += 2u) {
+        z0 += x[i] * SC_ZERO;
+        z1 += x[i + 1u] * SC_ZERO;
     }
-    return ok;
+    if (i < n) {
+        z0 += x[i] * SC_ZERO;
+    }
+    return (z0 + z1) == SC_ZERO;
 }
 
 void sc_zero(sc_real *x, unsigned n)
@@ -59,3 +66,60 @@ void sc_fill_rates(sc_real cov[][6], unsigned n, const sc_basis *basis, sc_dista
     }
 }
 
+
+#if SC_REAL_IS_FLOAT
+/* pi/2 = SC_PIO2_1 + SC_PIO2_2 + SC_PIO2_3 (Cody-Waite): the first two have
+ * at most 12 significant bits, so k * SC_PIO2_1 and k * SC_PIO2_2 are exact
+ * for |k| <= 2^11 and the reduction loses nothing to them */
+#define SC_PIO2_1 1.5703125f
+#define SC_PIO2_2 4.8375129699707031e-04f
+#define SC_PIO2_3 7.5497901264043321e-08f
+#define SC_TWO_OVER_PI 0.63661977236758134f
+/* beyond this |x| the reduction hands over to libm (never in the kinematics:
+ * joint angles are within +-2 pi plus the offset) */
+#define SC_SINCOS_REDUCE_MAX 1024.0f
+
+void sc_sincos(sc_real x, sc_real *s, sc_real *c)
+{
+    float k, r, r2, sr, cr;
+    int q;
+    if (!(fabsf(x) <= SC_SINCOS_REDUCE_MAX)) {
+        *s = sinf(x); /* NaN, infinities, huge angles */
+        *c = cosf(x);
+        return;
+    }
+    q = (int)(x * SC_TWO_OVER_PI + ((x >= 0.0f) ? 0.5f : -0.5f));
+    k = (float)q;
+    r = ((x - k * SC_PIO2_1) - k * SC_PIO2_2) - k * SC_PIO2_3; /* |r| <= pi/4 (+ rounding) */
+    r2 = r * r;
+    /* Taylor series to r^9 / r^10: the first omitted terms, r^11/11! and
+     * r^12/12! at r = pi/4, are below 2e-9, under a tenth of an ulp */
+    sr = r + r * r2 * (-1.6666667e-1f + r2 * (8.3333333e-3f + r2 * (-1.9841270e-4f + r2 * 2.7557319e-6f)));
+    cr = 1.0f - 0.5f * r2 +
+         r2 * r2 * (4.1666668e-2f + r2 * (-1.3888889e-3f + r2 * (2.4801587e-5f + r2 * -2.7557319e-7f)));
+    switch ((unsigned)q & 3u) {
+    case 0u:
+        *s = sr;
+        *c = cr;
+        break;
+    case 1u:
+        *s = cr;
+        *c = -sr;
+        break;
+    case 2u:
+        *s = -sr;
+        *c = -cr;
+        break;
+    default:
+        *s = -cr;
+        *c = sr;
+        break;
+    }
+}
+#else
+void sc_sincos(sc_real x, sc_real *s, sc_real *c)
+{
+    *s = sin(x); /* the compiler pairs them into one sincos call */
+    *c = cos(x);
+}
+#endif

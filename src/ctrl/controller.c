@@ -259,7 +259,7 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     if (arm == NULL || tool == NULL || params == NULL) {
         return SC_ERR_NULL_ARG;
     }
-    st = sc_arm_check(arm);
+    st = sc_kin_prepare(arm, &c->kin);
     if (st != SC_OK) {
         c->bad_field = "arm";
         return st;
@@ -295,6 +295,13 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     c->tool = *tool;
     c->p = *params;
     c->period_s = (sc_real)params->period_us * (sc_real)1e-6;
+    c->dls_joint_scale = CM_ONE;
+    for (i = 0; i < SC_ARM_JOINTS; ++i) {
+        const sc_real r = params->joint_speed_max_radps / arm->qd_max_rad_s[i];
+        if (r < c->dls_joint_scale) {
+            c->dls_joint_scale = r;
+        }
+    }
     c->cos_deviation = CM_COS(params->normal_deviation_max_rad);
     {
         /* first-order low-pass, bilinear-free form: alpha = w T / (1 + w T) */
@@ -747,7 +754,7 @@ static sc_status sense(sc_ctrl *c, sense_t *s)
     sc_status st;
     unsigned i, k;
     s->jac = &c->work_jac;
-    st = sc_kin_fk_jacobian(&c->arm, c->js.q_rad, &s->flange, &c->work_jac);
+    st = sc_kin_prepared_fk_jacobian(&c->kin, c->js.q_rad, &s->flange, &c->work_jac);
     if (st != SC_OK) {
         return st;
     }
@@ -1038,18 +1045,27 @@ typedef struct {
     unsigned force_slot[SC_CTRL_SLOTS];
 } models_t;
 
-static sc_status motion_part(sc_ctrl *c, const sense_t *s, models_t *m, sc_real t[6])
+/* The motion part of a full model: the twist t (base frame) and its
+ * coordinates `rates` in m->basis (m->basis->n entries; the rest zeroed).
+ * t is in span(m->basis) by construction (t = basis * rates), so it needs no
+ * projection. */
+static sc_status motion_part(sc_ctrl *c, const sense_t *s, models_t *m, sc_real t[6], sc_real rates[6])
 {
     const unsigned mode = c->motion_mode;
     sc_status st = SC_OK;
     unsigned k, j;
     cm_zero(t, 6u);
+    cm_zero(rates, 6u);
     if (mode == SC_MOTION_MODE_BASIS_RATES) {
-        sc_real qd[SC_MAX_DOF];
+        /* t = basis * rates: the basis is a model's finite output, the
+         * rates are decoded from TASK_MOTION's fixed-point signals (finite,
+         * bounded), and the commanded twist is checked before the DLS */
         for (k = 0; k < m->basis->n; ++k) {
-            qd[k] = (((unsigned)c->motion_mask[0][0] >> k) & 1u) ? c->motion_value[0][0][k] : CM_ZERO;
+            rates[k] = (((unsigned)c->motion_mask[0][0] >> k) & 1u) ? c->motion_value[0][0][k] : CM_ZERO;
+            for (j = 0; j < 6u; ++j) {
+                t[j] += rates[k] * m->basis->col[k][j];
+            }
         }
-        st = sc_motion_global(m->basis, qd, t);
     } else if (mode == SC_MOTION_MODE_LOCAL) {
         sc_local_spec spec;
         memset(&spec, 0, sizeof spec);
@@ -1063,7 +1079,7 @@ static sc_status motion_part(sc_ctrl *c, const sense_t *s, models_t *m, sc_real 
             }
         }
         if (spec.n_contacts > 0u) {
-            st = sc_motion_local(m->basis, &spec, &s->metric, t, NULL);
+            st = sc_motion_local_work(m->basis, &spec, &s->metric, &c->work_local, t, rates);
         }
     } else if (mode == SC_MOTION_MODE_DISTANCES && (m->kind == 2 || m->kind == 3)) {
         sc_distances d;
@@ -1104,8 +1120,29 @@ static sc_status motion_part(sc_ctrl *c, const sense_t *s, models_t *m, sc_real 
         if (st == SC_OK) {
             st = sc_motion_global(m->basis, qd6, t);
         }
+        if (st == SC_OK) {
+            for (k = 0; k < m->basis->n; ++k) {
+                rates[k] = qd6[k];
+            }
+        }
+    }
+    if (st != SC_OK) {
+        cm_zero(rates, 6u);
     }
     return st;
+}
+
+/* d1 of the two-point distances (two_point.h, SC_DIST_D1): the signed
+ * distance of contact 1 from the seam, e2 . (p1 - p2) / sin(sigma), as
+ * sc_two_point_distances() computes it, without the other three distances
+ * and their rates (only CTRL_MODEL reports it). The model is the output of
+ * a successful sc_two_point_compute(), so sin(sigma) > SC_TOL_SIN and the
+ * result is finite. Cost: ~10 flops. */
+static sc_real signed_d1(const sc_two_point *two)
+{
+    sc_real d[3];
+    sc_v3_sub(two->contact[0].point, two->contact[1].point, d);
+    return sc_v3_dot(two->contact[1].normal, d) * (CM_ONE / two->seam.sin_sigma);
 }
 
 /* Build the models and the twist of APPROACH / CONTACT. Returns 0 on a fault. */
@@ -1116,11 +1153,11 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
     unsigned n_f = 0, n_m = 0, k, j;
     int full;
     sc_status st;
-    sc_real tm[6], tp[6], x_hint[3];
+    sc_real tm[6], tp[6], rates[6], x_hint[3];
     memset(&m, 0, sizeof m);
     m.basis = &c->work_basis;
-    m.two = &c->work_two;
-    m.three = &c->work_three;
+    m.two = &c->work_model.full.two;
+    m.three = &c->work_model.full.three;
     m.force_model = &c->work_force;
     memset(m.basis, 0, sizeof *m.basis);
     build_contacts(c, s, all);
@@ -1144,7 +1181,14 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
         }
     }
     full = (c->state == SC_CTRL_STATE_CONTACT && n_m == c->n_slots);
-    st = sc_general_compute(fc, n_f, &s->metric, m.force_model);
+    /* the force-controlled twists; with the full model the motion basis
+     * comes from the contact model below, so the general model's twist
+     * space is not needed */
+    if (full) {
+        st = sc_general_normal_twists(fc, n_f, &s->metric, &m.force_model->normal_twist);
+    } else {
+        st = sc_general_compute(fc, n_f, &s->metric, m.force_model);
+    }
     x_hint[0] = s->flange.rot[0][0];
     x_hint[1] = s->flange.rot[1][0];
     x_hint[2] = s->flange.rot[2][0];
@@ -1196,8 +1240,8 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
         if (n_m == n_f) {
             *m.basis = m.force_model->twist;
         } else {
-            st = sc_general_compute(mc, n_m, &s->metric, &c->work_made);
-            *m.basis = c->work_made.twist;
+            st = sc_general_compute(mc, n_m, &s->metric, &c->work_model.made);
+            *m.basis = c->work_model.made.twist;
         }
     }
     if (!full) {
@@ -1207,14 +1251,24 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
         latch(c, SC_CTRL_FAULT_GEOMETRY, st);
         return 0;
     }
-    /* motion part */
+    /* motion part: in APPROACH the approach twist projected on the twist
+     * space of the made contacts; with the full model a twist that is in
+     * span(basis) by construction (no projection); otherwise (CONTACT with a
+     * slot lost) none */
     cm_zero(tm, 6u);
+    cm_zero(tp, 6u);
+    cm_zero(rates, 6u);
     if (c->state == SC_CTRL_STATE_APPROACH) {
         for (k = 0; k < 3u; ++k) {
             tm[3u + k] = c->approach_speed * c->approach_dir[k];
         }
+        st = sc_motion_project(m.basis, &s->metric, tm, tp, rates);
+        if (st != SC_OK) {
+            latch(c, SC_CTRL_FAULT_GEOMETRY, st);
+            return 0;
+        }
     } else if (full) {
-        st = motion_part(c, s, &m, tm);
+        st = motion_part(c, s, &m, tp, rates);
         if (st == SC_ERR_OVERSPECIFIED || st == SC_ERR_CONTRADICTORY) {
             latch(c, SC_CTRL_FAULT_COMMAND, st);
             return 0;
@@ -1223,20 +1277,18 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
             latch(c, SC_CTRL_FAULT_GEOMETRY, st);
             return 0;
         }
-        if (m.kind == 2 || m.kind == 3) {
+        if (m.kind == 2) {
+            c->diag.d1_m = signed_d1(m.two);
+            c->diag.d2_m = m.two->seam.d2_m;
+        } else if (m.kind == 3) {
             sc_distances d;
-            if (((m.kind == 2) ? sc_two_point_distances(m.two, s->tool_point, c->seam_ref, &d)
-                               : sc_three_point_distances(m.three, &d)) == SC_OK) {
+            if (sc_three_point_distances(m.three, &d) == SC_OK) {
                 c->diag.d1_m = d.value[0];
-                c->diag.d2_m = (m.kind == 2) ? m.two->seam.d2_m : d.value[1];
+                c->diag.d2_m = d.value[1];
             }
         }
     }
-    st = sc_motion_project(m.basis, &s->metric, tm, tp, c->diag.rate);
-    if (st != SC_OK) {
-        latch(c, SC_CTRL_FAULT_GEOMETRY, st);
-        return 0;
-    }
+    cm_copy6(rates, c->diag.rate);
     c->diag.basis_n = m.basis->n;
     cm_copy6(tp, c->diag.twist_motion_base);
     cm_copy6(tp, twist);
@@ -1264,23 +1316,24 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
     return 1;
 }
 
+/* Damped least squares of the commanded twist with one refinement step,
+ * on one factorisation of the damped normal matrix (c->work_dls). Cost: one
+ * sc_kin_dls_factor() and two sc_kin_dls_solve(). */
 static sc_status run_dls(sc_ctrl *c, const sense_t *s, const sc_real twist[6], sc_real speed_lim, sc_real qd[6])
 {
     sc_ik_limits lim;
-    sc_real scale = CM_ONE, applied = CM_ONE, jscale = CM_ONE, cap, res[6], dq[6];
+    const sc_real scale = c->dls_joint_scale;
+    sc_real applied = CM_ONE, jscale = CM_ONE, cap, res[6], dq[6];
     sc_status st;
     unsigned i, k;
-    for (i = 0; i < SC_ARM_JOINTS; ++i) {
-        const sc_real r = c->p.joint_speed_max_radps / c->arm.qd_max_rad_s[i];
-        if (r < scale) {
-            scale = r;
-        }
-    }
     lim.damping = c->p.dls_damping;
     lim.speed_max_m_s = speed_lim;
     lim.rate_max_rad_s = c->p.rate_max_radps;
     lim.joint_speed_scale = scale;
-    st = sc_kin_dls(&c->arm, s->jac, &s->metric, &lim, twist, qd, &applied);
+    st = sc_kin_dls_factor(s->jac, &s->metric, lim.damping, &c->work_dls);
+    if (st == SC_OK) {
+        st = sc_kin_dls_solve(&c->work_dls, c->kin.qd_max_rad_s, &lim, twist, qd, &applied);
+    }
     if (st != SC_OK || !(c->p.dls_damping > CM_ZERO)) {
         return st;
     }
@@ -1290,20 +1343,21 @@ static sc_status run_dls(sc_ctrl *c, const sense_t *s, const sc_real twist[6], s
      * singularity a small, steady error that integrates into a drift (a
      * rotation while sliding with roll, pitch and yaw held). Solving again
      * for what the first solution misses leaves only its square; near a
-     * singularity the second solve is damped like the first. */
+     * singularity the second solve is damped like the first. It reuses the
+     * first solve's factorisation (same Jacobian, metric and damping). */
     for (k = 0; k < 6u; ++k) {
         res[k] = applied * twist[k];
         for (i = 0; i < SC_ARM_JOINTS; ++i) {
             res[k] -= s->jac->col[i][k] * qd[i];
         }
     }
-    st = sc_kin_dls(&c->arm, s->jac, &s->metric, &lim, res, dq, NULL);
+    st = sc_kin_dls_solve(&c->work_dls, c->kin.qd_max_rad_s, &lim, res, dq, NULL);
     if (st != SC_OK) {
         return st;
     }
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
         qd[i] += dq[i];
-        cap = scale * c->arm.qd_max_rad_s[i]; /* the first solve's joint cap */
+        cap = scale * c->kin.qd_max_rad_s[i]; /* the first solve's joint cap */
         if (CM_FABS(qd[i]) * jscale > cap) {
             jscale = cap / CM_FABS(qd[i]);
         }
@@ -1631,12 +1685,16 @@ static uint16_t sat16(uint32_t x)
     return (x > 65535u) ? (uint16_t)65535u : (uint16_t)x;
 }
 
-static unsigned encode_reports(sc_ctrl *c, sc_ctrl_out *out, int periodic)
+/* The report frames of one step: CTRL_STATUS when `status_due` (its 100 Hz
+ * slot) or when the state or fault changed, CTRL_MODEL when `model_due`.
+ * The two slots are half a report period apart (docs/controller.md,
+ * "Report schedule"), so no cycle encodes both periodically. */
+static unsigned encode_reports(sc_ctrl *c, sc_ctrl_out *out, int status_due, int model_due)
 {
     const sc_ctrl_diag *d = &c->diag;
     unsigned k, n = 0;
     const int changed = !c->reported_once || c->reported_state != c->state || c->reported_fault != c->fault;
-    if (periodic || changed) {
+    if (status_due || changed) {
         sc_proto_ctrl_status m;
         uint64_t rx = (uint64_t)c->crc_errors + c->counter_errors + c->range_errors;
         memset(&m, 0, sizeof m);
@@ -1663,7 +1721,7 @@ static unsigned encode_reports(sc_ctrl *c, sc_ctrl_out *out, int periodic)
             c->reported_fault = c->fault;
         }
     }
-    if (periodic) {
+    if (model_due) {
         sc_proto_ctrl_model m;
         memset(&m, 0, sizeof m);
         m.sigma_rad = cm_clamp(d->sigma_rad, CM_ZERO, WIRE_SIGMA_MAX);
@@ -1781,7 +1839,13 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
     }
     c->diag.mode = cmd.mode;
     c->diag.step = cmd.step;
-    (void)encode_reports(c, out, ((c->cycle - 1u) % SC_CTRL_REPORT_CYCLES) == 0u);
+    {
+        /* CTRL_STATUS on the first cycle of each report period, CTRL_MODEL
+         * half a period later: each at 1 / SC_CTRL_REPORT_CYCLES of the
+         * cycle rate, never both on one cycle (except a state change) */
+        const uint32_t phase = (c->cycle - 1u) % SC_CTRL_REPORT_CYCLES;
+        (void)encode_reports(c, out, phase == 0u, phase == SC_CTRL_REPORT_CYCLES / 2u);
+    }
     return SC_OK;
 }
 

@@ -127,14 +127,21 @@ static void test_idle_reports(void **state)
     h_init(&H, &tool, &p);
     h_cycle(&H);
     assert_int_equal(H.n_status, 1u); /* at once */
-    assert_int_equal(H.n_model, 1u);
+    assert_int_equal(H.n_model, 0u);  /* half a report period later */
     assert_int_equal(H.status.state, SC_CTRL_STATE_IDLE);
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
-    for (i = 0; i < 29u; ++i) {
+    for (i = 0; i < 4u; ++i) {
         h_cycle(&H);
     }
-    assert_int_equal(H.n_status, 3u); /* every 10 cycles */
-    assert_int_equal(H.n_model, 3u);
+    assert_int_equal(H.n_model, 0u);
+    h_cycle(&H); /* cycle 6 */
+    assert_int_equal(H.n_model, 1u);
+    assert_int_equal(H.n_status, 1u); /* never on the same cycle */
+    for (i = 0; i < 24u; ++i) {
+        h_cycle(&H);
+    }
+    assert_int_equal(H.n_status, 3u); /* every 10 cycles: 1, 11, 21 */
+    assert_int_equal(H.n_model, 3u);  /* 6, 16, 26 */
     assert_int_equal(H.status.cycle, 21u);
     assert_int_equal(H.n_cmd, 30u); /* JOINT_CMD every cycle */
     assert_false(H.violation);
