@@ -107,10 +107,13 @@
 /** Largest number of frames one step returns (JOINT_CMD, CTRL_STATUS, CTRL_MODEL). */
 #define SC_CTRL_MAX_TX 3u
 /** Cycles between two periodic CTRL_STATUS frames, and between two
- * CTRL_MODEL frames. CTRL_STATUS goes out on the steps with
- * (cycle - 1) % SC_CTRL_REPORT_CYCLES == 0 (and on any state or fault
- * change), CTRL_MODEL on those with (cycle - 1) % SC_CTRL_REPORT_CYCLES ==
- * SC_CTRL_REPORT_CYCLES / 2, so no step encodes both periodically. */
+ * CTRL_MODEL frames. With p = (cycle - 1) % SC_CTRL_REPORT_CYCLES, the
+ * periodic CTRL_STATUS takes its snapshot on p = 0 and is encoded in slices
+ * over p = 0..2 (sent on p = 2); CTRL_MODEL takes its snapshot on p = 3 and
+ * is encoded over p = 3..9 (sent on p = 9). A state or fault change sends CTRL_STATUS at once
+ * (and cancels a periodic one still in the pipeline). Every step does a
+ * bounded, roughly equal share of the report work (docs/controller.md,
+ * "Report schedule"). */
 #define SC_CTRL_REPORT_CYCLES 10u
 /** Error-frame class bit of a bus-off (Linux CAN_ERR_BUSOFF), in sc_can_frame::id of an error frame. */
 #define SC_CTRL_CAN_ERR_BUSOFF 0x40u
@@ -318,6 +321,12 @@ typedef struct {
     sc_real qd_hold[6];                  /**< last command (held for a cycle without fresh joint state) */
     sc_real qd_residual[6];              /**< rounding error of the wire's 1e-4 rad/s steps, fed back */
     sc_e2e_tx tx_cmd, tx_status, tx_model; /**< alive counters of the frames sent */
+    /* the report pipeline (docs/controller.md, "Report schedule") */
+    sc_proto_ctrl_status rep_status;     /**< CTRL_STATUS snapshot of the current report period */
+    sc_proto_ctrl_model rep_model;       /**< CTRL_MODEL snapshot of the current report period */
+    sc_can_frame rep_status_frame, rep_model_frame; /**< the two frames being encoded */
+    sc_proto_staged rep_status_work, rep_model_work; /**< their signals between stages */
+    int rep_status_live, rep_model_live; /**< the frame is in the pipeline (0: failed stage, cancelled, or none) */
     uint32_t cycle;                      /**< steps since init */
     uint32_t crc_errors, counter_errors, range_errors; /**< error totals since init/RESET */
     uint32_t stale_total, late_total;    /**< saturating totals */

@@ -417,6 +417,40 @@ sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_s
 sc_status sc_proto_encode_ctrl_model(const sc_proto_ctrl_model *msg, uint8_t counter, sc_can_frame *out);
 /** Decodes CTRL_MODEL (see the decoder contract above). */
 sc_status sc_proto_decode_ctrl_model(const sc_can_frame *frame, sc_proto_ctrl_model *msg, uint8_t *counter);
+/** Work storage of a staged encode between its stages (caller-owned,
+ *  opaque: the generated codec's raw signals). No initialisation needed. */
+typedef struct {
+    uint64_t raw[8]; /**< opaque */
+} sc_proto_staged;
+
+/**
+ * Staged encode of the two report frames, for a sender that spreads the
+ * encoding over cycles (the controller, docs/controller.md "Report
+ * schedule"). Stage 0 starts `work` with the alive counter; each stage s
+ * range-checks and scales its own fixed subset of the message's signals
+ * into `work`; the last stage (N-1) packs them into `out` (id, len, flags,
+ * data as the encoder, timestamp 0) with the CRC bytes zero: seal it with
+ * sc_e2e_seal(). Stages 0..N-1 in order, with the same msg and counter,
+ * then the seal, give sc_proto_encode_<msg>()'s frame bit for bit (that
+ * encoder is exactly this). `out` is written by the last stage only, or
+ * zeroed by a failing one.
+ * @retval SC_OK
+ * @retval SC_ERR_NULL_ARG  msg, work or out is NULL
+ * @retval SC_ERR_BAD_INDEX stage >= SC_PROTO_CTRL_<MSG>_STAGES
+ * @retval SC_ERR_RANGE     a value of this stage is out of range: *out is
+ *                          zeroed (len 0), drop the frame
+ * Cost: the encoder's per-signal cost for the stage's signals, two copies
+ * of `work`; the last stage one pack.
+ */
+#define SC_PROTO_CTRL_STATUS_STAGES 2u
+/** Stages of sc_proto_encode_ctrl_model_stage(). */
+#define SC_PROTO_CTRL_MODEL_STAGES 6u
+/** One stage of CTRL_STATUS's encoding (see above). */
+sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uint8_t counter, unsigned stage,
+                                            sc_proto_staged *work, sc_can_frame *out);
+/** One stage of CTRL_MODEL's encoding (see above). */
+sc_status sc_proto_encode_ctrl_model_stage(const sc_proto_ctrl_model *msg, uint8_t counter, unsigned stage,
+                                           sc_proto_staged *work, sc_can_frame *out);
 /** Encodes TASK_CMD (see the encoder contract above). */
 sc_status sc_proto_encode_task_cmd(const sc_proto_task_cmd *msg, uint8_t counter, sc_can_frame *out);
 /** Decodes TASK_CMD (see the decoder contract above). */

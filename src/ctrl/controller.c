@@ -1685,65 +1685,117 @@ static uint16_t sat16(uint32_t x)
     return (x > 65535u) ? (uint16_t)65535u : (uint16_t)x;
 }
 
-/* The report frames of one step: CTRL_STATUS when `status_due` (its 100 Hz
- * slot) or when the state or fault changed, CTRL_MODEL when `model_due`.
- * The two slots are half a report period apart (docs/controller.md,
- * "Report schedule"), so no cycle encodes both periodically. */
-static unsigned encode_reports(sc_ctrl *c, sc_ctrl_out *out, int status_due, int model_due)
+/* The snapshot of CTRL_STATUS: the values of this step, clamped to the wire. */
+static void status_snapshot(const sc_ctrl *c, sc_proto_ctrl_status *m)
 {
     const sc_ctrl_diag *d = &c->diag;
-    unsigned k, n = 0;
-    const int changed = !c->reported_once || c->reported_state != c->state || c->reported_fault != c->fault;
-    if (status_due || changed) {
-        sc_proto_ctrl_status m;
-        uint64_t rx = (uint64_t)c->crc_errors + c->counter_errors + c->range_errors;
-        memset(&m, 0, sizeof m);
-        m.state = c->state;
-        m.model = d->model;
-        m.fault = c->fault;
-        m.contacts = d->contacts;
-        for (k = 0; k < SC_CTRL_SLOTS; ++k) {
-            m.force_n[k] = clampw(d->force_n[k], WIRE_FORCE_MAX);
+    const uint64_t rx = (uint64_t)c->crc_errors + c->counter_errors + c->range_errors;
+    unsigned k;
+    memset(m, 0, sizeof *m);
+    m->state = c->state;
+    m->model = d->model;
+    m->fault = c->fault;
+    m->contacts = d->contacts;
+    for (k = 0; k < SC_CTRL_SLOTS; ++k) {
+        m->force_n[k] = clampw(d->force_n[k], WIRE_FORCE_MAX);
+    }
+    m->residual_n = cm_clamp(d->residual_n, CM_ZERO, WIRE_RESIDUAL_MAX);
+    m->cycle = c->cycle;
+    m->rx_errors = sat16(rx > UINT32_MAX ? UINT32_MAX : (uint32_t)rx);
+    m->stale = sat16(c->stale_total);
+    m->late = sat16(c->late_total);
+    m->exec_us = cm_clamp((sc_real)c->exec_ns * (sc_real)1e-3, CM_ZERO, WIRE_EXEC_US_MAX);
+    m->travel_m = cm_clamp(d->travel_m, CM_ZERO, WIRE_TRAVEL_MAX);
+}
+
+/* The snapshot of CTRL_MODEL. */
+static void model_snapshot(const sc_ctrl *c, sc_proto_ctrl_model *m)
+{
+    const sc_ctrl_diag *d = &c->diag;
+    unsigned k, i;
+    memset(m, 0, sizeof *m);
+    m->sigma_rad = cm_clamp(d->sigma_rad, CM_ZERO, WIRE_SIGMA_MAX);
+    m->d1_m = clampw(d->d1_m, WIRE_DIST_MAX);
+    m->d2_m = clampw(d->d2_m, WIRE_DIST_MAX);
+    for (k = 0; k < 6u; ++k) {
+        m->rate[k] = (k < d->basis_n) ? clampw(d->rate[k], WIRE_RATE_MAX) : CM_ZERO;
+    }
+    for (k = 0; k < SC_CTRL_SLOTS; ++k) {
+        for (i = 0; i < 3u; ++i) {
+            m->normal_base[k][i] = clampw(d->normal_base[k][i], WIRE_RATE_MAX);
         }
-        m.residual_n = cm_clamp(d->residual_n, CM_ZERO, WIRE_RESIDUAL_MAX);
-        m.cycle = c->cycle;
-        m.rx_errors = sat16(rx > UINT32_MAX ? UINT32_MAX : (uint32_t)rx);
-        m.stale = sat16(c->stale_total);
-        m.late = sat16(c->late_total);
-        m.exec_us = cm_clamp((sc_real)c->exec_ns * (sc_real)1e-3, CM_ZERO, WIRE_EXEC_US_MAX);
-        m.travel_m = cm_clamp(d->travel_m, CM_ZERO, WIRE_TRAVEL_MAX);
-        if (sc_proto_encode_ctrl_status(&m, c->tx_status.next, &out->frame[out->n_frames]) == SC_OK) {
+        m->force_setpoint_n[k] = clampw(d->force_setpoint_n[k], WIRE_FORCE_MAX);
+    }
+}
+
+/* The last step of a report in the pipeline: the CRC, then the frame goes
+ * into the step's output and its alive counter advances (if every stage
+ * succeeded). The pipeline is empty afterwards. */
+static void send_report(sc_ctrl_out *out, int *live, sc_can_frame *frame, sc_e2e_tx *tx)
+{
+    if (*live && sc_e2e_seal(frame) == SC_OK) {
+        out->frame[out->n_frames] = *frame;
+        ++out->n_frames;
+        (void)sc_e2e_tx_next(tx);
+    }
+    *live = 0;
+}
+
+/* run_reports' table is written for ten phases */
+typedef char sc_report_cycles_is_10[(SC_CTRL_REPORT_CYCLES == 10u && SC_PROTO_CTRL_STATUS_STAGES == 2u &&
+                                     SC_PROTO_CTRL_MODEL_STAGES == 6u) ? 1 : -1];
+
+/* The report work of one step, by its phase p in the report period
+ * (docs/controller.md, "Report schedule"; each line is a similar share of
+ * instructions):
+ *   p 0: CTRL_STATUS snapshot, stage 0    p 3: CTRL_MODEL snapshot, stage 0
+ *   p 1: CTRL_STATUS stage 1              p 4..8: CTRL_MODEL stages 1..5
+ *   p 2: CTRL_STATUS CRC; send            p 9: CTRL_MODEL CRC; send
+ * A state or fault change (or the first step) encodes CTRL_STATUS whole and
+ * sends it at once, and cancels a periodic CTRL_STATUS in the pipeline (its
+ * snapshot is older). The alive counter is packed at stage 0 and advanced
+ * when the frame is sent; the only other CTRL_STATUS sender, the event,
+ * cancels the pipeline first, so the counters stay consecutive. */
+static void run_reports(sc_ctrl *c, sc_ctrl_out *out, uint32_t phase)
+{
+    const int changed = !c->reported_once || c->reported_state != c->state || c->reported_fault != c->fault;
+    if (changed) {
+        sc_proto_ctrl_status m;
+        sc_can_frame *f = &out->frame[out->n_frames];
+        status_snapshot(c, &m);
+        c->rep_status_live = 0;
+        if (sc_proto_encode_ctrl_status(&m, c->tx_status.next, f) == SC_OK) {
             (void)sc_e2e_tx_next(&c->tx_status);
             ++out->n_frames;
-            ++n;
             c->reported_once = 1;
             c->reported_state = c->state;
             c->reported_fault = c->fault;
         }
-    }
-    if (model_due) {
-        sc_proto_ctrl_model m;
-        memset(&m, 0, sizeof m);
-        m.sigma_rad = cm_clamp(d->sigma_rad, CM_ZERO, WIRE_SIGMA_MAX);
-        m.d1_m = clampw(d->d1_m, WIRE_DIST_MAX);
-        m.d2_m = clampw(d->d2_m, WIRE_DIST_MAX);
-        for (k = 0; k < 6u; ++k) {
-            m.rate[k] = (k < d->basis_n) ? clampw(d->rate[k], WIRE_RATE_MAX) : CM_ZERO;
-        }
-        for (k = 0; k < SC_CTRL_SLOTS; ++k) {
-            unsigned i;
-            for (i = 0; i < 3u; ++i) {
-                m.normal_base[k][i] = clampw(d->normal_base[k][i], WIRE_RATE_MAX);
-            }
-            m.force_setpoint_n[k] = clampw(d->force_setpoint_n[k], WIRE_FORCE_MAX);
-        }
-        if (sc_proto_encode_ctrl_model(&m, c->tx_model.next, &out->frame[out->n_frames]) == SC_OK) {
-            (void)sc_e2e_tx_next(&c->tx_model);
-            ++out->n_frames;
-            ++n;
+        if (phase == 0u) {
+            return; /* the period's status is this one */
         }
     }
-    return n;
+    if (phase <= 1u) {
+        if (phase == 0u) {
+            status_snapshot(c, &c->rep_status);
+            c->rep_status_live = 1;
+        }
+        c->rep_status_live = c->rep_status_live &&
+                             sc_proto_encode_ctrl_status_stage(&c->rep_status, c->tx_status.next, phase,
+                                                               &c->rep_status_work, &c->rep_status_frame) == SC_OK;
+    } else if (phase == 2u) {
+        send_report(out, &c->rep_status_live, &c->rep_status_frame, &c->tx_status);
+    } else if (phase <= 8u) {
+        if (phase == 3u) {
+            model_snapshot(c, &c->rep_model);
+            c->rep_model_live = 1;
+        }
+        c->rep_model_live = c->rep_model_live &&
+                            sc_proto_encode_ctrl_model_stage(&c->rep_model, c->tx_model.next, phase - 3u,
+                                                             &c->rep_model_work, &c->rep_model_frame) == SC_OK;
+    } else {
+        send_report(out, &c->rep_model_live, &c->rep_model_frame, &c->tx_model);
+    }
 }
 
 sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
@@ -1839,13 +1891,8 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
     }
     c->diag.mode = cmd.mode;
     c->diag.step = cmd.step;
-    {
-        /* CTRL_STATUS on the first cycle of each report period, CTRL_MODEL
-         * half a period later: each at 1 / SC_CTRL_REPORT_CYCLES of the
-         * cycle rate, never both on one cycle (except a state change) */
-        const uint32_t phase = (c->cycle - 1u) % SC_CTRL_REPORT_CYCLES;
-        (void)encode_reports(c, out, phase == 0u, phase == SC_CTRL_REPORT_CYCLES / 2u);
-    }
+    /* the reports: a fixed share of their encoding on every cycle */
+    run_reports(c, out, (c->cycle - 1u) % SC_CTRL_REPORT_CYCLES);
     return SC_OK;
 }
 

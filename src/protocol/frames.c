@@ -275,19 +275,6 @@ sc_status sc_proto_decode_ft_sensor(const sc_can_frame *frame, sc_proto_ft_senso
 }
 
 /* ---- CTRL_STATUS ---------------------------------------------------------- */
-sc_status sc_proto_encode_ctrl_status(const sc_proto_ctrl_status *msg, uint8_t counter, sc_can_frame *out)
-{
-    ENCODE_BEGIN(ctrl_status);
-    ok = ENC_INT(ctrl_status, state, msg->state) && ENC_INT(ctrl_status, model, msg->model) &&
-         ENC_INT(ctrl_status, fault, msg->fault) && ENC_INT(ctrl_status, contacts, msg->contacts) &&
-         ENC_I16(ctrl_status, f1, msg->force_n[0]) && ENC_I16(ctrl_status, f2, msg->force_n[1]) &&
-         ENC_I16(ctrl_status, f3, msg->force_n[2]) && ENC_U16(ctrl_status, residual, msg->residual_n) &&
-         ENC_INT(ctrl_status, cycle, msg->cycle) && ENC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
-         ENC_INT(ctrl_status, stale, msg->stale) && ENC_INT(ctrl_status, late, msg->late) &&
-         ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m);
-    ENCODE_END(ctrl_status, CTRL_STATUS);
-}
-
 sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_status *msg, uint8_t *counter)
 {
     DECODE_BEGIN(ctrl_status, CTRL_STATUS);
@@ -302,24 +289,6 @@ sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_s
 }
 
 /* ---- CTRL_MODEL ----------------------------------------------------------- */
-sc_status sc_proto_encode_ctrl_model(const sc_proto_ctrl_model *msg, uint8_t counter, sc_can_frame *out)
-{
-    ENCODE_BEGIN(ctrl_model);
-    ok = ENC_U16(ctrl_model, sigma, msg->sigma_rad) && ENC_I16(ctrl_model, d1, msg->d1_m) &&
-         ENC_I16(ctrl_model, d2, msg->d2_m) &&
-         ENC_I16(ctrl_model, qd1, msg->rate[0]) && ENC_I16(ctrl_model, qd2, msg->rate[1]) &&
-         ENC_I16(ctrl_model, qd3, msg->rate[2]) && ENC_I16(ctrl_model, qd4, msg->rate[3]) &&
-         ENC_I16(ctrl_model, qd5, msg->rate[4]) && ENC_I16(ctrl_model, qd6, msg->rate[5]) &&
-         ENC_I16(ctrl_model, n1x, msg->normal_base[0][0]) && ENC_I16(ctrl_model, n1y, msg->normal_base[0][1]) &&
-         ENC_I16(ctrl_model, n1z, msg->normal_base[0][2]) && ENC_I16(ctrl_model, n2x, msg->normal_base[1][0]) &&
-         ENC_I16(ctrl_model, n2y, msg->normal_base[1][1]) && ENC_I16(ctrl_model, n2z, msg->normal_base[1][2]) &&
-         ENC_I16(ctrl_model, n3x, msg->normal_base[2][0]) && ENC_I16(ctrl_model, n3y, msg->normal_base[2][1]) &&
-         ENC_I16(ctrl_model, n3z, msg->normal_base[2][2]) &&
-         ENC_I16(ctrl_model, fsp1, msg->force_setpoint_n[0]) && ENC_I16(ctrl_model, fsp2, msg->force_setpoint_n[1]) &&
-         ENC_I16(ctrl_model, fsp3, msg->force_setpoint_n[2]);
-    ENCODE_END(ctrl_model, CTRL_MODEL);
-}
-
 sc_status sc_proto_decode_ctrl_model(const sc_can_frame *frame, sc_proto_ctrl_model *msg, uint8_t *counter)
 {
     DECODE_BEGIN(ctrl_model, CTRL_MODEL);
@@ -338,6 +307,120 @@ sc_status sc_proto_decode_ctrl_model(const sc_can_frame *frame, sc_proto_ctrl_mo
          DEC_SCALED(ctrl_model, fsp3, msg->force_setpoint_n[2]);
     DECODE_END();
 }
+
+/* ---- staged encodes of the two reports (protocol.h) ----------------------- */
+
+/* Stage `stage` of a staged encode: stage 0 starts the generated codec's raw
+ * struct (all zero, the counter); every stage scales its own signals into
+ * it; between stages it lives in the caller's sc_proto_staged (copied, so
+ * that storage needs no knowledge of the generated type); the last stage
+ * packs it into the frame. */
+SC_STATIC_ASSERT(sizeof(struct seamctl_dbc_ctrl_status_t) <= sizeof(sc_proto_staged), staged_status_fits);
+SC_STATIC_ASSERT(sizeof(struct seamctl_dbc_ctrl_model_t) <= sizeof(sc_proto_staged), staged_model_fits);
+#define STAGE_BEGIN(M, STAGES)                                                      \
+    struct seamctl_dbc_##M##_t raw;                                                 \
+    int ok = 1;                                                                     \
+    ENCODE_WIDE                                                                     \
+    if (msg == NULL || work == NULL || out == NULL) {                               \
+        return SC_ERR_NULL_ARG;                                                     \
+    }                                                                               \
+    if (stage >= (STAGES)) {                                                        \
+        return SC_ERR_BAD_INDEX;                                                    \
+    }                                                                               \
+    if (stage == 0u) {                                                              \
+        memset(&raw, 0, sizeof raw);                                                \
+        raw.counter = counter;                                                      \
+    } else {                                                                        \
+        memcpy(&raw, work->raw, sizeof raw);                                        \
+    }
+#define STAGE_END(M, NAME, STAGES)                                                  \
+    if (!ok) {                                                                      \
+        memset(out, 0, sizeof *out);                                                \
+        return SC_ERR_RANGE;                                                        \
+    }                                                                               \
+    if (stage + 1u < (STAGES)) {                                                    \
+        memcpy(work->raw, &raw, sizeof raw);                                        \
+        return SC_OK;                                                               \
+    }                                                                               \
+    memset(out, 0, sizeof *out);                                                    \
+    raw.crc = 0u;                                                                   \
+    if (seamctl_dbc_##M##_pack(out->data, &raw, sizeof out->data) != (int)SC_PROTO_##NAME##_LEN) { \
+        memset(out, 0, sizeof *out);                                                \
+        return SC_ERR_RANGE;                                                        \
+    }                                                                               \
+    out->id = SC_PROTO_##NAME##_ID;                                                 \
+    out->len = (uint8_t)SC_PROTO_##NAME##_LEN;                                      \
+    out->flags = (uint8_t)(SC_CAN_FLAG_FD | SC_CAN_FLAG_BRS);                       \
+    return SC_OK
+
+sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uint8_t counter, unsigned stage,
+                                            sc_proto_staged *work, sc_can_frame *out)
+{
+    STAGE_BEGIN(ctrl_status, SC_PROTO_CTRL_STATUS_STAGES);
+    if (stage == 0u) {
+        ok = ENC_INT(ctrl_status, state, msg->state) && ENC_INT(ctrl_status, model, msg->model) &&
+             ENC_INT(ctrl_status, fault, msg->fault) && ENC_INT(ctrl_status, contacts, msg->contacts) &&
+             ENC_I16(ctrl_status, f1, msg->force_n[0]) && ENC_I16(ctrl_status, f2, msg->force_n[1]) &&
+             ENC_I16(ctrl_status, f3, msg->force_n[2]) && ENC_INT(ctrl_status, cycle, msg->cycle);
+    } else {
+        ok = ENC_U16(ctrl_status, residual, msg->residual_n) && ENC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
+             ENC_INT(ctrl_status, stale, msg->stale) && ENC_INT(ctrl_status, late, msg->late) &&
+             ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m);
+    }
+    STAGE_END(ctrl_status, CTRL_STATUS, SC_PROTO_CTRL_STATUS_STAGES);
+}
+
+sc_status sc_proto_encode_ctrl_model_stage(const sc_proto_ctrl_model *msg, uint8_t counter, unsigned stage,
+                                           sc_proto_staged *work, sc_can_frame *out)
+{
+    STAGE_BEGIN(ctrl_model, SC_PROTO_CTRL_MODEL_STAGES);
+    switch (stage) {
+    case 0u:
+        ok = ENC_U16(ctrl_model, sigma, msg->sigma_rad) && ENC_I16(ctrl_model, d1, msg->d1_m);
+        break;
+    case 1u:
+        ok = ENC_I16(ctrl_model, d2, msg->d2_m) && ENC_I16(ctrl_model, qd1, msg->rate[0]) &&
+             ENC_I16(ctrl_model, qd2, msg->rate[1]) && ENC_I16(ctrl_model, qd3, msg->rate[2]);
+        break;
+    case 2u:
+        ok = ENC_I16(ctrl_model, qd4, msg->rate[3]) && ENC_I16(ctrl_model, qd5, msg->rate[4]) &&
+             ENC_I16(ctrl_model, qd6, msg->rate[5]) && ENC_I16(ctrl_model, n1x, msg->normal_base[0][0]);
+        break;
+    case 3u:
+        ok = ENC_I16(ctrl_model, n1y, msg->normal_base[0][1]) && ENC_I16(ctrl_model, n1z, msg->normal_base[0][2]) &&
+             ENC_I16(ctrl_model, n2x, msg->normal_base[1][0]) && ENC_I16(ctrl_model, n2y, msg->normal_base[1][1]);
+        break;
+    case 4u:
+        ok = ENC_I16(ctrl_model, n2z, msg->normal_base[1][2]) && ENC_I16(ctrl_model, n3x, msg->normal_base[2][0]) &&
+             ENC_I16(ctrl_model, n3y, msg->normal_base[2][1]) && ENC_I16(ctrl_model, n3z, msg->normal_base[2][2]);
+        break;
+    default:
+        ok = ENC_I16(ctrl_model, fsp1, msg->force_setpoint_n[0]) &&
+             ENC_I16(ctrl_model, fsp2, msg->force_setpoint_n[1]) &&
+             ENC_I16(ctrl_model, fsp3, msg->force_setpoint_n[2]);
+        break;
+    }
+    STAGE_END(ctrl_model, CTRL_MODEL, SC_PROTO_CTRL_MODEL_STAGES);
+}
+
+/* The one-call encoders of the reports: every stage, then the CRC (one
+ * definition of each report's signals, the stages'). */
+#define ENCODE_BY_STAGES(M, NAME)                                                               \
+    sc_status sc_proto_encode_##M(const sc_proto_##M *msg, uint8_t counter, sc_can_frame *out) \
+    {                                                                                           \
+        sc_proto_staged work;                                                                   \
+        unsigned k;                                                                             \
+        sc_status st = SC_OK;                                                                   \
+        if (out != NULL) {                                                                      \
+            memset(out, 0, sizeof *out);                                                        \
+        }                                                                                       \
+        for (k = 0; st == SC_OK && k < SC_PROTO_##NAME##_STAGES; ++k) {                         \
+            st = sc_proto_encode_##M##_stage(msg, counter, k, &work, out);                      \
+        }                                                                                       \
+        return (st == SC_OK) ? sc_e2e_seal(out) : st;                                           \
+    }
+ENCODE_BY_STAGES(ctrl_status, CTRL_STATUS)
+ENCODE_BY_STAGES(ctrl_model, CTRL_MODEL)
 
 /* ---- TASK_CMD ------------------------------------------------------------- */
 sc_status sc_proto_encode_task_cmd(const sc_proto_task_cmd *msg, uint8_t counter, sc_can_frame *out)

@@ -111,12 +111,13 @@ static void test_step_on_timeout(void **state)
     (void)sc_app_iterate(&app);
     assert_int_equal(app.steps, 1u);
     /* silence: every 1.5 ms a stale step; after stale_cycles of them the fault */
-    for (i = 0; i < 10u; ++i) {
+    for (i = 0; i < 12u; ++i) {
         fake_now += 1500000u;
         assert_int_equal(sc_app_iterate(&app), SC_OK);
     }
-    assert_int_equal(app.steps, 11u);
-    assert_int_equal(app.timeout_steps, 10u);
+    /* step 11's periodic CTRL_STATUS goes out on step 13 (docs/controller.md, "Report schedule") */
+    assert_int_equal(app.steps, 13u);
+    assert_int_equal(app.timeout_steps, 12u);
     (void)drain_cmds(&cmd, &status);
     assert_int_equal(cmd.mode, SC_JOINT_MODE_STOP);
     assert_int_equal(status.state, SC_CTRL_STATE_FAULT);
@@ -133,7 +134,7 @@ static void test_exec_time_reported(void **state)
     (void)state;
     setup(&app, NULL);
     clock_step_ns = 300000u; /* every clock read advances 300 us: a step "takes" 300 us */
-    for (i = 0; i < 12u; ++i) {
+    for (i = 0; i < 13u; ++i) { /* step 11's CTRL_STATUS goes out on step 13 */
         publish_pair((uint16_t)i);
         (void)sc_app_iterate(&app);
         (void)sc_app_iterate(&app);
@@ -147,7 +148,7 @@ static void test_exec_time_reported(void **state)
     assert_true(fabs((double)status.exec_us - 300.0) < 0.11);
     assert_int_equal(status.late, 0u); /* late_us = 500 */
     clock_step_ns = 600000u;
-    for (i = 12u; i < 22u; ++i) {
+    for (i = 13u; i < 23u; ++i) {
         publish_pair((uint16_t)i);
         (void)sc_app_iterate(&app);
         (void)sc_app_iterate(&app);

@@ -126,22 +126,30 @@ static void test_idle_reports(void **state)
     h_load_tool("sim/tools/probe.tool", &tool);
     h_init(&H, &tool, &p);
     h_cycle(&H);
-    assert_int_equal(H.n_status, 1u); /* at once */
-    assert_int_equal(H.n_model, 0u);  /* half a report period later */
+    assert_int_equal(H.n_status, 1u); /* at once (the first step) */
+    assert_int_equal(H.n_model, 0u);  /* snapshot on cycle 4, sent on cycle 10 */
     assert_int_equal(H.status.state, SC_CTRL_STATE_IDLE);
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
-    for (i = 0; i < 4u; ++i) {
+    for (i = 0; i < 8u; ++i) {
         h_cycle(&H);
     }
     assert_int_equal(H.n_model, 0u);
-    h_cycle(&H); /* cycle 6 */
+    assert_int_equal(H.n_status, 1u);
+    h_cycle(&H); /* cycle 10 */
     assert_int_equal(H.n_model, 1u);
-    assert_int_equal(H.n_status, 1u); /* never on the same cycle */
-    for (i = 0; i < 24u; ++i) {
+    assert_int_equal(H.n_status, 1u);
+    for (i = 0; i < 2u; ++i) {
         h_cycle(&H);
     }
-    assert_int_equal(H.n_status, 3u); /* every 10 cycles: 1, 11, 21 */
-    assert_int_equal(H.n_model, 3u);  /* 6, 16, 26 */
+    assert_int_equal(H.n_status, 1u); /* cycle 11's snapshot is in the pipeline */
+    h_cycle(&H);                      /* cycle 13 */
+    assert_int_equal(H.n_status, 2u);
+    assert_int_equal(H.status.cycle, 11u); /* the snapshot's cycle */
+    for (i = 0; i < 17u; ++i) {
+        h_cycle(&H);
+    }
+    assert_int_equal(H.n_status, 3u); /* every 10 cycles: 1 (event), 13, 23 */
+    assert_int_equal(H.n_model, 3u);  /* 10, 20, 30 */
     assert_int_equal(H.status.cycle, 21u);
     assert_int_equal(H.n_cmd, 30u); /* JOINT_CMD every cycle */
     assert_false(H.violation);

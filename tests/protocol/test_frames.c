@@ -554,6 +554,80 @@ static void test_counter_is_carried(void **state)
     }
 }
 
+/* The staged encodes of the reports, run stage by stage (the work storage
+ * starting as garbage) and sealed, give the one-call encoder's frame bit for
+ * bit (that encoder is checked against cantools in test_codec_vs_cantools.py);
+ * a bad value in any stage drops the frame (len 0). Values: a deterministic
+ * sweep over the signals' ranges. */
+static void test_staged_reports_equal_the_encoder(void **state)
+{
+    unsigned r, k, i;
+    (void)state;
+    for (r = 0; r < 200u; ++r) {
+        const double t = ((double)r / 199.0 * 2.0 - 1.0) * 0.999; /* inside the ranges */
+        sc_proto_ctrl_status s;
+        sc_proto_ctrl_model m;
+        sc_can_frame whole, staged;
+        sc_proto_staged work;
+        memset(&s, 0, sizeof s);
+        memset(&m, 0, sizeof m);
+        s.state = (uint8_t)(r % 6u);
+        s.model = (uint8_t)(r % 4u);
+        s.fault = (uint8_t)(r % 17u);
+        s.contacts = (uint8_t)(r % 8u);
+        s.cycle = r * 2654435761u;
+        s.rx_errors = (uint16_t)(r * 331u);
+        s.stale = (uint16_t)(r * 7u);
+        s.late = (uint16_t)(r * 3u);
+        for (k = 0; k < 3u; ++k) {
+            s.force_n[k] = (sc_real)(327.67 * t * (double)(k + 1u) / 3.0);
+            m.force_setpoint_n[k] = (sc_real)(-327.68 * t * (double)(3u - k) / 3.0);
+            for (i = 0; i < 3u; ++i) {
+                m.normal_base[k][i] = (sc_real)(3.2767 * t * (double)(i + 1u) / 3.0);
+            }
+        }
+        s.residual_n = (sc_real)(655.35 * fabs(t));
+        s.exec_us = (sc_real)(6553.5 * fabs(t));
+        s.travel_m = (sc_real)(6.5535 * fabs(t));
+        m.sigma_rad = (sc_real)(6.5535 * fabs(t));
+        m.d1_m = (sc_real)(0.32767 * t);
+        m.d2_m = (sc_real)(-0.32767 * t);
+        for (k = 0; k < 6u; ++k) {
+            m.rate[k] = (sc_real)(3.2767 * t * (double)(k + 1u) / 6.0);
+        }
+        assert_int_equal(sc_proto_encode_ctrl_status(&s, (uint8_t)r, &whole), SC_OK);
+        memset(&staged, 0xA5, sizeof staged);
+        memset(&work, 0xA5, sizeof work);
+        for (k = 0; k < SC_PROTO_CTRL_STATUS_STAGES; ++k) {
+            assert_int_equal(sc_proto_encode_ctrl_status_stage(&s, (uint8_t)r, k, &work, &staged), SC_OK);
+        }
+        assert_int_equal(sc_e2e_seal(&staged), SC_OK);
+        assert_memory_equal(&whole, &staged, sizeof whole);
+        assert_int_equal(sc_proto_encode_ctrl_model(&m, (uint8_t)(r + 7u), &whole), SC_OK);
+        memset(&staged, 0x5A, sizeof staged);
+        memset(&work, 0x5A, sizeof work);
+        for (k = 0; k < SC_PROTO_CTRL_MODEL_STAGES; ++k) {
+            assert_int_equal(sc_proto_encode_ctrl_model_stage(&m, (uint8_t)(r + 7u), k, &work, &staged), SC_OK);
+        }
+        assert_int_equal(sc_e2e_seal(&staged), SC_OK);
+        assert_memory_equal(&whole, &staged, sizeof whole);
+    }
+    {
+        sc_proto_ctrl_model m;
+        sc_proto_staged work;
+        sc_can_frame f;
+        memset(&m, 0, sizeof m);
+        m.force_setpoint_n[2] = (sc_real)NAN; /* the last stage's signal */
+        for (k = 0; k + 1u < SC_PROTO_CTRL_MODEL_STAGES; ++k) {
+            assert_int_equal(sc_proto_encode_ctrl_model_stage(&m, 0u, k, &work, &f), SC_OK);
+        }
+        assert_int_equal(sc_proto_encode_ctrl_model_stage(&m, 0u, k, &work, &f), SC_ERR_RANGE);
+        assert_int_equal(f.len, 0u);
+        assert_int_equal(sc_proto_encode_ctrl_model_stage(&m, 0u, SC_PROTO_CTRL_MODEL_STAGES, &work, &f), SC_ERR_BAD_INDEX);
+        assert_int_equal(sc_proto_encode_ctrl_status_stage(NULL, 0u, 0u, &work, &f), SC_ERR_NULL_ARG);
+    }
+}
+
 static void test_through_the_loopback_port(void **state)
 {
     static sc_loopback lb;
@@ -604,6 +678,7 @@ int main(void)
         cmocka_unit_test(test_null_arguments),
         cmocka_unit_test(test_message_table),
         cmocka_unit_test(test_counter_is_carried),
+        cmocka_unit_test(test_staged_reports_equal_the_encoder),
         cmocka_unit_test(test_through_the_loopback_port),
     };
     return cmocka_run_group_tests_name(SC_REAL_IS_FLOAT ? "protocol_frames_float" : "protocol_frames_double",
