@@ -132,8 +132,10 @@ sc_status sc_kin_prepare(const sc_arm *arm, sc_kin_arm *out);
  * re-checked (sc_kin_prepare() did that).
  * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT (q),
  *         SC_ERR_NONFINITE_RESULT. On failure both outputs are zeroed.
- * Cost: 6 sin/cos pairs of the joint angles, ~330 flops, no loop beyond the
- * six joints.
+ * Cost: 6 sin/cos pairs of the joint angles and 48 + 9 flops per joint (the
+ * DH step applied in closed form to the frame held in registers, the column
+ * from z_i and o_i); q is checked only when the flange is not finite. ~990
+ * instructions on the Cortex-M4F firmware (float), ~540 of them sin/cos.
  */
 sc_status sc_kin_prepared_fk_jacobian(const sc_kin_arm *k, const sc_real q[SC_ARM_JOINTS], sc_frame *flange,
                                       sc_basis *jac);
@@ -156,7 +158,9 @@ typedef struct {
  * @retval SC_ERR_NULL_ARG, SC_ERR_BAD_COUNT (jac->n != 6), SC_ERR_BAD_PARAM
  *         (metric, damping < 0), SC_ERR_NONFINITE_INPUT (jac),
  *         SC_ERR_SINGULAR (not positive definite: damping 0 at a singularity)
- * On failure *out is zeroed. Cost: ~290 flops and 6 square roots.
+ * On failure *out is zeroed. Cost: 72 flops for Js, 252 for the lower
+ * triangle of the normal matrix, sc_chol_factor6() (70 flops, 6 square
+ * roots); ~730 instructions on the Cortex-M4F firmware (float).
  */
 sc_status sc_kin_dls_factor(const sc_basis *jac, const sc_metric *metric, sc_real damping,
                             sc_kin_dls_factored *out);
@@ -170,7 +174,9 @@ sc_status sc_kin_dls_factor(const sc_basis *jac, const sc_metric *metric, sc_rea
  * `scale_out` (may be NULL) receives the overall factor (1 = unlimited).
  * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT (twist), SC_ERR_BAD_PARAM
  *         (limits), SC_ERR_NONFINITE_RESULT
- * On failure qdot is zeroed. Cost: ~190 flops, one division per joint limit hit.
+ * On failure qdot is zeroed. Cost: ~170 flops (sc_chol_subst6() and six
+ * 6-term dot products), one division per joint limit hit; ~520
+ * instructions on the Cortex-M4F firmware (float).
  */
 sc_status sc_kin_dls_solve(const sc_kin_dls_factored *f, const sc_real qd_max_rad_s[SC_ARM_JOINTS],
                            const sc_ik_limits *limits, const sc_real twist[6], sc_real qdot[SC_ARM_JOINTS],

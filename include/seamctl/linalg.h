@@ -109,4 +109,23 @@ sc_status sc_chol_factor(unsigned n, const sc_real a[6][6], sc_real l[6][6]);
  */
 void sc_chol_subst(unsigned n, const sc_real l[6][6], const sc_real b[6], sc_real x[6]);
 
+/**
+ * sc_chol_factor() for n = 6 without a loop, for the per-cycle damped least
+ * squares: the same operations in the same order, so the same factor bit for
+ * bit (tests/unit/test_kinematics.c checks it), ~2.5 times fewer
+ * instructions. Only the lower triangle of `a` is read and only the lower
+ * triangle of `l` is written (on failure none of it).
+ * @retval SC_ERR_SINGULAR a pivot is not positive (A not positive definite)
+ * Cost: 70 flops (15 divisions), 6 square roots; ~90 instructions on a
+ * Cortex-M4F (float).
+ */
+sc_status sc_chol_factor6(const sc_real a[6][6], sc_real l[6][6]);
+
+/**
+ * sc_chol_subst() for n = 6 without a loop: the same result bit for bit.
+ * Cost: 60 flops (12 divisions); ~120 instructions on a Cortex-M4F (float).
+ * Cannot fail on a factor that sc_chol_factor6() accepted.
+ */
+void sc_chol_subst6(const sc_real l[6][6], const sc_real b[6], sc_real x[6]);
+
 #endif /* SEAMCTL_LINALG_H */

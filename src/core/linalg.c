@@ -213,6 +213,81 @@ void sc_qr_solve_transposed(const sc_qr *qr, const sc_real y[], sc_real x[6], sc
     }
 }
 
+/* Straight-line: the 21 entries of the lower triangle stay in registers
+ * (no loop, no index arithmetic); row by row, each entry from the rows above
+ * with the general loop's operations in its order. */
+sc_status sc_chol_factor6(const sc_real a[6][6], sc_real l[6][6])
+{
+    sc_real l00, l10, l11, l20, l21, l22, l30, l31, l32, l33, l40, l41, l42, l43, l44, l50, l51, l52, l53, l54,
+        d;
+    d = a[0][0];
+    if (!(d > SC_ZERO)) {
+        return SC_ERR_SINGULAR;
+    }
+    l00 = SC_SQRT(d);
+    l10 = a[1][0] / l00;
+    l20 = a[2][0] / l00;
+    l30 = a[3][0] / l00;
+    l40 = a[4][0] / l00;
+    l50 = a[5][0] / l00;
+    d = a[1][1] - l10 * l10;
+    if (!(d > SC_ZERO)) {
+        return SC_ERR_SINGULAR;
+    }
+    l11 = SC_SQRT(d);
+    l21 = (a[2][1] - l20 * l10) / l11;
+    l31 = (a[3][1] - l30 * l10) / l11;
+    l41 = (a[4][1] - l40 * l10) / l11;
+    l51 = (a[5][1] - l50 * l10) / l11;
+    d = a[2][2] - l20 * l20 - l21 * l21;
+    if (!(d > SC_ZERO)) {
+        return SC_ERR_SINGULAR;
+    }
+    l22 = SC_SQRT(d);
+    l32 = (a[3][2] - l30 * l20 - l31 * l21) / l22;
+    l42 = (a[4][2] - l40 * l20 - l41 * l21) / l22;
+    l52 = (a[5][2] - l50 * l20 - l51 * l21) / l22;
+    d = a[3][3] - l30 * l30 - l31 * l31 - l32 * l32;
+    if (!(d > SC_ZERO)) {
+        return SC_ERR_SINGULAR;
+    }
+    l33 = SC_SQRT(d);
+    l43 = (a[4][3] - l40 * l30 - l41 * l31 - l42 * l32) / l33;
+    l53 = (a[5][3] - l50 * l30 - l51 * l31 - l52 * l32) / l33;
+    d = a[4][4] - l40 * l40 - l41 * l41 - l42 * l42 - l43 * l43;
+    if (!(d > SC_ZERO)) {
+        return SC_ERR_SINGULAR;
+    }
+    l44 = SC_SQRT(d);
+    l54 = (a[5][4] - l50 * l40 - l51 * l41 - l52 * l42 - l53 * l43) / l44;
+    d = a[5][5] - l50 * l50 - l51 * l51 - l52 * l52 - l53 * l53 - l54 * l54;
+    if (!(d > SC_ZERO)) {
+        return SC_ERR_SINGULAR;
+    }
+    l[0][0] = l00;
+    l[1][0] = l10;
+    l[1][1] = l11;
+    l[2][0] = l20;
+    l[2][1] = l21;
+    l[2][2] = l22;
+    l[3][0] = l30;
+    l[3][1] = l31;
+    l[3][2] = l32;
+    l[3][3] = l33;
+    l[4][0] = l40;
+    l[4][1] = l41;
+    l[4][2] = l42;
+    l[4][3] = l43;
+    l[4][4] = l44;
+    l[5][0] = l50;
+    l[5][1] = l51;
+    l[5][2] = l52;
+    l[5][3] = l53;
+    l[5][4] = l54;
+    l[5][5] = SC_SQRT(d);
+    return SC_OK;
+}
+
 sc_status sc_chol_factor(unsigned n, const sc_real a[6][6], sc_real l[6][6])
 {
     unsigned i, j, k;
@@ -237,6 +312,29 @@ sc_status sc_chol_factor(unsigned n, const sc_real a[6][6], sc_real l[6][6])
         }
     }
     return SC_OK;
+}
+
+/* Straight-line: forward substitution y = l^-1 b, then back substitution
+ * x = l^-T y, with the general loop's operations in its order. */
+void sc_chol_subst6(const sc_real l[6][6], const sc_real b[6], sc_real x[6])
+{
+    const sc_real y0 = b[0] / l[0][0];
+    const sc_real y1 = (b[1] - l[1][0] * y0) / l[1][1];
+    const sc_real y2 = (b[2] - l[2][0] * y0 - l[2][1] * y1) / l[2][2];
+    const sc_real y3 = (b[3] - l[3][0] * y0 - l[3][1] * y1 - l[3][2] * y2) / l[3][3];
+    const sc_real y4 = (b[4] - l[4][0] * y0 - l[4][1] * y1 - l[4][2] * y2 - l[4][3] * y3) / l[4][4];
+    const sc_real y5 = (b[5] - l[5][0] * y0 - l[5][1] * y1 - l[5][2] * y2 - l[5][3] * y3 - l[5][4] * y4) / l[5][5];
+    const sc_real x5 = y5 / l[5][5];
+    const sc_real x4 = (y4 - l[5][4] * x5) / l[4][4];
+    const sc_real x3 = (y3 - l[4][3] * x4 - l[5][3] * x5) / l[3][3];
+    const sc_real x2 = (y2 - l[3][2] * x3 - l[4][2] * x4 - l[5][2] * x5) / l[2][2];
+    const sc_real x1 = (y1 - l[2][1] * x2 - l[3][1] * x3 - l[4][1] * x4 - l[5][1] * x5) / l[1][1];
+    x[0] = (y0 - l[1][0] * x1 - l[2][0] * x2 - l[3][0] * x3 - l[4][0] * x4 - l[5][0] * x5) / l[0][0];
+    x[1] = x1;
+    x[2] = x2;
+    x[3] = x3;
+    x[4] = x4;
+    x[5] = x5;
 }
 
 void sc_chol_subst(unsigned n, const sc_real l[6][6], const sc_real b[6], sc_real x[6])

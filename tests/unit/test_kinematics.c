@@ -263,12 +263,33 @@ static void test_chol_split(void **state)
         for (i = sz; i < 6u; ++i) {
             TU_TRUE(x2[i] == TU_R(0));
         }
+        /* the straight-line n = 6 versions: the general loops' results, bit for bit */
+        if (sz == 6u) {
+            sc_real l6[6][6];
+            memcpy(l6, l, sizeof l6);
+            for (i = 0; i < 6u; ++i) {
+                for (j = 0; j <= i; ++j) {
+                    l6[i][j] = TU_R(-7);
+                }
+            }
+            assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l6), SC_OK);
+            TU_TRUE(memcmp(l6, l, sizeof l6) == 0);
+            sc_chol_subst6((const sc_real(*)[6])l, rhs, x1);
+            TU_TRUE(memcmp(x1, x2, sizeof x1) == 0);
+        }
     }
     {
         sc_real a[6][6], l[6][6];
         memset(a, 0, sizeof a);
         assert_int_equal(sc_chol_factor(0u, (const sc_real(*)[6])a, l), SC_ERR_BAD_COUNT);
         assert_int_equal(sc_chol_factor(3u, (const sc_real(*)[6])a, l), SC_ERR_SINGULAR);
+        assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l), SC_ERR_SINGULAR);
+        a[0][0] = a[1][1] = a[2][2] = a[3][3] = a[4][4] = TU_R(1);
+        assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l), SC_ERR_SINGULAR); /* last pivot 0 */
+        a[5][5] = TU_R(4);
+        a[5][0] = TU_R(1);
+        assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l), SC_OK);
+        TU_NEAR(l[5][5] * l[5][5], TU_R(3), TU_TOL); /* 4 - l50^2 */
     }
 }
 
