@@ -44,9 +44,38 @@ typedef struct {
 /**
  * Compute the two-point model of contacts c[0], c[1].
  * Failures are those of sc_seam_compute(); on failure *out is zeroed.
- * Cost: ~360 flops, 5 square roots, 1 atan2 (fixed, no loops over data).
+ * Cost: sc_two_point_basis() plus ~100 flops, 1 square root.
  */
 sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out);
+
+/**
+ * The part of sc_two_point_compute() a controller needs each cycle: fills
+ * `out->contact`, `out->seam` and `out->twist` (J in the input frame, n = 4,
+ * columns 4 and 5 not written) with the same numbers as
+ * sc_two_point_compute(), and leaves every other member of *out unwritten
+ * (twist_par, wrench_par, wrench, slip, slip_par, slip_coords).
+ * sc_two_point_distances() accepts the result.
+ * Failures are those of sc_seam_compute(); on failure out->seam is zeroed
+ * and out->twist cleared. Cost: ~200 flops, 3 square roots, 1 atan2 (fixed).
+ */
+sc_status sc_two_point_basis(const sc_contact c[2], sc_two_point *out);
+
+/**
+ * The force-controlled twists of two contacts: column k of `normal_twist`
+ * (n = 2, input frame) is the least-norm twist in `metric` that moves
+ * contact k alone along +e_k at 1 m/s, the twists of
+ * sc_general_normal_twists(c, 2, metric) to rounding, by the closed form of
+ * the 6 x 2 constraint matrix (Gram-Schmidt with column pivoting and one
+ * re-orthogonalisation) instead of a Householder QR. `metric` is required.
+ * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT, SC_ERR_RANGE,
+ *         SC_ERR_ZERO_NORMAL, SC_ERR_NONUNIT_NORMAL, SC_ERR_BAD_PARAM (metric)
+ * @retval SC_ERR_DEPENDENT_CONTACTS the two constraints have rank < 2 (the
+ *         same SC_TOL_RANK decision as the QR's)
+ * @retval SC_ERR_NONFINITE_RESULT overflow
+ * On failure n = 0 and columns 0 and 1 are zeroed; columns 2..5 are never
+ * written. Cost: ~200 flops, 2 square roots, 4 divisions (fixed).
+ */
+sc_status sc_two_point_normal_twists(const sc_contact c[2], const sc_metric *metric, sc_basis *normal_twist);
 
 /** Position-level distances of a contact model and their rates. */
 typedef struct {

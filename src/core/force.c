@@ -14,6 +14,46 @@ static void wrench_to_metric(const sc_metric *m, const sc_real f[6], sc_real fs[
     sc_v3_copy(f, fs);
 }
 
+/* Least squares of fs in two columns (metric coordinates, finite): the
+ * same solution and residual as the QR below, from sc_qr2_factor(). */
+static sc_status lsq2(const sc_real cols[2][6], const sc_real fs[6], sc_real force_n[], sc_real *residual_n)
+{
+    sc_qr2 f;
+    sc_real b[6], y0, y1, x1, res2 = SC_ZERO;
+    unsigned i;
+    sc_qr2_factor(cols, &f);
+    if (f.rank < 2u) {
+        return SC_ERR_DEPENDENT_CONTACTS;
+    }
+    /* y = Q^T fs and the part of fs outside span(Q), one column at a time */
+    y0 = SC_ZERO;
+    for (i = 0; i < 6u; ++i) {
+        y0 += f.q[0][i] * fs[i];
+    }
+    y1 = SC_ZERO;
+    for (i = 0; i < 6u; ++i) {
+        b[i] = fs[i] - y0 * f.q[0][i];
+        y1 += f.q[1][i] * b[i];
+    }
+    for (i = 0; i < 6u; ++i) {
+        b[i] -= y1 * f.q[1][i];
+        res2 += b[i] * b[i];
+    }
+    x1 = y1 / f.r11;
+    force_n[1u - f.p0] = x1;
+    force_n[f.p0] = (y0 - f.r01 * x1) / f.r00;
+    res2 = SC_SQRT(res2);
+    if (!SC_ISFINITE(force_n[0]) || !SC_ISFINITE(force_n[1]) || !SC_ISFINITE(res2)) {
+        force_n[0] = SC_ZERO; /* overflow of a division by a tiny r */
+        force_n[1] = SC_ZERO;
+        return SC_ERR_NONFINITE_RESULT;
+    }
+    if (residual_n != 0) {
+        *residual_n = res2;
+    }
+    return SC_OK;
+}
+
 sc_status sc_force_identify(const sc_basis *wrench_basis, const sc_metric *metric, const sc_real wrench[6],
                             sc_real force_n[], sc_real *residual_n)
 {
@@ -52,6 +92,9 @@ sc_status sc_force_identify(const sc_basis *wrench_basis, const sc_metric *metri
     wrench_to_metric(&m, wrench, fs);
     if (!sc_all_finite(&cols[0][0], 6u * n) || !sc_all_finite(fs, 6u)) {
         return SC_ERR_NONFINITE_RESULT;
+    }
+    if (n == 2u) {
+        return lsq2((const sc_real(*)[6])cols, fs, force_n, residual_n);
     }
     (void)sc_qr_factor(6u, n, cols, &qr);
     if (qr.rank < n) {

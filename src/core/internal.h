@@ -81,6 +81,21 @@ static inline void screw_line(const sc_real point[3], const sc_real dir[3], sc_r
     sc_v3_cross(point, dir, out + 3);
 }
 
+/* Thin QR of the 6 x 2 matrix [a[0] a[1]] with column pivoting, by
+ * Gram-Schmidt with one re-orthogonalisation (orthogonal to rounding, as a
+ * Householder Q): a[p0] = r00 q[0], a[1 - p0] = r01 q[0] + r11 q[1], p0
+ * the column of larger norm (the first on a tie), r00 >= r11 >= 0. `rank`
+ * is sc_qr_factor()'s decision for the same matrix: 0 if r00 is 0 or not
+ * finite, 1 if !(r11 > SC_TOL_RANK r00), else 2 (q[1] is then set).
+ * Cost: ~90 flops, 2 square roots, 2 divisions; cannot fail. */
+typedef struct {
+    sc_real q[2][6];
+    sc_real r00, r01, r11;
+    unsigned p0;
+    unsigned rank;
+} sc_qr2;
+void sc_qr2_factor(const sc_real a[2][6], sc_qr2 *f);
+
 /* Finite check of n consecutive reals. */
 int sc_all_finite(const sc_real *x, unsigned n);
 

@@ -1,17 +1,60 @@
 /* Two-point contact model (see two_point.h; paper Sect. 2.2-2.5, ERRATA.md). */
 #include "seamctl/two_point.h"
+#include "seamctl/general.h"
 #include "seamctl/screw.h"
 #include "internal.h"
 
-/* Express the used columns of a parallel-frame basis in the input frame. */
-static void basis_to_parent(const sc_frame *f, const sc_basis *in, sc_basis *out)
+/* J in the input frame from the seam (ERRATA.md, Sect. 2.2): each column of
+ * J in parallel frame 1 (two_point.h) carried to the input frame by
+ * R = [X1 Y1 e1], origin p1: w = R w_par, v = R v_par + p1 x w, with the
+ * zero entries of the parallel-frame columns left out. */
+static void basis_from_seam(const sc_contact *c1, const sc_seam *seam, sc_basis *j)
 {
-    unsigned c;
-    sc_basis_clear(out);
-    out->n = in->n;
-    for (c = 0; c < in->n && c < SC_MAX_DOF; ++c) {
-        sc_twist_to_parent(f, in->col[c], out->col[c]);
+    const sc_real(*r)[3] = seam->frame1.rot;
+    const sc_real px = seam->p_par[0], py = seam->p_par[1], pz = seam->p_par[2];
+    const sc_real s = seam->sin_sigma, cs = seam->cos_sigma;
+    const sc_real roll_z = pz - py * cs / s, pitch_x = pz * s - py * cs;
+    const sc_real *p1 = c1->point;
+    unsigned i;
+    for (i = 0; i < 3u; ++i) {
+        const sc_real x = r[i][0], y = r[i][1], z = r[i][2];
+        j->col[SC_ROLL][i] = x;
+        j->col[SC_ROLL][3u + i] = roll_z * y;
+        j->col[SC_PITCH][i] = -s * y - cs * z;
+        j->col[SC_PITCH][3u + i] = pitch_x * x;
+        j->col[SC_YAW][i] = z;
+        j->col[SC_YAW][3u + i] = -px * y;
+        j->col[SC_SLIDE][i] = SC_ZERO;
+        j->col[SC_SLIDE][3u + i] = x;
     }
+    for (i = 0; i < 3u; ++i) {
+        sc_real pxw[3];
+        sc_v3_cross(p1, j->col[i], pxw);
+        sc_v3_add(j->col[i] + 3, pxw, j->col[i] + 3);
+    }
+    j->n = 4u;
+}
+
+sc_status sc_two_point_basis(const sc_contact c[2], sc_two_point *out)
+{
+    sc_status st;
+    if (out == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    if (c == 0) {
+        sc_basis_clear(&out->twist);
+        return SC_ERR_NULL_ARG;
+    }
+    st = sc_seam_compute(&c[0], &c[1], &out->seam);
+    if (st != SC_OK) {
+        sc_basis_clear(&out->twist);
+        return st;
+    }
+    out->contact[0] = c[0];
+    out->contact[1] = c[1];
+    basis_from_seam(&c[0], &out->seam, &out->twist);
+    /* finite by construction: bounded points, s > SC_TOL_SIN */
+    return SC_OK;
 }
 
 sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
@@ -25,15 +68,10 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
         return SC_ERR_NULL_ARG;
     }
     *out = zero_model;
-    if (c == 0) {
-        return SC_ERR_NULL_ARG;
-    }
-    st = sc_seam_compute(&c[0], &c[1], &out->seam);
+    st = sc_two_point_basis(c, out);
     if (st != SC_OK) {
         return st;
     }
-    out->contact[0] = c[0];
-    out->contact[1] = c[1];
     px = out->seam.p_par[0];
     py = out->seam.p_par[1];
     pz = out->seam.p_par[2];
@@ -54,7 +92,6 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
     col[2] = SC_ONE;
     col[4] = -px;
     out->twist_par.col[SC_SLIDE][3] = SC_ONE;
-    basis_to_parent(&out->seam.frame1, &out->twist_par, &out->twist);
 
     /* G: unit normal forces through the contacts */
     out->wrench_par.n = 2u;
@@ -79,6 +116,63 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
     out->slip_coords[SC_SLIDE] = (py / s) * (pz * s - py * cs) * inv_p;
 
     /* finite by construction: bounded points, s > SC_TOL_SIN, |p| > SC_TOL_LENGTH */
+    return SC_OK;
+}
+
+sc_status sc_two_point_normal_twists(const sc_contact c[2], const sc_metric *metric, sc_basis *normal_twist)
+{
+    sc_real a[2][6];
+    sc_qr2 f;
+    sc_status st;
+    unsigned i, k;
+    if (normal_twist == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    normal_twist->n = 0u;
+    sc_zero(&normal_twist->col[0][0], 12u);
+    if (c == 0 || metric == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    st = sc_contacts_check(c, 2u);
+    if (st == SC_OK) {
+        st = sc_metric_check(metric);
+    }
+    if (st != SC_OK) {
+        return st;
+    }
+    /* the constraint rows [p x e; e] (row . t = e . (v + w x p)) as
+     * covectors in metric coordinates, as sc_general_normal_twists() */
+    for (k = 0; k < 2u; ++k) {
+        sc_real row[6];
+        sc_v3_cross(c[k].point, c[k].normal, row);
+        sc_v3_copy(c[k].normal, row + 3);
+        sc_covector_to_metric(metric, row, a[k]);
+    }
+    if (!sc_all_finite(&a[0][0], 12u)) {
+        return SC_ERR_NONFINITE_RESULT;
+    }
+    sc_qr2_factor((const sc_real(*)[6])a, &f);
+    if (f.rank < 2u) {
+        return SC_ERR_DEPENDENT_CONTACTS;
+    }
+    /* least norm x with a[k] . x = delta: x = Q R^-T e, the pivoted contact
+     * p0 with R^-T e = [1 / r00; -r01 / (r00 r11)], the other with
+     * [0; 1 / r11] */
+    {
+        const sc_real z1 = SC_ONE / f.r11, z0 = SC_ONE / f.r00, z01 = -f.r01 * z0 * z1;
+        sc_real x0[6], x1[6];
+        for (i = 0; i < 6u; ++i) {
+            x0[i] = f.q[0][i] * z0 + f.q[1][i] * z01;
+            x1[i] = f.q[1][i] * z1;
+        }
+        sc_twist_from_metric(metric, x0, normal_twist->col[f.p0]);
+        sc_twist_from_metric(metric, x1, normal_twist->col[1u - f.p0]);
+    }
+    if (!sc_all_finite(&normal_twist->col[0][0], 12u)) {
+        sc_zero(&normal_twist->col[0][0], 12u);
+        return SC_ERR_NONFINITE_RESULT;
+    }
+    normal_twist->n = 2u;
     return SC_OK;
 }
 

@@ -39,6 +39,58 @@ int sc_basis_finite(const sc_basis *b)
     return sc_all_finite(&b->col[0][0], 6u * n);
 }
 
+static sc_real dot6(const sc_real a[6], const sc_real b[6])
+{
+    return (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) + (a[3] * b[3] + a[4] * b[4] + a[5] * b[5]);
+}
+
+/* out = a - s * b (6 entries; out may be a) */
+static void axmy6(const sc_real a[6], sc_real s, const sc_real b[6], sc_real out[6])
+{
+    unsigned i;
+    for (i = 0; i < 6u; ++i) {
+        out[i] = a[i] - s * b[i];
+    }
+}
+
+void sc_qr2_factor(const sc_real a[2][6], sc_qr2 *f)
+{
+    const sc_real n0 = dot6(a[0], a[0]), n1 = dot6(a[1], a[1]);
+    const unsigned p0 = (n1 > n0) ? 1u : 0u;
+    const sc_real *b0 = a[p0], *b1 = a[1u - p0];
+    sc_real inv, c;
+    unsigned i;
+    f->p0 = p0;
+    f->rank = 0u;
+    f->r00 = SC_SQRT(p0 ? n1 : n0);
+    f->r01 = SC_ZERO;
+    f->r11 = SC_ZERO;
+    if (!(f->r00 > SC_ZERO) || !SC_ISFINITE(f->r00)) {
+        return;
+    }
+    inv = SC_ONE / f->r00;
+    for (i = 0; i < 6u; ++i) {
+        f->q[0][i] = b0[i] * inv;
+    }
+    /* b1 without its q0 part, twice (the second pass removes what the
+     * cancellation of the first left) */
+    f->r01 = dot6(f->q[0], b1);
+    axmy6(b1, f->r01, f->q[0], f->q[1]);
+    c = dot6(f->q[0], f->q[1]);
+    axmy6(f->q[1], c, f->q[0], f->q[1]);
+    f->r01 += c;
+    f->r11 = SC_SQRT(dot6(f->q[1], f->q[1]));
+    f->rank = 1u;
+    if (!(f->r11 > SC_TOL_RANK * f->r00) || !(f->r11 > SC_ZERO)) {
+        return;
+    }
+    inv = SC_ONE / f->r11;
+    for (i = 0; i < 6u; ++i) {
+        f->q[1][i] *= inv;
+    }
+    f->rank = 2u;
+}
+
 /* a . (w x (pa - pb)) = w . ((pa - pb) x a): the v parts cancel. */
 void sc_rate_of_difference(const sc_real a[3], const sc_real pa[3], const sc_real pb[3],
                                sc_real scale, sc_real cov[6])

@@ -1034,7 +1034,7 @@ static void free_basis(const sc_real tp[3], sc_basis *b)
 
 /* The models of one cycle. */
 typedef struct {
-    sc_basis *basis;           /* motion basis of the active model */
+    const sc_basis *basis;     /* motion basis of the active model */
     sc_frame frame[SC_CTRL_SLOTS]; /* task frame of each contact of the basis (LOCAL) */
     unsigned n_frames;
     unsigned frame_slot[SC_CTRL_SLOTS];
@@ -1154,12 +1154,12 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
     int full;
     sc_status st;
     sc_real tm[6], tp[6], rates[6], x_hint[3];
-    memset(&m, 0, sizeof m);
     m.basis = &c->work_basis;
+    m.n_frames = 0u;
     m.two = &c->work_model.full.two;
     m.three = &c->work_model.full.three;
+    m.kind = 0;
     m.force_model = &c->work_force;
-    memset(m.basis, 0, sizeof *m.basis);
     build_contacts(c, s, all);
     for (k = 0; k < c->n_slots; ++k) {
         sc_v3_copy(all[k].point, c->diag.contact_base[k]);
@@ -1183,8 +1183,12 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
     full = (c->state == SC_CTRL_STATE_CONTACT && n_m == c->n_slots);
     /* the force-controlled twists; with the full model the motion basis
      * comes from the contact model below, so the general model's twist
-     * space is not needed */
-    if (full) {
+     * space is not needed (two contacts: the closed form of
+     * sc_two_point_normal_twists). The models are built in place in
+     * c->work_*: m.basis points at the active model's J, nothing is copied. */
+    if (full && n_f == 2u) {
+        st = sc_two_point_normal_twists(fc, &s->metric, &m.force_model->normal_twist);
+    } else if (full) {
         st = sc_general_normal_twists(fc, n_f, &s->metric, &m.force_model->normal_twist);
     } else {
         st = sc_general_compute(fc, n_f, &s->metric, m.force_model);
@@ -1194,20 +1198,20 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
     x_hint[2] = s->flange.rot[2][0];
     if (st == SC_OK && full) {
         if (c->n_slots == 0u) {
-            free_basis(s->tool_point, m.basis);
+            free_basis(s->tool_point, &c->work_basis);
             m.frame[0] = s->flange;
             sc_v3_copy(s->tool_point, m.frame[0].origin);
             m.n_frames = 1u;
         } else if (c->n_slots == 1u) {
             st = sc_contact_frame(&all[0], x_hint, &m.frame[0]);
             if (st == SC_OK) {
-                one_point_basis(&m.frame[0], m.basis);
+                one_point_basis(&m.frame[0], &c->work_basis);
             }
             m.n_frames = 1u;
         } else if (c->n_slots == 2u) {
-            st = sc_two_point_compute(all, m.two);
+            st = sc_two_point_basis(all, m.two);
             if (st == SC_OK) {
-                *m.basis = m.two->twist;
+                m.basis = &m.two->twist;
                 m.frame[0] = m.two->seam.frame1;
                 m.frame[1] = m.two->seam.frame2;
                 m.kind = 2;
@@ -1223,7 +1227,7 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
         } else {
             st = sc_three_point_compute(all, c->base_i, m.three);
             if (st == SC_OK) {
-                *m.basis = m.three->twist;
+                m.basis = &m.three->twist;
                 m.kind = 3;
                 for (k = 0; k < 3u && st == SC_OK; ++k) {
                     st = sc_contact_frame(&all[k], x_hint, &m.frame[k]);
@@ -1238,10 +1242,10 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
         }
     } else if (st == SC_OK) {
         if (n_m == n_f) {
-            *m.basis = m.force_model->twist;
+            m.basis = &m.force_model->twist;
         } else {
             st = sc_general_compute(mc, n_m, &s->metric, &c->work_model.made);
-            *m.basis = c->work_model.made.twist;
+            m.basis = &c->work_model.made.twist;
         }
     }
     if (!full) {
@@ -1418,7 +1422,6 @@ static void run_cycle(sc_ctrl *c)
     unsigned k, n_made = 0;
     int armed_task = (c->state != SC_CTRL_STATE_IDLE || c->taring) && c->state != SC_CTRL_STATE_FAULT;
 
-    memset(&s, 0, sizeof s);
     /* the model diagnostics are those of this cycle only */
     c->diag.sigma_rad = CM_ZERO;
     c->diag.d1_m = CM_ZERO;
@@ -1494,8 +1497,7 @@ static void run_cycle(sc_ctrl *c)
     /* contact forces of every expected slot */
     if (c->n_slots > 0u && c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT) {
         sc_contact cs[SC_CTRL_SLOTS];
-        sc_basis g;
-        memset(&g, 0, sizeof g);
+        sc_basis g; /* columns 0..n_slots-1 written below */
         if (c->state == SC_CTRL_STATE_ARMED) {
             for (k = 0; k < c->n_slots; ++k) {
                 sc_v3_copy(c->normal0[k], c->normal[k]);

@@ -370,6 +370,97 @@ static void test_two_point_degenerate(void **state)
     }
 }
 
+/* sc_two_point_basis: the contact, seam and J of sc_two_point_compute, bit
+ * for bit, and the same failures */
+static void test_two_point_basis(void **state)
+{
+    tu_rng rng;
+    unsigned n;
+    (void)state;
+    tu_rng_seed(&rng, 402u);
+    for (n = 0; n < TU_CASES; ++n) {
+        sc_contact c[2];
+        sc_two_point full, part;
+        tu_rand_two_point(&rng, c);
+        tu_ctx("case %u", n);
+        TU_STATUS(sc_two_point_compute(c, &full), SC_OK);
+        tu_fill_garbage(&part, sizeof part);
+        TU_STATUS(sc_two_point_basis(c, &part), SC_OK);
+        TU_TRUE(memcmp(&part.contact, &full.contact, sizeof part.contact) == 0);
+        TU_TRUE(memcmp(&part.seam, &full.seam, sizeof part.seam) == 0);
+        TU_TRUE(part.twist.n == 4u);
+        TU_TRUE(memcmp(&part.twist.col[0][0], &full.twist.col[0][0], sizeof(sc_real) * 24u) == 0);
+    }
+    tu_ctx_clear();
+    {
+        sc_contact c[2];
+        sc_two_point part;
+        tu_set3(c[0].point, 0, 0, 0);
+        tu_set3(c[0].normal, 0, 0, 1);
+        tu_set3(c[1].point, TU_R(0.5), 1, TU_R(0.3));
+        tu_set3(c[1].normal, 0, 0, -1);
+        tu_fill_garbage(&part, sizeof part);
+        TU_STATUS(sc_two_point_basis(c, &part), SC_ERR_PARALLEL_PLANES);
+        TU_TRUE(part.twist.n == 0u);
+        TU_STATUS(sc_two_point_basis(NULL, &part), SC_ERR_NULL_ARG);
+        TU_STATUS(sc_two_point_basis(c, NULL), SC_ERR_NULL_ARG);
+    }
+}
+
+/* sc_two_point_normal_twists: twist k moves contact k alone along +e_k at
+ * 1 m/s, and it is sc_general_normal_twists' least-norm twist to rounding */
+static void test_two_point_normal_twists(void **state)
+{
+    tu_rng rng;
+    unsigned n, i, j;
+    (void)state;
+    tu_rng_seed(&rng, 403u);
+    for (n = 0; n < TU_CASES; ++n) {
+        sc_contact c[2];
+        sc_basis nt, ref;
+        sc_metric m = {TU_R(0.1), {TU_R(0.01), TU_R(0.02), TU_R(0.3)}};
+        tu_rand_two_point(&rng, c);
+        tu_ctx("case %u", n);
+        if (sc_general_normal_twists(c, 2u, &m, &ref) != SC_OK) {
+            continue;
+        }
+        TU_STATUS(sc_two_point_normal_twists(c, &m, &nt), SC_OK);
+        TU_TRUE(nt.n == 2u);
+        for (i = 0; i < 2u; ++i) {
+            sc_real scale = TU_R(1);
+            for (j = 0; j < 6u; ++j) {
+                scale = (tu_fabs(ref.col[i][j]) > scale) ? tu_fabs(ref.col[i][j]) : scale;
+            }
+            TU_VEC_NEAR(nt.col[i], ref.col[i], 6u, TU_TOLX(100) * scale);
+            for (j = 0; j < 2u; ++j) {
+                TU_NEAR(tu_normal_velocity(nt.col[i], &c[j]), (i == j) ? TU_R(1) : TU_R(0), TU_TOLX(100) * scale);
+            }
+        }
+    }
+    tu_ctx_clear();
+    {
+        sc_contact c[2];
+        sc_basis nt;
+        sc_metric m = {TU_R(0.1), {TU_R(0), TU_R(0), TU_R(0)}};
+        tu_set3(c[0].point, 0, 0, 0);
+        tu_set3(c[0].normal, 0, 0, 1);
+        c[1] = c[0];
+        c[1].point[2] = TU_R(0.2); /* on the line of contact 0's normal */
+        TU_STATUS(sc_two_point_normal_twists(c, &m, &nt), SC_ERR_DEPENDENT_CONTACTS);
+        TU_TRUE(nt.n == 0u);
+        TU_STATUS(sc_two_point_normal_twists(c, NULL, &nt), SC_ERR_NULL_ARG);
+        TU_STATUS(sc_two_point_normal_twists(NULL, &m, &nt), SC_ERR_NULL_ARG);
+        TU_STATUS(sc_two_point_normal_twists(c, &m, NULL), SC_ERR_NULL_ARG);
+        c[1].normal[0] = tu_nan();
+        TU_STATUS(sc_two_point_normal_twists(c, &m, &nt), SC_ERR_NONFINITE_INPUT);
+        TU_TRUE(nt.n == 0u);
+        m.length_m = 0;
+        c[1] = c[0];
+        c[1].normal[2] = -1;
+        TU_STATUS(sc_two_point_normal_twists(c, &m, &nt), SC_ERR_BAD_PARAM);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -378,6 +469,8 @@ int main(void)
         cmocka_unit_test(test_two_point_distances),
         cmocka_unit_test(test_two_point_distances_errors),
         cmocka_unit_test(test_two_point_degenerate),
+        cmocka_unit_test(test_two_point_basis),
+        cmocka_unit_test(test_two_point_normal_twists),
     };
     return cmocka_run_group_tests_name(SC_REAL_IS_FLOAT ? "two_point (float)" : "two_point (double)", tests, NULL,
                                        NULL);
