@@ -23,7 +23,7 @@ TGT_ARCH  := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 # reads errno); -fstack-usage/-fcallgraph-info: the static stack analysis.
 TGT_OPT   ?= -O2
 TGT_CFLAGS := $(CSTD) $(WARN) $(TGT_ARCH) $(TGT_OPT) -DSC_REAL_FLOAT -ffunction-sections -fdata-sections \
-              -fno-math-errno -fno-common -fstack-usage -fcallgraph-info=su -g \
+              -fno-math-errno -ffp-contract=fast -fno-common -fstack-usage -fcallgraph-info=su -g \
               $(INC) -Isrc/target -I$(PROTO_GEN) -I$(TGT_DIR)/gen
 # No heap: every allocator entry point is wrapped to an undefined symbol
 # (__wrap_malloc, ...), so any reference to one fails the link; there is

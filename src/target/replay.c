@@ -552,24 +552,20 @@ static int replay_ctrl_step(const sc_replay_io *io)
     t0 = ticks_begin(io);
     st = sc_ctrl_step(&ctrl, out);
     ticks = ticks_end(io, t0);
-    /* The share of the step spent encoding its frames: decode each frame
-     * sent and time encoding it again (only where there is a counter). The
-     * typed encoders of the three frames the controller sends, so the
-     * measurement links nothing the controller does not. */
+    /* The share of the step spent encoding its JOINT_CMD: decode the
+     * command sent and time encoding it again (only where there is a
+     * counter). The 100 Hz reports are not timed this way: the controller
+     * spreads each report's encoding over several cycles
+     * (docs/controller.md, "Report schedule"), so re-encoding a sent report
+     * whole would charge its cycle with work the cycles before did. */
     if (io->ticks_begin != NULL && st == SC_OK) {
         sc_proto_msg *msg = &scratch.ctrl.msg;
         sc_can_frame *again = &scratch.ctrl.again;
         unsigned k;
         for (k = 0; k < out->n_frames && k < SC_CTRL_MAX_TX; ++k) {
-            if (sc_proto_decode(&out->frame[k], msg) == SC_OK) {
+            if (sc_proto_decode(&out->frame[k], msg) == SC_OK && msg->kind == SC_PROTO_JOINT_CMD) {
                 t0 = ticks_begin(io);
-                if (msg->kind == SC_PROTO_JOINT_CMD) {
-                    (void)sc_proto_encode_joint_cmd(&msg->u.joint_cmd, msg->counter, again);
-                } else if (msg->kind == SC_PROTO_CTRL_STATUS) {
-                    (void)sc_proto_encode_ctrl_status(&msg->u.ctrl_status, msg->counter, again);
-                } else if (msg->kind == SC_PROTO_CTRL_MODEL) {
-                    (void)sc_proto_encode_ctrl_model(&msg->u.ctrl_model, msg->counter, again);
-                }
+                (void)sc_proto_encode_joint_cmd(&msg->u.joint_cmd, msg->counter, again);
                 ticks_encode += ticks_end(io, t0);
             }
         }

@@ -613,7 +613,8 @@ def cmd_budget(args: argparse.Namespace) -> int:
             if r["state"] == 3 and r["fault"] == 0 and r["segment"] == 2 and r["model"] == 2:
                 ctrl_two_local.append(insns(r["ticks"]))
             if r["state"] == 3 and r["fault"] == 0 and r["segment"] in (0, 1):  # CONTACT
-                enc = r["ticks_encode"] / tpi - overhead * r["n_frames"]
+                # one JOINT_CMD re-encode timed per CONTACT step (replay.c)
+                enc = r["ticks_encode"] / tpi - overhead * (1 if r["ticks_encode"] > 0 else 0)
                 if r["model"] == 2:
                     ctrl_two.append(insns(r["ticks"]))
                     ctrl_two_rx.append(insns(r["ticks"] + r["ticks_rx"]))
@@ -644,10 +645,10 @@ def cmd_budget(args: argparse.Namespace) -> int:
             "two_point_with_rx": stats(ctrl_two_rx) if use_ctrl else None,
             "three_point_with_rx": stats(ctrl_three_rx) if use_ctrl else None,
             "two_point_local_spec": stats(ctrl_two_local) if use_ctrl else None,
-            "two_point_frame_encoding": stats(ctrl_two_enc) if use_ctrl else None,
-            "three_point_frame_encoding": stats(ctrl_three_enc) if use_ctrl else None,
-            "two_point_without_encoding": stats(ctrl_two_math) if use_ctrl else None,
-            "three_point_without_encoding": stats(ctrl_three_math) if use_ctrl else None,
+            "two_point_joint_cmd_encoding": stats(ctrl_two_enc) if use_ctrl else None,
+            "three_point_joint_cmd_encoding": stats(ctrl_three_enc) if use_ctrl else None,
+            "two_point_without_joint_cmd_encoding": stats(ctrl_two_math) if use_ctrl else None,
+            "three_point_without_joint_cmd_encoding": stats(ctrl_three_math) if use_ctrl else None,
             "core_workload": {"two_point": stats(core_two), "three_point": stats(core_three)},
             "flash_app_bytes": size["app_flash_bytes"],
             "flash_harness_bytes": size["harness_flash_bytes"],
@@ -691,10 +692,10 @@ def cmd_budget(args: argparse.Namespace) -> int:
         print("  %-12s min %8.1f  median %8.1f  max %8.1f  max/median %.3f  (%d cycles)" % (
             k, s["min"], s["median"], s["max"], s["max_over_median"], s["count"]))
     if use_ctrl:
-        for k in ("two_point_frame_encoding", "two_point_without_encoding", "two_point_with_rx",
-                  "three_point_without_encoding", "two_point_local_spec"):
+        for k in ("two_point_joint_cmd_encoding", "two_point_without_joint_cmd_encoding", "two_point_with_rx",
+                  "three_point_without_joint_cmd_encoding", "two_point_local_spec"):
             s = result["detail"][k]
-            print("  %-28s min %8.1f  median %8.1f  max %8.1f" % (k, s["min"], s["median"], s["max"]))
+            print("  %-38s min %8.1f  median %8.1f  max %8.1f" % (k, s["min"], s["median"], s["max"]))
         for k in ("two_point", "three_point"):
             s = result["detail"]["core_workload"][k]
             print("  core workload %-14s min %8.1f  median %8.1f  max %8.1f" % (k, s["min"], s["median"], s["max"]))
