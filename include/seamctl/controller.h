@@ -61,7 +61,8 @@
  *     feedback;
  *  8. frames: JOINT_CMD every cycle (answering the joint state's step
  *     number; mode STOP and zero velocities whenever not moving),
- *     CTRL_STATUS every 10 cycles and at once on a state or fault change,
+ *     CTRL_STATUS every 10 cycles and SC_CTRL_EVENT_REPORT_CYCLES after a
+ *     state or fault change (the STOP itself: on the change's cycle),
  *     CTRL_MODEL every 10 cycles.
  *
  * State machine (CTRL_STATUS.state, ::sc_ctrl_state in protocol.h)
@@ -110,11 +111,17 @@
  * CTRL_MODEL frames. With p = (cycle - 1) % SC_CTRL_REPORT_CYCLES, the
  * periodic CTRL_STATUS takes its snapshot on p = 0 and is encoded in slices
  * over p = 0..2 (sent on p = 2); CTRL_MODEL takes its snapshot on p = 3 and
- * is encoded over p = 3..9 (sent on p = 9). A state or fault change sends CTRL_STATUS at once
- * (and cancels a periodic one still in the pipeline). Every step does a
+ * is encoded over p = 3..9 (sent on p = 9). A state or fault change takes
+ * a CTRL_STATUS snapshot on its step and restarts the status pipeline with
+ * it (dropping an older one in flight; SC_CTRL_EVENT_REPORT_CYCLES). Every step does a
  * bounded, roughly equal share of the report work (docs/controller.md,
  * "Report schedule"). */
 #define SC_CTRL_REPORT_CYCLES 10u
+/** Steps from a state or fault change to its CTRL_STATUS on the bus: the
+ *  change's step takes the snapshot, the next ones run the encoder's stages
+ *  and the seal (docs/controller.md, "Report schedule"). The stop itself is
+ *  on the change's step. */
+#define SC_CTRL_EVENT_REPORT_CYCLES (SC_PROTO_CTRL_STATUS_STAGES + 1u)
 /** Error-frame class bit of a bus-off (Linux CAN_ERR_BUSOFF), in sc_can_frame::id of an error frame. */
 #define SC_CTRL_CAN_ERR_BUSOFF 0x40u
 
@@ -295,8 +302,8 @@ typedef struct {
     /* state */
     uint8_t state, fault;                /**< ::sc_ctrl_state, ::sc_ctrl_fault */
     sc_status fault_status;              /**< cause */
-    uint8_t reported_state, reported_fault; /**< last sent in CTRL_STATUS */
-    int reported_once;                   /**< a CTRL_STATUS was sent */
+    uint8_t reported_state, reported_fault; /**< those of the last CTRL_STATUS snapshot */
+    int reported_once;                   /**< a CTRL_STATUS snapshot was taken (0: take one, the next step) */
     int taring, start_pending, enter_pending; /**< tare running; START waiting for the tare; entry actions due */
     uint32_t tare_count;                 /**< samples in tare_sum */
     sc_real tare_sum[6];                 /**< sum of still-arm readings minus gravity */
@@ -326,7 +333,8 @@ typedef struct {
     sc_proto_ctrl_model rep_model;       /**< CTRL_MODEL snapshot of the current report period */
     sc_can_frame rep_status_frame, rep_model_frame; /**< the two frames being encoded */
     sc_proto_staged rep_status_work, rep_model_work; /**< their signals between stages */
-    int rep_status_live, rep_model_live; /**< the frame is in the pipeline (0: failed stage, cancelled, or none) */
+    unsigned rep_status_next;            /**< CTRL_STATUS pipeline: 0 empty, k = 1..SC_PROTO_CTRL_STATUS_STAGES stage k - 1 due, then the seal */
+    int rep_model_live;                  /**< the CTRL_MODEL frame is in the pipeline (0: failed stage, or none) */
     uint32_t cycle;                      /**< steps since init */
     uint32_t crc_errors, counter_errors, range_errors; /**< error totals since init/RESET */
     uint32_t stale_total, late_total;    /**< saturating totals */

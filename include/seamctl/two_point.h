@@ -77,6 +77,21 @@ sc_status sc_two_point_basis(const sc_contact c[2], sc_two_point *out);
  */
 sc_status sc_two_point_normal_twists(const sc_contact c[2], const sc_metric *metric, sc_basis *normal_twist);
 
+/**
+ * sc_two_point_normal_twists() and then sc_two_point_basis() of the same two
+ * contacts, with one check of the contacts instead of two (the controller's
+ * CONTACT cycle): the same results, bit for bit, and the same status as the
+ * two calls in that order (the first failure). A failure of the normal
+ * twists (normal_twist->n = 0, columns 0 and 1 zeroed) leaves *out
+ * unwritten; a failure of the seam (the geometric statuses of
+ * sc_seam_compute(): SC_ERR_COINCIDENT_POINTS, SC_ERR_PARALLEL_PLANES,
+ * SC_ERR_TOOL_PARALLEL_TO_SEAM) leaves the normal twists valid
+ * (normal_twist->n = 2), out->seam zeroed and out->twist cleared.
+ * Cost: the two calls' (fixed) less one check of the two contacts.
+ */
+sc_status sc_two_point_basis_normal_twists(const sc_contact c[2], const sc_metric *metric, sc_two_point *out,
+                                           sc_basis *normal_twist);
+
 /** Position-level distances of a contact model and their rates. */
 typedef struct {
     unsigned n;            /**< number of distances: 4 (two-point) or 3 (three-point) */

@@ -119,27 +119,13 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
     return SC_OK;
 }
 
-sc_status sc_two_point_normal_twists(const sc_contact c[2], const sc_metric *metric, sc_basis *normal_twist)
+/* sc_two_point_normal_twists() after its argument checks (contacts and
+ * metric checked, normal_twist cleared) */
+static sc_status normal_twists_checked(const sc_contact c[2], const sc_metric *metric, sc_basis *normal_twist)
 {
     sc_real a[2][6];
     sc_qr2 f;
-    sc_status st;
     unsigned i, k;
-    if (normal_twist == 0) {
-        return SC_ERR_NULL_ARG;
-    }
-    normal_twist->n = 0u;
-    sc_zero(&normal_twist->col[0][0], 12u);
-    if (c == 0 || metric == 0) {
-        return SC_ERR_NULL_ARG;
-    }
-    st = sc_contacts_check(c, 2u);
-    if (st == SC_OK) {
-        st = sc_metric_check(metric);
-    }
-    if (st != SC_OK) {
-        return st;
-    }
     /* the constraint rows [p x e; e] (row . t = e . (v + w x p)) as
      * covectors in metric coordinates, as sc_general_normal_twists() */
     for (k = 0; k < 2u; ++k) {
@@ -173,6 +159,63 @@ sc_status sc_two_point_normal_twists(const sc_contact c[2], const sc_metric *met
         return SC_ERR_NONFINITE_RESULT;
     }
     normal_twist->n = 2u;
+    return SC_OK;
+}
+
+sc_status sc_two_point_normal_twists(const sc_contact c[2], const sc_metric *metric, sc_basis *normal_twist)
+{
+    sc_status st;
+    if (normal_twist == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    normal_twist->n = 0u;
+    sc_zero(&normal_twist->col[0][0], 12u);
+    if (c == 0 || metric == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    st = sc_contacts_check(c, 2u);
+    if (st == SC_OK) {
+        st = sc_metric_check(metric);
+    }
+    if (st != SC_OK) {
+        return st;
+    }
+    return normal_twists_checked(c, metric, normal_twist);
+}
+
+sc_status sc_two_point_basis_normal_twists(const sc_contact c[2], const sc_metric *metric, sc_two_point *out,
+                                           sc_basis *normal_twist)
+{
+    static const sc_seam zero_seam;
+    sc_status st;
+    if (out == 0 || normal_twist == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    normal_twist->n = 0u;
+    sc_zero(&normal_twist->col[0][0], 12u);
+    if (c == 0 || metric == 0) {
+        return SC_ERR_NULL_ARG;
+    }
+    /* the one check of the contacts, where they enter */
+    st = sc_contacts_check(c, 2u);
+    if (st == SC_OK) {
+        st = sc_metric_check(metric);
+    }
+    if (st == SC_OK) {
+        st = normal_twists_checked(c, metric, normal_twist);
+    }
+    if (st != SC_OK) {
+        return st; /* *out unwritten */
+    }
+    out->seam = zero_seam; /* as sc_seam_compute() */
+    st = sc_seam_geometry(&c[0], &c[1], &out->seam);
+    if (st != SC_OK) {
+        sc_basis_clear(&out->twist);
+        return st; /* the normal twists stay valid (n = 2) */
+    }
+    out->contact[0] = c[0];
+    out->contact[1] = c[1];
+    basis_from_seam(&c[0], &out->seam, &out->twist);
     return SC_OK;
 }
 

@@ -1152,7 +1152,7 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
     sc_contact all[SC_CTRL_SLOTS], fc[SC_CTRL_SLOTS], mc[SC_CTRL_SLOTS];
     unsigned n_f = 0, n_m = 0, k, j;
     int full;
-    sc_status st;
+    sc_status st, two_st = SC_OK;
     sc_real tm[6], tp[6], rates[6], x_hint[3];
     m.basis = &c->work_basis;
     m.n_frames = 0u;
@@ -1187,7 +1187,10 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
      * sc_two_point_normal_twists). The models are built in place in
      * c->work_*: m.basis points at the active model's J, nothing is copied. */
     if (full && n_f == 2u) {
-        st = sc_two_point_normal_twists(fc, &s->metric, &m.force_model->normal_twist);
+        /* full with two made contacts: fc is all[] (n_slots = 2); the
+         * two-point basis is built here too, with one check of the contacts */
+        two_st = sc_two_point_basis_normal_twists(fc, &s->metric, m.two, &m.force_model->normal_twist);
+        st = (m.force_model->normal_twist.n == 2u) ? SC_OK : two_st;
     } else if (full) {
         st = sc_general_normal_twists(fc, n_f, &s->metric, &m.force_model->normal_twist);
     } else {
@@ -1209,7 +1212,7 @@ static int contact_twist(sc_ctrl *c, const sense_t *s, const sc_real lambda[SC_C
             }
             m.n_frames = 1u;
         } else if (c->n_slots == 2u) {
-            st = sc_two_point_basis(all, m.two);
+            st = two_st; /* sc_two_point_basis_normal_twists() above */
             if (st == SC_OK) {
                 m.basis = &m.two->twist;
                 m.frame[0] = m.two->seam.frame1;
@@ -1732,15 +1735,62 @@ static void model_snapshot(const sc_ctrl *c, sc_proto_ctrl_model *m)
 
 /* The last step of a report in the pipeline: the CRC, then the frame goes
  * into the step's output and its alive counter advances (if every stage
- * succeeded). The pipeline is empty afterwards. */
-static void send_report(sc_ctrl_out *out, int *live, sc_can_frame *frame, sc_e2e_tx *tx)
+ * succeeded). The pipeline is empty afterwards. Returns 1 if it was sent. */
+static int send_report(sc_ctrl_out *out, int *live, sc_can_frame *frame, sc_e2e_tx *tx)
 {
+    int sent = 0;
     if (*live && sc_e2e_seal(frame) == SC_OK) {
         out->frame[out->n_frames] = *frame;
         ++out->n_frames;
         (void)sc_e2e_tx_next(tx);
+        sent = 1;
     }
     *live = 0;
+    return sent;
+}
+
+/* The status pipeline's next step (sc_ctrl.rep_status_next): 0 nothing in
+ * flight, 1 .. SC_PROTO_CTRL_STATUS_STAGES stage k - 1 due, then the seal. */
+#define STATUS_SEAL_DUE SC_CTRL_EVENT_REPORT_CYCLES
+
+/* Takes the CTRL_STATUS snapshot of this step and (re)starts its pipeline:
+ * whatever was in flight is older and is dropped (the latest state wins). */
+static void status_start(sc_ctrl *c)
+{
+    status_snapshot(c, &c->rep_status);
+    c->rep_status_next = 1u;
+    c->reported_once = 1;
+    c->reported_state = c->state;
+    c->reported_fault = c->fault;
+}
+
+/* Runs the status pipeline's step that is due (a stage, or the seal and the
+ * send); nothing if it is empty. A stage that fails (cannot happen for the
+ * clamped values) drops the frame and clears reported_once, so the next step
+ * takes a new snapshot: a state or fault change is never lost. */
+static void status_advance(sc_ctrl *c, sc_ctrl_out *out)
+{
+    const unsigned next = c->rep_status_next;
+    if (next == 0u) {
+        return;
+    }
+    if (next < STATUS_SEAL_DUE) {
+        if (sc_proto_encode_ctrl_status_stage(&c->rep_status, c->tx_status.next, next - 1u, &c->rep_status_work,
+                                              &c->rep_status_frame) == SC_OK) {
+            c->rep_status_next = next + 1u;
+        } else {
+            c->rep_status_next = 0u;
+            c->reported_once = 0;
+        }
+        return;
+    }
+    {
+        int live = 1;
+        if (!send_report(out, &live, &c->rep_status_frame, &c->tx_status)) {
+            c->reported_once = 0; /* the seal failed (cannot happen): report again */
+        }
+    }
+    c->rep_status_next = 0u;
 }
 
 /* run_reports' table is written for ten phases */
@@ -1753,41 +1803,28 @@ typedef char sc_report_cycles_is_10[(SC_CTRL_REPORT_CYCLES == 10u && SC_PROTO_CT
  *   p 0: CTRL_STATUS snapshot, stage 0    p 3: CTRL_MODEL snapshot, stage 0
  *   p 1: CTRL_STATUS stage 1              p 4..8: CTRL_MODEL stages 1..5
  *   p 2: CTRL_STATUS CRC; send            p 9: CTRL_MODEL CRC; send
- * A state or fault change (or the first step) encodes CTRL_STATUS whole and
- * sends it at once, and cancels a periodic CTRL_STATUS in the pipeline (its
- * snapshot is older). The alive counter is packed at stage 0 and advanced
- * when the frame is sent; the only other CTRL_STATUS sender, the event,
- * cancels the pipeline first, so the counters stay consecutive. */
+ * A state or fault change (or the first step) takes the CTRL_STATUS snapshot
+ * on its step and restarts the status pipeline (dropping an older snapshot
+ * in flight: the latest state wins); its stages and its seal run on the
+ * following steps, so the frame goes out SC_CTRL_EVENT_REPORT_CYCLES steps
+ * later (at phase 0 its stage 0 runs at once, as for the period's snapshot:
+ * two steps). At phase 0 a pipeline still in flight (an event of phase 7,
+ * 8 or 9) is that period's status: it goes on, no snapshot is taken. The
+ * alive counter is packed at stage 0 and advanced when the frame is sent,
+ * and there is one status pipeline, so the counters stay consecutive. The
+ * CTRL_MODEL pipeline is independent (a step may run a stage of each). */
 static void run_reports(sc_ctrl *c, sc_ctrl_out *out, uint32_t phase)
 {
     const int changed = !c->reported_once || c->reported_state != c->state || c->reported_fault != c->fault;
-    if (changed) {
-        sc_proto_ctrl_status m;
-        sc_can_frame *f = &out->frame[out->n_frames];
-        status_snapshot(c, &m);
-        c->rep_status_live = 0;
-        if (sc_proto_encode_ctrl_status(&m, c->tx_status.next, f) == SC_OK) {
-            (void)sc_e2e_tx_next(&c->tx_status);
-            ++out->n_frames;
-            c->reported_once = 1;
-            c->reported_state = c->state;
-            c->reported_fault = c->fault;
-        }
+    if (changed || (phase == 0u && c->rep_status_next == 0u)) {
+        status_start(c);
         if (phase == 0u) {
-            return; /* the period's status is this one */
+            status_advance(c, out); /* stage 0 */
         }
+    } else {
+        status_advance(c, out);
     }
-    if (phase <= 1u) {
-        if (phase == 0u) {
-            status_snapshot(c, &c->rep_status);
-            c->rep_status_live = 1;
-        }
-        c->rep_status_live = c->rep_status_live &&
-                             sc_proto_encode_ctrl_status_stage(&c->rep_status, c->tx_status.next, phase,
-                                                               &c->rep_status_work, &c->rep_status_frame) == SC_OK;
-    } else if (phase == 2u) {
-        send_report(out, &c->rep_status_live, &c->rep_status_frame, &c->tx_status);
-    } else if (phase <= 8u) {
+    if (phase >= 3u && phase <= 8u) {
         if (phase == 3u) {
             model_snapshot(c, &c->rep_model);
             c->rep_model_live = 1;
@@ -1795,8 +1832,8 @@ static void run_reports(sc_ctrl *c, sc_ctrl_out *out, uint32_t phase)
         c->rep_model_live = c->rep_model_live &&
                             sc_proto_encode_ctrl_model_stage(&c->rep_model, c->tx_model.next, phase - 3u,
                                                              &c->rep_model_work, &c->rep_model_frame) == SC_OK;
-    } else {
-        send_report(out, &c->rep_model_live, &c->rep_model_frame, &c->tx_model);
+    } else if (phase == 9u) {
+        (void)send_report(out, &c->rep_model_live, &c->rep_model_frame, &c->tx_model);
     }
 }
 

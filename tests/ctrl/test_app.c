@@ -193,15 +193,18 @@ static void test_candump_log(void **state)
 {
     sc_app app;
     sc_proto_joint_cmd cmd;
-    char buf[4096];
+    char buf[8192];
     size_t n;
+    unsigned i;
     FILE *log = tmpfile();
     (void)state;
     assert_non_null(log);
     setup(&app, log);
-    publish_pair(5u);
-    (void)sc_app_iterate(&app);
-    (void)sc_app_iterate(&app);
+    for (i = 0; i < 3u; ++i) { /* step 1's CTRL_STATUS goes out on step 3 */
+        publish_pair((uint16_t)(5u + i));
+        (void)sc_app_iterate(&app);
+        (void)sc_app_iterate(&app);
+    }
     (void)drain_cmds(&cmd, NULL);
     rewind(log);
     n = fread(buf, 1u, sizeof buf - 1u, log);

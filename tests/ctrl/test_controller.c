@@ -126,11 +126,15 @@ static void test_idle_reports(void **state)
     h_load_tool("sim/tools/probe.tool", &tool);
     h_init(&H, &tool, &p);
     h_cycle(&H);
-    assert_int_equal(H.n_status, 1u); /* at once (the first step) */
+    assert_int_equal(H.n_status, 0u); /* the first step's snapshot is in the pipeline */
     assert_int_equal(H.n_model, 0u);  /* snapshot on cycle 4, sent on cycle 10 */
-    assert_int_equal(H.status.state, SC_CTRL_STATE_IDLE);
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
-    for (i = 0; i < 8u; ++i) {
+    h_cycle(&H);
+    h_cycle(&H); /* cycle 3 */
+    assert_int_equal(H.n_status, 1u);
+    assert_int_equal(H.status.state, SC_CTRL_STATE_IDLE);
+    assert_int_equal(H.status.cycle, 1u);
+    for (i = 0; i < 6u; ++i) {
         h_cycle(&H);
     }
     assert_int_equal(H.n_model, 0u);
@@ -145,20 +149,71 @@ static void test_idle_reports(void **state)
     h_cycle(&H);                      /* cycle 13 */
     assert_int_equal(H.n_status, 2u);
     assert_int_equal(H.status.cycle, 11u); /* the snapshot's cycle */
-    for (i = 0; i < 17u; ++i) {
+    for (i = 0; i < 21u; ++i) {
         h_cycle(&H);
     }
-    assert_int_equal(H.n_status, 3u); /* every 10 cycles: 1 (event), 13, 23 */
+    assert_int_equal(H.n_status, 4u); /* every 10 cycles: 3, 13, 23, 33 */
     assert_int_equal(H.n_model, 3u);  /* 10, 20, 30 */
-    assert_int_equal(H.status.cycle, 21u);
-    assert_int_equal(H.n_cmd, 30u); /* JOINT_CMD every cycle */
+    assert_int_equal(H.status.cycle, 31u);
+    assert_int_equal(H.n_cmd, 34u); /* JOINT_CMD every cycle */
     assert_false(H.violation);
-    /* a state change is reported at once */
+    /* a state change (cycle 35, CTRL_MODEL stage 1 on the same cycle): the stop
+     * at once, its CTRL_STATUS snapshot on that cycle, sent three cycles later */
     h_send_cmd(&H, SC_TASK_COMMAND_ABORT);
     h_cycle(&H);
+    assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
     assert_int_equal(H.n_status, 4u);
+    h_cycle(&H);
+    h_cycle(&H);
+    assert_int_equal(H.n_status, 4u);
+    h_cycle(&H); /* cycle 38 */
+    assert_int_equal(H.n_status, 5u);
     assert_int_equal(H.status.state, SC_CTRL_STATE_FAULT);
     assert_int_equal(H.status.fault, SC_CTRL_FAULT_ABORTED);
+    assert_int_equal(H.status.cycle, 35u);
+    h_cycle(&H);
+    h_cycle(&H); /* cycle 40: CTRL_MODEL unaffected */
+    assert_int_equal(H.n_model, 4u);
+    h_cycle(&H);
+    h_cycle(&H);
+    h_cycle(&H); /* cycle 43: the periodic status as ever */
+    assert_int_equal(H.n_status, 6u);
+    assert_int_equal(H.status.cycle, 41u);
+    assert_false(H.violation);
+}
+
+/* A change while a CTRL_STATUS is in flight restarts the pipeline with the
+ * newer snapshot: the change is reported, and the counters stay consecutive. */
+static void test_event_in_flight(void **state)
+{
+    sc_ctrl_params p;
+    sc_ctrl_tool tool;
+    unsigned i;
+    (void)state;
+    h_params(&p);
+    h_load_tool("sim/tools/probe.tool", &tool);
+    h_init(&H, &tool, &p);
+    for (i = 0; i < 12u; ++i) {
+        h_cycle(&H);
+    }
+    assert_int_equal(H.n_status, 1u); /* cycle 11's snapshot awaits its seal */
+    h_send_cmd(&H, SC_TASK_COMMAND_ABORT);
+    h_cycle(&H); /* cycle 13: the older frame is dropped */
+    assert_int_equal(H.n_status, 1u);
+    assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
+    for (i = 0; i < 3u; ++i) {
+        h_cycle(&H);
+    }
+    assert_int_equal(H.n_status, 2u); /* cycle 16 */
+    assert_int_equal(H.status.state, SC_CTRL_STATE_FAULT);
+    assert_int_equal(H.status.fault, SC_CTRL_FAULT_ABORTED);
+    assert_int_equal(H.status.cycle, 13u);
+    for (i = 0; i < 7u; ++i) {
+        h_cycle(&H);
+    }
+    assert_int_equal(H.n_status, 3u); /* cycle 23 */
+    assert_int_equal(H.status.cycle, 21u);
+    assert_false(H.violation);
 }
 
 static void test_ready_lockstep(void **state)
@@ -626,6 +681,7 @@ int main(void)
         cmocka_unit_test(test_params_refused_by_name),
         cmocka_unit_test(test_init_refuses_bad_tool),
         cmocka_unit_test(test_idle_reports),
+        cmocka_unit_test(test_event_in_flight),
         cmocka_unit_test(test_ready_lockstep),
         cmocka_unit_test(test_plate_tare_approach_force),
         cmocka_unit_test(test_plate_local_motion),

@@ -44,7 +44,11 @@ static void expect_safe_stop(harness *h, unsigned within, int fault, void (*undo
     assert_true(n <= within);
     assert_int_equal(h_state(h), SC_CTRL_STATE_FAULT);
     assert_int_equal(h_fault(h), fault);
-    /* on the wire, at once */
+    /* on the wire, SC_CTRL_EVENT_REPORT_CYCLES later (the stop: at once) */
+    for (i = 0; i < SC_CTRL_EVENT_REPORT_CYCLES; ++i) {
+        h_cycle(h);
+        assert_int_equal(h->cmd.mode, SC_JOINT_MODE_STOP);
+    }
     assert_int_equal(h->status.state, SC_CTRL_STATE_FAULT);
     assert_int_equal(h->status.fault, fault);
     for (i = 0; i < 6u; ++i) {
@@ -69,6 +73,9 @@ static void expect_safe_stop(harness *h, unsigned within, int fault, void (*undo
     h_cycle(h);
     assert_int_equal(h_state(h), SC_CTRL_STATE_IDLE);
     assert_int_equal(h_fault(h), SC_CTRL_FAULT_NONE);
+    for (i = 0; i < SC_CTRL_EVENT_REPORT_CYCLES; ++i) {
+        h_cycle(h);
+    }
     assert_int_equal(h->status.state, SC_CTRL_STATE_IDLE);
     assert_int_equal(h->status.fault, SC_CTRL_FAULT_NONE);
     h_run(h, 20u, -1);
@@ -131,6 +138,7 @@ static void test_crc_error(void **state)
     H.corrupt_js_once = 1;
     h_cycle(&H); /* the corrupted frame is refused and the stop is in this very cycle */
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
+    h_run(&H, SC_CTRL_EVENT_REPORT_CYCLES, -1); /* its CTRL_STATUS */
     assert_int_equal(H.status.fault, SC_CTRL_FAULT_CRC);
     assert_int_equal(H.status.rx_errors, 1u);
     expect_safe_stop(&H, 1u, SC_CTRL_FAULT_CRC, NULL);

@@ -461,6 +461,71 @@ static void test_two_point_normal_twists(void **state)
     }
 }
 
+/* sc_two_point_basis_normal_twists: the two calls it stands for, in that
+ * order, give the same numbers and the same first failure */
+static void test_two_point_basis_normal_twists(void **state)
+{
+    tu_rng rng;
+    unsigned n, i;
+    (void)state;
+    tu_rng_seed(&rng, 404u);
+    for (n = 0; n < TU_CASES + 4u; ++n) {
+        sc_contact c[2];
+        sc_basis nt, nt_ref;
+        sc_two_point both, ref;
+        sc_status st_nt, st_ref;
+        sc_metric m = {TU_R(0.1), {TU_R(0.01), TU_R(0.02), TU_R(0.3)}};
+        tu_rand_two_point(&rng, c);
+        if (n == TU_CASES) {
+            c[1].normal[0] = tu_nan(); /* a contact check fails */
+        } else if (n == TU_CASES + 1u) {
+            c[1].normal[0] = c[0].normal[0]; /* parallel planes: the seam fails */
+            c[1].normal[1] = c[0].normal[1];
+            c[1].normal[2] = c[0].normal[2];
+        } else if (n == TU_CASES + 2u) {
+            c[1] = c[0]; /* on contact 0's normal line: dependent constraints */
+            for (i = 0; i < 3u; ++i) {
+                c[1].point[i] = c[0].point[i] + TU_R(0.2) * c[0].normal[i];
+            }
+        } else if (n == TU_CASES + 3u) {
+            m.length_m = 0; /* the metric check fails */
+        }
+        tu_ctx("case %u", n);
+        memset(&both, 0, sizeof both);
+        memset(&ref, 0, sizeof ref);
+        st_nt = sc_two_point_normal_twists(c, &m, &nt_ref);
+        st_ref = (st_nt == SC_OK) ? sc_two_point_basis(c, &ref) : st_nt;
+        TU_STATUS(sc_two_point_basis_normal_twists(c, &m, &both, &nt), st_ref);
+        if (n >= TU_CASES) { /* each failure of the list above is met */
+            static const sc_status want[4] = {SC_ERR_NONFINITE_INPUT, SC_ERR_PARALLEL_PLANES,
+                                              SC_ERR_DEPENDENT_CONTACTS, SC_ERR_BAD_PARAM};
+            TU_STATUS(st_ref, want[n - TU_CASES]);
+        }
+        TU_TRUE(nt.n == nt_ref.n);
+        TU_TRUE(memcmp(nt.col, nt_ref.col, sizeof nt.col[0] * 2u) == 0);
+        if (st_nt == SC_OK) {
+            TU_TRUE(memcmp(&both.seam, &ref.seam, sizeof ref.seam) == 0);
+            TU_TRUE(both.twist.n == ref.twist.n);
+            TU_TRUE(memcmp(both.twist.col, ref.twist.col, sizeof ref.twist.col[0] * 4u) == 0);
+        }
+        if (st_ref == SC_OK) {
+            TU_TRUE(memcmp(both.contact, ref.contact, sizeof ref.contact) == 0);
+        }
+    }
+    tu_ctx_clear();
+    {
+        sc_contact c[2];
+        sc_basis nt;
+        sc_two_point both;
+        sc_metric m = {TU_R(0.1), {TU_R(0), TU_R(0), TU_R(0)}};
+        tu_rand_two_point(&rng, c);
+        TU_STATUS(sc_two_point_basis_normal_twists(NULL, &m, &both, &nt), SC_ERR_NULL_ARG);
+        TU_STATUS(sc_two_point_basis_normal_twists(c, NULL, &both, &nt), SC_ERR_NULL_ARG);
+        TU_STATUS(sc_two_point_basis_normal_twists(c, &m, NULL, &nt), SC_ERR_NULL_ARG);
+        TU_STATUS(sc_two_point_basis_normal_twists(c, &m, &both, NULL), SC_ERR_NULL_ARG);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -471,6 +536,7 @@ int main(void)
         cmocka_unit_test(test_two_point_degenerate),
         cmocka_unit_test(test_two_point_basis),
         cmocka_unit_test(test_two_point_normal_twists),
+        cmocka_unit_test(test_two_point_basis_normal_twists),
     };
     return cmocka_run_group_tests_name(SC_REAL_IS_FLOAT ? "two_point (float)" : "two_point (double)", tests, NULL,
                                        NULL);
