@@ -113,15 +113,18 @@
  * over p = 0..2 (sent on p = 2); CTRL_MODEL takes its snapshot on p = 3 and
  * is encoded over p = 3..9 (sent on p = 9). A state or fault change takes
  * a CTRL_STATUS snapshot on its step and restarts the status pipeline with
- * it (dropping an older one in flight; SC_CTRL_EVENT_REPORT_CYCLES). Every step does a
- * bounded, roughly equal share of the report work (docs/controller.md,
+ * it (dropping an older one in flight; SC_CTRL_EVENT_REPORT_CYCLES); while
+ * the status pipeline runs, CTRL_MODEL waits (at most three cycles; it
+ * catches up on p = 0..2 of the next period, whose periodic CTRL_STATUS then
+ * stands aside). Every step does a bounded, roughly equal share of the
+ * report work and at most one step of one report (docs/controller.md,
  * "Report schedule"). */
 #define SC_CTRL_REPORT_CYCLES 10u
 /** Steps from a state or fault change to its CTRL_STATUS on the bus: the
- *  change's step takes the snapshot, the next ones run the encoder's stages
- *  and the seal (docs/controller.md, "Report schedule"). The stop itself is
- *  on the change's step. */
-#define SC_CTRL_EVENT_REPORT_CYCLES (SC_PROTO_CTRL_STATUS_STAGES + 1u)
+ *  change's step takes the snapshot and runs stage 0, the next ones run the
+ *  remaining stage and the seal (docs/controller.md, "Report schedule"). The
+ *  stop itself is on the change's step. */
+#define SC_CTRL_EVENT_REPORT_CYCLES SC_PROTO_CTRL_STATUS_STAGES
 /** Error-frame class bit of a bus-off (Linux CAN_ERR_BUSOFF), in sc_can_frame::id of an error frame. */
 #define SC_CTRL_CAN_ERR_BUSOFF 0x40u
 
@@ -334,6 +337,7 @@ typedef struct {
     sc_can_frame rep_status_frame, rep_model_frame; /**< the two frames being encoded */
     sc_proto_staged rep_status_work, rep_model_work; /**< their signals between stages */
     unsigned rep_status_next;            /**< CTRL_STATUS pipeline: 0 empty, k = 1..SC_PROTO_CTRL_STATUS_STAGES stage k - 1 due, then the seal */
+    unsigned rep_model_next;             /**< CTRL_MODEL pipeline: 0 empty, 1 snapshot and stage 0 due, k = 2..SC_PROTO_CTRL_MODEL_STAGES stage k - 1 due, then the seal */
     int rep_model_live;                  /**< the CTRL_MODEL frame is in the pipeline (0: failed stage, or none) */
     uint32_t cycle;                      /**< steps since init */
     uint32_t crc_errors, counter_errors, range_errors; /**< error totals since init/RESET */

@@ -399,6 +399,22 @@ sc_status sc_e2e_verdict_status(sc_e2e_verdict verdict);
 
 /** Encodes JOINT_CMD (see the encoder contract above). */
 sc_status sc_proto_encode_joint_cmd(const sc_proto_joint_cmd *msg, uint8_t counter, sc_can_frame *out);
+/** Resolution of JOINT_CMD's joint velocities (rad/s per raw step; the DBC's scale). */
+#define SC_PROTO_JOINT_CMD_QD_RES 1e-4
+/**
+ * Encodes JOINT_CMD from values already on the wire's grid: qd_raw[i] in
+ * steps of SC_PROTO_JOINT_CMD_QD_RES rad/s (the DBC's raw signal). For a
+ * sender that rounds its command itself (the controller): the frame is
+ * bit for bit sc_proto_encode_joint_cmd()'s for qd_radps[i] = qd_raw[i] x
+ * 1e-4 (the scaled encoder rounds such a value back to qd_raw[i]), without
+ * the scaling. Checks the DBC ranges of every raw value, as the encoder
+ * (out zeroed on failure). Cost: the pack and the CRC of 20 bytes, constant.
+ * @retval SC_OK
+ * @retval SC_ERR_NULL_ARG qd_raw or out is NULL
+ * @retval SC_ERR_RANGE    a raw value outside the DBC range (mode > 1)
+ */
+sc_status sc_proto_encode_joint_cmd_raw(const int16_t qd_raw[6], uint16_t step, uint8_t mode, uint8_t counter,
+                                        sc_can_frame *out);
 /** Decodes JOINT_CMD (see the decoder contract above). */
 sc_status sc_proto_decode_joint_cmd(const sc_can_frame *frame, sc_proto_joint_cmd *msg, uint8_t *counter);
 /** Encodes JOINT_STATE (see the encoder contract above). */

@@ -1751,7 +1751,7 @@ static int send_report(sc_ctrl_out *out, int *live, sc_can_frame *frame, sc_e2e_
 
 /* The status pipeline's next step (sc_ctrl.rep_status_next): 0 nothing in
  * flight, 1 .. SC_PROTO_CTRL_STATUS_STAGES stage k - 1 due, then the seal. */
-#define STATUS_SEAL_DUE SC_CTRL_EVENT_REPORT_CYCLES
+#define STATUS_SEAL_DUE (SC_PROTO_CTRL_STATUS_STAGES + 1u)
 
 /* Takes the CTRL_STATUS snapshot of this step and (re)starts its pipeline:
  * whatever was in flight is older and is dropped (the latest state wins). */
@@ -1793,47 +1793,78 @@ static void status_advance(sc_ctrl *c, sc_ctrl_out *out)
     c->rep_status_next = 0u;
 }
 
-/* run_reports' table is written for ten phases */
-typedef char sc_report_cycles_is_10[(SC_CTRL_REPORT_CYCLES == 10u && SC_PROTO_CTRL_STATUS_STAGES == 2u &&
-                                     SC_PROTO_CTRL_MODEL_STAGES == 6u) ? 1 : -1];
+/* The CTRL_MODEL pipeline's next step (sc_ctrl.rep_model_next): 0 nothing
+ * in flight, 1 the snapshot and stage 0 due, 2 .. SC_PROTO_CTRL_MODEL_STAGES
+ * stage k - 1 due, then the seal. */
+#define MODEL_SEAL_DUE (SC_PROTO_CTRL_MODEL_STAGES + 1u)
 
-/* The report work of one step, by its phase p in the report period
- * (docs/controller.md, "Report schedule"; each line is a similar share of
- * instructions):
- *   p 0: CTRL_STATUS snapshot, stage 0    p 3: CTRL_MODEL snapshot, stage 0
- *   p 1: CTRL_STATUS stage 1              p 4..8: CTRL_MODEL stages 1..5
- *   p 2: CTRL_STATUS CRC; send            p 9: CTRL_MODEL CRC; send
- * A state or fault change (or the first step) takes the CTRL_STATUS snapshot
- * on its step and restarts the status pipeline (dropping an older snapshot
- * in flight: the latest state wins); its stages and its seal run on the
- * following steps, so the frame goes out SC_CTRL_EVENT_REPORT_CYCLES steps
- * later (at phase 0 its stage 0 runs at once, as for the period's snapshot:
- * two steps). At phase 0 a pipeline still in flight (an event of phase 7,
- * 8 or 9) is that period's status: it goes on, no snapshot is taken. The
- * alive counter is packed at stage 0 and advanced when the frame is sent,
- * and there is one status pipeline, so the counters stay consecutive. The
- * CTRL_MODEL pipeline is independent (a step may run a stage of each). */
-static void run_reports(sc_ctrl *c, sc_ctrl_out *out, uint32_t phase)
+/* Runs the model pipeline's step that is due; nothing if it is empty. A
+ * stage that fails (cannot happen for the clamped values) drops the frame of
+ * that period (the remaining steps run, nothing is sent). */
+static void model_advance(sc_ctrl *c, sc_ctrl_out *out)
 {
-    const int changed = !c->reported_once || c->reported_state != c->state || c->reported_fault != c->fault;
-    if (changed || (phase == 0u && c->rep_status_next == 0u)) {
-        status_start(c);
-        if (phase == 0u) {
-            status_advance(c, out); /* stage 0 */
-        }
-    } else {
-        status_advance(c, out);
+    const unsigned next = c->rep_model_next;
+    if (next == 0u) {
+        return;
     }
-    if (phase >= 3u && phase <= 8u) {
-        if (phase == 3u) {
+    if (next < MODEL_SEAL_DUE) {
+        if (next == 1u) {
             model_snapshot(c, &c->rep_model);
             c->rep_model_live = 1;
         }
         c->rep_model_live = c->rep_model_live &&
-                            sc_proto_encode_ctrl_model_stage(&c->rep_model, c->tx_model.next, phase - 3u,
+                            sc_proto_encode_ctrl_model_stage(&c->rep_model, c->tx_model.next, next - 1u,
                                                              &c->rep_model_work, &c->rep_model_frame) == SC_OK;
-    } else if (phase == 9u) {
-        (void)send_report(out, &c->rep_model_live, &c->rep_model_frame, &c->tx_model);
+        c->rep_model_next = next + 1u;
+        return;
+    }
+    (void)send_report(out, &c->rep_model_live, &c->rep_model_frame, &c->tx_model);
+    c->rep_model_next = 0u;
+}
+
+/* run_reports' table is written for ten phases */
+typedef char sc_report_cycles_is_10[(SC_CTRL_REPORT_CYCLES == 10u && SC_PROTO_CTRL_STATUS_STAGES == 2u &&
+                                     SC_PROTO_CTRL_MODEL_STAGES == 6u && SC_CTRL_EVENT_REPORT_CYCLES == 2u) ? 1 : -1];
+
+/* The report work of one step, by its phase p in the report period
+ * (docs/controller.md, "Report schedule"). A step runs at most one step of
+ * one pipeline (a snapshot with a stage, a stage, or a seal):
+ *   p 0: CTRL_STATUS snapshot, stage 0    p 3: CTRL_MODEL snapshot, stage 0
+ *   p 1: CTRL_STATUS stage 1              p 4..8: CTRL_MODEL stages 1..5
+ *   p 2: CTRL_STATUS CRC; send            p 9: CTRL_MODEL CRC; send
+ * A state or fault change (or the first step) takes the CTRL_STATUS snapshot
+ * on its step, runs its stage 0 at once and restarts the status pipeline
+ * (dropping an older snapshot in flight: the latest state wins); stage 1 and
+ * the seal run on the next two steps, so the frame goes out
+ * SC_CTRL_EVENT_REPORT_CYCLES steps later. The status pipeline has the lane:
+ * while it runs, the CTRL_MODEL pipeline waits (its snapshot, when due, is
+ * taken on its first free step), and catches up on p 0..2 of the next period,
+ * where the periodic CTRL_STATUS is then skipped (the event's frame, at most
+ * ten steps older, stands for it). One change per period delays a CTRL_MODEL
+ * frame by at most three steps and loses none; a CTRL_MODEL still in flight
+ * at p 3 (changes in quick succession) is that period's model: it goes on,
+ * no new snapshot is taken. At phase 0 a status pipeline still in flight (a
+ * change on phase 8 or 9) is that period's status: it goes on, no snapshot is
+ * taken. The alive counters are packed at stage 0 and advanced when a frame
+ * is sent, and there is one pipeline of each, so the counters stay
+ * consecutive. */
+static void run_reports(sc_ctrl *c, sc_ctrl_out *out, uint32_t phase)
+{
+    const int changed = !c->reported_once || c->reported_state != c->state || c->reported_fault != c->fault;
+    int status_busy = 1;
+    if (changed || (phase == 0u && c->rep_status_next == 0u && c->rep_model_next == 0u)) {
+        status_start(c);
+        status_advance(c, out); /* stage 0 */
+    } else if (c->rep_status_next != 0u) {
+        status_advance(c, out);
+    } else {
+        status_busy = 0;
+    }
+    if (phase == 3u && c->rep_model_next == 0u) {
+        c->rep_model_next = 1u; /* the period's snapshot is due */
+    }
+    if (!status_busy) {
+        model_advance(c, out);
     }
 }
 
@@ -1841,6 +1872,7 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
 {
     int js_fresh, ft_fresh, moving;
     sc_proto_joint_cmd cmd;
+    int16_t qd_raw[6] = {0, 0, 0, 0, 0, 0};
     unsigned i;
     sc_status st;
     if (out != NULL) {
@@ -1899,28 +1931,36 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
                 /* the wire carries 1e-4 rad/s steps: round with error
                  * feedback, so the mean command is exact (a small force error
                  * would otherwise sit in the rounding dead band) */
-                const sc_real lim = CM_FLOOR(min_r(cap, WIRE_QD_MAX) / WIRE_QD_RES) * WIRE_QD_RES;
+                /* (in wire steps: |r| <= lim_steps <= 32766, an integer, so
+                 * the raw value is exact and the encoder needs no scaling) */
+                const sc_real lim_steps = CM_FLOOR(min_r(cap, WIRE_QD_MAX) / WIRE_QD_RES);
                 const sc_real want = q + c->qd_residual[i];
-                const sc_real qw = clampw(CM_ROUND(want / WIRE_QD_RES) * WIRE_QD_RES, lim);
+                const sc_real r = clampw(CM_ROUND(want / WIRE_QD_RES), lim_steps);
+                const sc_real qw = r * WIRE_QD_RES;
                 c->qd_residual[i] = cm_clamp(want - qw, -WIRE_QD_RES, WIRE_QD_RES);
                 cmd.qd_radps[i] = qw;
+                qd_raw[i] = (int16_t)r;
             }
         }
         if (!moving) {
             fill_diag(c);
             memset(&cmd, 0, sizeof cmd);
+            memset(qd_raw, 0, sizeof qd_raw);
             cmd.step = c->js.step;
             cmd.mode = SC_JOINT_MODE_STOP;
         }
     }
-    st = sc_proto_encode_joint_cmd(&cmd, c->tx_cmd.next, &out->frame[0]);
+    /* the values are on the wire's grid already (cmd.qd_radps[i] = qd_raw[i]
+     * steps): the same frame as sc_proto_encode_joint_cmd(&cmd), unscaled */
+    st = sc_proto_encode_joint_cmd_raw(qd_raw, cmd.step, cmd.mode, c->tx_cmd.next, &out->frame[0]);
     if (st != SC_OK) {
         /* cannot happen for clamped finite values: stop anyway */
         latch(c, SC_CTRL_FAULT_GEOMETRY, st);
         fill_diag(c);
         memset(&cmd, 0, sizeof cmd);
+        memset(qd_raw, 0, sizeof qd_raw);
         cmd.step = c->js.step;
-        (void)sc_proto_encode_joint_cmd(&cmd, c->tx_cmd.next, &out->frame[0]);
+        (void)sc_proto_encode_joint_cmd_raw(qd_raw, cmd.step, cmd.mode, c->tx_cmd.next, &out->frame[0]);
     }
     (void)sc_e2e_tx_next(&c->tx_cmd);
     out->n_frames = 1u;

@@ -210,6 +210,28 @@ sc_status sc_proto_encode_joint_cmd(const sc_proto_joint_cmd *msg, uint8_t count
     ENCODE_END(joint_cmd, JOINT_CMD);
 }
 
+sc_status sc_proto_encode_joint_cmd_raw(const int16_t qd_raw[6], uint16_t step, uint8_t mode, uint8_t counter,
+                                        sc_can_frame *out)
+{
+    struct seamctl_dbc_joint_cmd_t raw;
+    int ok;
+    if (out != NULL) {
+        memset(out, 0, sizeof *out);
+    }
+    if (qd_raw == NULL || out == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    memset(&raw, 0, sizeof raw);
+    ok = ENC_INT(joint_cmd, qd1, qd_raw[0]) && ENC_INT(joint_cmd, qd2, qd_raw[1]) &&
+         ENC_INT(joint_cmd, qd3, qd_raw[2]) && ENC_INT(joint_cmd, qd4, qd_raw[3]) &&
+         ENC_INT(joint_cmd, qd5, qd_raw[4]) && ENC_INT(joint_cmd, qd6, qd_raw[5]) &&
+         ENC_INT(joint_cmd, step, step) && ENC_INT(joint_cmd, mode, mode);
+    raw.counter = counter;
+    raw.crc = 0u;
+    return encode_tail(ok, ok ? seamctl_dbc_joint_cmd_pack(out->data, &raw, sizeof out->data) : 0,
+                       SC_PROTO_JOINT_CMD_ID, (uint8_t)SC_PROTO_JOINT_CMD_LEN, out);
+}
+
 sc_status sc_proto_decode_joint_cmd(const sc_can_frame *frame, sc_proto_joint_cmd *msg, uint8_t *counter)
 {
     DECODE_BEGIN(joint_cmd, JOINT_CMD);

@@ -564,8 +564,17 @@ static int replay_ctrl_step(const sc_replay_io *io)
         unsigned k;
         for (k = 0; k < out->n_frames && k < SC_CTRL_MAX_TX; ++k) {
             if (sc_proto_decode(&out->frame[k], msg) == SC_OK && msg->kind == SC_PROTO_JOINT_CMD) {
+                /* the controller encodes its command from the raw steps
+                 * (sc_proto_encode_joint_cmd_raw): time that */
+                const sc_proto_joint_cmd *jc = &msg->u.joint_cmd;
+                int16_t qd_raw[6];
+                unsigned j;
+                for (j = 0; j < 6u; ++j) {
+                    const sc_real x = jc->qd_radps[j] / (sc_real)SC_PROTO_JOINT_CMD_QD_RES;
+                    qd_raw[j] = (int16_t)(x < (sc_real)0 ? x - (sc_real)0.5 : x + (sc_real)0.5);
+                }
                 t0 = ticks_begin(io);
-                (void)sc_proto_encode_joint_cmd(&msg->u.joint_cmd, msg->counter, again);
+                (void)sc_proto_encode_joint_cmd_raw(qd_raw, jc->step, jc->mode, msg->counter, again);
                 ticks_encode += ticks_end(io, t0);
             }
         }

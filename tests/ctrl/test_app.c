@@ -111,13 +111,15 @@ static void test_step_on_timeout(void **state)
     (void)sc_app_iterate(&app);
     assert_int_equal(app.steps, 1u);
     /* silence: every 1.5 ms a stale step; after stale_cycles of them the fault */
-    for (i = 0; i < 12u; ++i) {
+    for (i = 0; i < 22u; ++i) {
         fake_now += 1500000u;
         assert_int_equal(sc_app_iterate(&app), SC_OK);
     }
-    /* step 11's periodic CTRL_STATUS goes out on step 13 (docs/controller.md, "Report schedule") */
-    assert_int_equal(app.steps, 13u);
-    assert_int_equal(app.timeout_steps, 12u);
+    /* the fault's CTRL_STATUS (step 7) went out on step 9; step 11's periodic
+     * one made way for the CTRL_MODEL that waited for it; step 21's goes out
+     * on step 23 (docs/controller.md, "Report schedule") */
+    assert_int_equal(app.steps, 23u);
+    assert_int_equal(app.timeout_steps, 22u);
     (void)drain_cmds(&cmd, &status);
     assert_int_equal(cmd.mode, SC_JOINT_MODE_STOP);
     assert_int_equal(status.state, SC_CTRL_STATE_FAULT);

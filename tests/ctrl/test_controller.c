@@ -157,28 +157,35 @@ static void test_idle_reports(void **state)
     assert_int_equal(H.status.cycle, 31u);
     assert_int_equal(H.n_cmd, 34u); /* JOINT_CMD every cycle */
     assert_false(H.violation);
-    /* a state change (cycle 35, CTRL_MODEL stage 1 on the same cycle): the stop
-     * at once, its CTRL_STATUS snapshot on that cycle, sent three cycles later */
+    /* a state change (cycle 35, phase 4, the CTRL_MODEL of cycle 34 in
+     * flight): the stop at once, its CTRL_STATUS snapshot and stage 0 on that
+     * cycle, sent two cycles later */
     h_send_cmd(&H, SC_TASK_COMMAND_ABORT);
     h_cycle(&H);
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
     assert_int_equal(H.n_status, 4u);
     h_cycle(&H);
-    h_cycle(&H);
     assert_int_equal(H.n_status, 4u);
-    h_cycle(&H); /* cycle 38 */
+    h_cycle(&H); /* cycle 37 */
     assert_int_equal(H.n_status, 5u);
     assert_int_equal(H.status.state, SC_CTRL_STATE_FAULT);
     assert_int_equal(H.status.fault, SC_CTRL_FAULT_ABORTED);
     assert_int_equal(H.status.cycle, 35u);
-    h_cycle(&H);
-    h_cycle(&H); /* cycle 40: CTRL_MODEL unaffected */
+    /* no step runs two report stages: CTRL_MODEL waited on cycles 35..37 and
+     * goes out on cycle 43 instead of 40 (nothing lost) */
+    for (i = 0; i < 5u; ++i) {
+        h_cycle(&H);
+    }
+    assert_int_equal(H.n_model, 3u); /* cycle 42 */
+    h_cycle(&H);                     /* cycle 43 */
     assert_int_equal(H.n_model, 4u);
-    h_cycle(&H);
-    h_cycle(&H);
-    h_cycle(&H); /* cycle 43: the periodic status as ever */
-    assert_int_equal(H.n_status, 6u);
-    assert_int_equal(H.status.cycle, 41u);
+    assert_int_equal(H.n_status, 5u); /* cycle 41's periodic status made way (the event's stands for it) */
+    for (i = 0; i < 10u; ++i) {
+        h_cycle(&H);
+    }
+    assert_int_equal(H.n_status, 6u); /* cycle 53: the periodic status as ever */
+    assert_int_equal(H.status.cycle, 51u);
+    assert_int_equal(H.n_model, 5u); /* cycle 50: back on its phases */
     assert_false(H.violation);
 }
 
@@ -201,18 +208,25 @@ static void test_event_in_flight(void **state)
     h_cycle(&H); /* cycle 13: the older frame is dropped */
     assert_int_equal(H.n_status, 1u);
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
-    for (i = 0; i < 3u; ++i) {
-        h_cycle(&H);
-    }
-    assert_int_equal(H.n_status, 2u); /* cycle 16 */
+    h_cycle(&H);
+    assert_int_equal(H.n_status, 1u);
+    h_cycle(&H);
+    assert_int_equal(H.n_status, 2u); /* cycle 15 */
     assert_int_equal(H.status.state, SC_CTRL_STATE_FAULT);
     assert_int_equal(H.status.fault, SC_CTRL_FAULT_ABORTED);
     assert_int_equal(H.status.cycle, 13u);
-    for (i = 0; i < 7u; ++i) {
+    for (i = 0; i < 8u; ++i) {
         h_cycle(&H);
     }
-    assert_int_equal(H.n_status, 3u); /* cycle 23 */
-    assert_int_equal(H.status.cycle, 21u);
+    /* cycle 23: CTRL_MODEL waited for the status (snapshot on 16 instead of
+     * 14, sent on 22) and took p 0, so cycle 21's periodic status made way */
+    assert_int_equal(H.n_model, 2u);
+    assert_int_equal(H.n_status, 2u);
+    for (i = 0; i < 10u; ++i) {
+        h_cycle(&H);
+    }
+    assert_int_equal(H.n_status, 3u); /* cycle 33 */
+    assert_int_equal(H.status.cycle, 31u);
     assert_false(H.violation);
 }
 

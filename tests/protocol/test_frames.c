@@ -628,6 +628,40 @@ static void test_staged_reports_equal_the_encoder(void **state)
     }
 }
 
+/* The unscaled JOINT_CMD encoder gives the scaled encoder's frame for every
+ * raw value, the values computed as the controller does (raw x resolution
+ * in sc_real), and fails as it does. */
+static void test_joint_cmd_raw_equals_the_encoder(void **state)
+{
+    sc_proto_joint_cmd c;
+    sc_can_frame a, b;
+    int16_t raw[6];
+    int32_t r;
+    unsigned j;
+    (void)state;
+    assert_true(fabs(SC_PROTO_JOINT_CMD_QD_RES - 1e-4) < 1e-12); /* the DBC's scale (R6 table above) */
+    for (r = INT16_MIN; r <= INT16_MAX; ++r) {
+        memset(&c, 0, sizeof c);
+        for (j = 0; j < 6u; ++j) {
+            const int32_t v = ((r + (int32_t)(j * 7919u) + 32768) % 65536) - 32768;
+            raw[j] = (int16_t)v;
+            c.qd_radps[j] = (sc_real)raw[j] * (sc_real)SC_PROTO_JOINT_CMD_QD_RES;
+        }
+        c.step = (uint16_t)(r & 0xFFFF);
+        c.mode = (uint8_t)(r & 1);
+        assert_int_equal(sc_proto_encode_joint_cmd(&c, (uint8_t)(r & 0xFF), &a), SC_OK);
+        assert_int_equal(sc_proto_encode_joint_cmd_raw(raw, c.step, c.mode, (uint8_t)(r & 0xFF), &b), SC_OK);
+        assert_memory_equal(&a, &b, sizeof a);
+    }
+    memset(raw, 0, sizeof raw);
+    memset(&b, 0xA5, sizeof b);
+    assert_int_equal(sc_proto_encode_joint_cmd_raw(raw, 0u, 2u, 0u, &b), SC_ERR_RANGE);
+    assert_int_equal(b.len, 0u);
+    assert_int_equal(b.id, 0u);
+    assert_int_equal(sc_proto_encode_joint_cmd_raw(NULL, 0u, 0u, 0u, &b), SC_ERR_NULL_ARG);
+    assert_int_equal(sc_proto_encode_joint_cmd_raw(raw, 0u, 0u, 0u, NULL), SC_ERR_NULL_ARG);
+}
+
 static void test_through_the_loopback_port(void **state)
 {
     static sc_loopback lb;
@@ -676,6 +710,7 @@ int main(void)
         cmocka_unit_test(test_valid_crc_but_out_of_range_signal),
         cmocka_unit_test(test_unused_bits_are_zero),
         cmocka_unit_test(test_null_arguments),
+        cmocka_unit_test(test_joint_cmd_raw_equals_the_encoder),
         cmocka_unit_test(test_message_table),
         cmocka_unit_test(test_counter_is_carried),
         cmocka_unit_test(test_staged_reports_equal_the_encoder),
