@@ -107,6 +107,32 @@ static int parse_rate(const char *s, double *out)
     return 0;
 }
 
+/* A comma-separated list of at most `cap` unsigned numbers, each <= `max`
+ * (strtoull `base`: 10, or 0 for 0x-prefixed hex too), into out[0..*n).
+ * Empty items, a trailing comma, signs and overflow are refused (-1; *n is
+ * then unspecified). */
+static int parse_u64_list(const char *s, int base, uint64_t max, uint64_t *out, unsigned cap, unsigned *n)
+{
+    const char *p = s;
+    *n = 0;
+    while (*p != '\0') {
+        char *end;
+        unsigned long long x;
+        if (*n >= cap || *p < '0' || *p > '9') {
+            return -1;
+        }
+        errno = 0;
+        x = strtoull(p, &end, base);
+        if (errno != 0 || end == p || x > max || (*end != ',' && *end != '\0') ||
+            (*end == ',' && end[1] == '\0')) {
+            return -1;
+        }
+        out[(*n)++] = (uint64_t)x;
+        p = *end == ',' ? end + 1 : end;
+    }
+    return 0;
+}
+
 typedef struct {
     const char *can, *scene, *truth;
     int check, realtime, quiet;
@@ -211,24 +237,14 @@ static int parse_args(int argc, char **argv, options *o)
                 return bad_arg(a, v);
             }
         } else if (strcmp(a, "--fault-ids") == 0) {
-            const char *p;
+            uint64_t ids[SIM_FAULT_MAX_IDS];
+            unsigned k;
             NEEDS_VALUE();
-            p = v;
-            o->fault_id_count = 0;
-            while (*p != '\0') {
-                char *end;
-                unsigned long id;
-                if (o->fault_id_count >= SIM_FAULT_MAX_IDS || *p < '0' || *p > '9') {
-                    return bad_arg(a, v);
-                }
-                errno = 0;
-                id = strtoul(p, &end, 0);
-                if (errno != 0 || end == p || id > 0x7FFu || (*end != ',' && *end != '\0') ||
-                    (*end == ',' && end[1] == '\0')) {
-                    return bad_arg(a, v);
-                }
-                o->fault_ids[o->fault_id_count++] = (uint32_t)id;
-                p = *end == ',' ? end + 1 : end;
+            if (parse_u64_list(v, 0, 0x7FFu, ids, SIM_FAULT_MAX_IDS, &o->fault_id_count) != 0) {
+                return bad_arg(a, v);
+            }
+            for (k = 0; k < o->fault_id_count; ++k) {
+                o->fault_ids[k] = (uint32_t)ids[k];
             }
         } else if (strcmp(a, "--drop") == 0) {
             NEEDS_VALUE();
@@ -268,23 +284,9 @@ static int parse_args(int argc, char **argv, options *o)
                 return bad_arg(a, v);
             }
         } else if (strcmp(a, "--spike-steps") == 0) {
-            const char *p;
             NEEDS_VALUE();
-            p = v;
-            o->bus.spike_count = 0;
-            while (*p != '\0') {
-                char *end;
-                unsigned long long s;
-                if (o->bus.spike_count >= SIM_BUS_MAX_SPIKES || *p < '0' || *p > '9') {
-                    return bad_arg(a, v);
-                }
-                errno = 0;
-                s = strtoull(p, &end, 10);
-                if (errno != 0 || (*end != ',' && *end != '\0')) {
-                    return bad_arg(a, v);
-                }
-                o->bus.spike_step[o->bus.spike_count++] = (uint64_t)s;
-                p = *end == ',' ? end + 1 : end;
+            if (parse_u64_list(v, 10, UINT64_MAX, o->bus.spike_step, SIM_BUS_MAX_SPIKES, &o->bus.spike_count) != 0) {
+                return bad_arg(a, v);
             }
         } else if (strcmp(a, "--spike-size") == 0) {
             char *end;
