@@ -1,6 +1,6 @@
 /*
  * The two-point pipeline (pipeline.h) with the seamctl core's public C API,
- * call for call as src/ctrl/controller.c makes them in a two-point CONTACT
+ * call for call as the controller step (src/ctrl/) makes them in a two-point CONTACT
  * step: sc_kin_prepared_fk_jacobian (arm prepared once, sc_kin_prepare),
  * sc_wrench_to_parent, sc_force_identify, sc_general_normal_twists
  * (force-controlled twists), sc_two_point_compute, the motion twist J2 *
@@ -202,7 +202,7 @@ int bp_ours_pipeline(const bp_ours *o, const bp_input *in, bp_output *out)
         }
     }
     /* DLS on one factorisation, then the refinement step on the residual
-     * (src/ctrl/controller.c, run_dls) */
+     * (src/ctrl/command.c, run_dls) */
     st = sc_kin_dls_factor(&jac, &metric, o->lim.damping, &fac);
     if (st == SC_OK) {
         st = sc_kin_dls_solve(&fac, o->kin.qd_max_rad_s, &o->lim, out->twist_cmd, out->qd_cmd, &out->scale);

@@ -5,8 +5,8 @@
  * that they agree and times them; docs/performance.md has the results.
  *
  * One cycle, as sc_ctrl_step() runs it in CONTACT with two made contacts
- * (src/ctrl/controller.c: sense, force identification, contact_twist,
- * run_dls), on the inputs the controller saw in a recorded closed-loop run
+ * (src/ctrl/: sense.c, contacts.c force identification, model.c and
+ * twist.c, command.c run_dls), on the inputs the controller saw in a recorded closed-loop run
  * (bench/controller_step.c export):
  *  1. forward kinematics of the UR5e-like arm (sc_arm_ur5e() parameters,
  *     read through the C API), geometric Jacobian J (columns [z_i; o_i x z_i],
@@ -28,7 +28,7 @@
  *     with the Cartesian limits (scaling the twist as a whole) and the joint
  *     speed limits (scaling the result as a whole), then one refinement
  *     step: the residual twist solved again on the same factorisation,
- *     added, and the joint limits applied again (src/ctrl/controller.c,
+ *     added, and the joint limits applied again (src/ctrl/command.c,
  *     run_dls). The kinematics-only variants do not refine (KDL cannot).
  * The controller does more per step (supervision, filters, normal
  * tracking, the friction-aware force directions, the acceleration limit,

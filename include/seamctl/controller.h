@@ -21,12 +21,14 @@
  * allocates, never calls the OS and never prints. Time enters only as the
  * count of sc_ctrl_step() calls (one per control period, `period_us`) and
  * as the execution time the caller measured and reports back. All storage
- * is inside ::sc_ctrl (12.4 KiB as double, 6.5 KiB as float); every loop is bounded by a
- * compile-time constant (SC_CTRL_SLOTS, SC_CTRL_MAX_VERTICES, 6 joints), so
- * a step has a fixed worst-case cost: two FKs, a few 6 x k QRs, one 6 x 6
- * Cholesky (see docs/controller.md for the measured time). src/ctrl/
- * controller.c uses <math.h> and <string.h> (memset/memcpy) only; the
- * protocol module it calls for encode/decode is equally pure.
+ * is inside ::sc_ctrl (its size: sizeof(sc_ctrl)); every loop is bounded by
+ * a compile-time constant (SC_CTRL_SLOTS, SC_CTRL_MAX_VERTICES, 6 joints),
+ * so a step has a fixed worst-case cost: one FK with the Jacobian, a few
+ * 6 x k QRs, one 6 x 6 Cholesky, a share of the report encoding (measured
+ * in docs/performance.md and docs/firmware.md). The step's files (src/ctrl/,
+ * all but the host-only config.c) use <math.h> and <string.h>
+ * (memset/memcpy) only; the protocol module it calls for encode/decode is
+ * equally pure. src/ctrl/ctrl_internal.h lists the stages, one file each.
  *
  * Replaying a trace (the firmware author's view): feed every received
  * frame to sc_ctrl_rx() in arrival order and call sc_ctrl_step() once per
@@ -73,7 +75,8 @@
  *   APPROACH/CONTACT --STOP or RETRACT--> RETRACT --retract_distance_m--> IDLE
  *   ARMED --STOP or RESET--> IDLE
  *   any --fault--> FAULT (latched: zero velocity, mode STOP) --RESET--> IDLE
- * docs/controller.md has the full command table.
+ * The table itself is src/ctrl/state.c (one function writes the state);
+ * docs/controller.md, "State machine", is generated from it.
  *
  * Safe stop: every fault is latched and the JOINT_CMD of the very step that
  * sees it (a fault found by sc_ctrl_rx(): the next step) has mode STOP and
@@ -265,12 +268,12 @@ typedef struct {
     /* configuration (copied at init) */
     sc_arm arm;                          /**< arm description */
     sc_ctrl_tool tool;                   /**< tool */
-    sc_ctrl_params p;                    /**< parameters */
-    sc_real period_s;                    /**< p.period_us in seconds */
-    sc_real tool_point_flange[3];        /**< the tool point used (params override or the tool's TCP) */
-    sc_real cos_deviation;               /**< cos(p.normal_deviation_max_rad) */
+    sc_ctrl_params params;               /**< parameters */
+    sc_real period_s;                    /**< params.period_us in seconds (s) */
+    sc_real tool_point_flange[3];        /**< the tool point used (params override or the tool's TCP), flange frame (m) */
+    sc_real cos_deviation;               /**< cos(params.normal_deviation_max_rad) */
     sc_kin_arm kin;                      /**< the arm prepared once at init (checked, cos/sin of the DH alphas) */
-    sc_real dls_joint_scale;             /**< min over joints of p.joint_speed_max_radps / arm.qd_max_rad_s (<= 1) */
+    sc_real dls_joint_scale;             /**< min over joints of params.joint_speed_max_radps / arm.qd_max_rad_s (<= 1) */
     const char *bad_field;               /**< name of the invalid key after a failed init, else NULL */
     int initialised;                     /**< 1 after a successful init */
 
@@ -288,7 +291,7 @@ typedef struct {
     int task_valid;                      /**< a TASK_CONFIG was received */
     sc_proto_task_normal normal_msg[SC_CTRL_SLOTS]; /**< last TASK_NORMAL per slot */
     int normal_valid[SC_CTRL_SLOTS];     /**< received per slot */
-    sc_real force_sp[SC_CTRL_SLOTS];     /**< force set-points (N) */
+    sc_real force_sp_n[SC_CTRL_SLOTS];   /**< force set-points (N) */
     uint8_t motion_mode;                 /**< active ::sc_motion_mode */
     uint8_t motion_mask[3][SC_CTRL_SLOTS]; /**< per mode: [0] rates, [1] local per slot, [2] distances (mask in [mode][0] for modes 0, 2) */
     sc_real motion_value[3][SC_CTRL_SLOTS][6]; /**< values per mode (and slot for LOCAL) */
@@ -296,10 +299,12 @@ typedef struct {
     /* armed task (validated copy) */
     unsigned n_slots;                    /**< expected contacts */
     uint8_t slot_vertex[SC_CTRL_SLOTS];  /**< vertex of each slot */
-    sc_real normal0[SC_CTRL_SLOTS][3];   /**< initial normals (unit, base frame) */
-    sc_real approach_dir[3];             /**< unit approach direction (base) */
-    sc_real approach_speed;              /**< m/s */
-    sc_real travel_max, force_max, speed_max; /**< effective limits */
+    sc_real normal0_base[SC_CTRL_SLOTS][3]; /**< initial normals (unit, base frame) */
+    sc_real approach_dir_base[3];        /**< unit approach direction (base frame) */
+    sc_real approach_speed_mps;          /**< approach speed (m/s) */
+    sc_real travel_max_m;                /**< effective approach-travel cap: min(task, params) (m) */
+    sc_real force_max_n;                 /**< effective contact-force cap (N) */
+    sc_real speed_max_mps;               /**< effective tool-point speed cap (m/s) */
     unsigned base_i;                     /**< three-point base slot */
 
     /* state */
@@ -307,29 +312,29 @@ typedef struct {
     sc_status fault_status;              /**< cause */
     uint8_t reported_state, reported_fault; /**< those of the last CTRL_STATUS snapshot */
     int reported_once;                   /**< a CTRL_STATUS snapshot was taken (0: take one, the next step) */
-    int taring, start_pending, enter_pending; /**< tare running; START waiting for the tare; entry actions due */
+    int taring, start_pending, enter_pending; /**< tare running; START waiting for the tare; entry action due (written by the state machine, src/ctrl/state.c) */
     uint32_t tare_count;                 /**< samples in tare_sum */
-    sc_real tare_sum[6];                 /**< sum of still-arm readings minus gravity */
-    sc_real bias[6];                     /**< sensor bias, sensor frame */
-    sc_real normal[SC_CTRL_SLOTS][3];    /**< tracked normals */
+    sc_real tare_sum_sensor[6];          /**< sum of still-arm readings minus gravity, sensor frame */
+    sc_real bias_sensor[6];              /**< sensor bias, sensor frame */
+    sc_real normal_base[SC_CTRL_SLOTS][3]; /**< tracked normals (unit, base frame) */
     uint8_t slot_flags[SC_CTRL_SLOTS];   /**< SC_CTRL_SLOT_* */
     uint32_t below[SC_CTRL_SLOTS];       /**< consecutive cycles below contact_off_n */
     uint32_t above[SC_CTRL_SLOTS];       /**< consecutive cycles above contact_on_n */
     uint32_t tracking_count;             /**< consecutive cycles the arm did not follow */
-    sc_real lambda_f[SC_CTRL_SLOTS];     /**< low-passed contact forces (N) */
+    sc_real lambda_f_n[SC_CTRL_SLOTS];   /**< low-passed contact forces (N) */
     sc_real force_alpha;                 /**< coefficient of that low-pass */
-    sc_real lambda_prev[SC_CTRL_SLOTS];  /**< contact force of the previous cycle (N) */
-    sc_real lambda_rate[SC_CTRL_SLOTS];  /**< its filtered rate (N/s) */
-    sc_real normal_speed_cmd[SC_CTRL_SLOTS]; /**< force-loop (or re-approach) speed along +normal commanded last cycle (m/s) */
-    sc_real lost_ref[SC_CTRL_SLOTS][3];  /**< vertex centre when the slot was lost */
-    sc_real start_point[3];              /**< tool point at the start of the approach */
-    sc_real retract_dir[3];              /**< unit retract direction */
-    sc_real retract_point[3];            /**< tool point at the start of the retract */
-    sc_real seam_ref[3];                 /**< fixed seam reference point of the distance spec */
+    sc_real lambda_prev_n[SC_CTRL_SLOTS]; /**< contact force of the previous cycle (N) */
+    sc_real lambda_rate_nps[SC_CTRL_SLOTS]; /**< its filtered rate (N/s) */
+    sc_real normal_speed_cmd_mps[SC_CTRL_SLOTS]; /**< force-loop (or re-approach) speed along +normal commanded last cycle (m/s) */
+    sc_real lost_ref_base[SC_CTRL_SLOTS][3]; /**< vertex centre when the slot was lost, base frame (m) */
+    sc_real start_point_base[3];         /**< tool point at the start of the approach, base frame (m) */
+    sc_real retract_dir_base[3];         /**< unit retract direction, base frame */
+    sc_real retract_point_base[3];       /**< tool point at the start of the retract, base frame (m) */
+    sc_real seam_ref_base[3];            /**< fixed seam reference point of the distance spec, base frame (m) */
     int seam_ref_valid;                  /**< seam_ref set for the current two-point phase */
     int approach_stalled;                /**< the projected approach is too slow: missing contacts pushed along -normal */
-    sc_real qd_hold[6];                  /**< last command (held for a cycle without fresh joint state) */
-    sc_real qd_residual[6];              /**< rounding error of the wire's 1e-4 rad/s steps, fed back */
+    sc_real qd_hold_radps[6];            /**< last command (held for a cycle without fresh joint state) (rad/s) */
+    sc_real qd_residual_radps[6];        /**< rounding error of the wire's SC_PROTO_JOINT_CMD_QD_RES steps, fed back (rad/s) */
     sc_e2e_tx tx_cmd, tx_status, tx_model; /**< alive counters of the frames sent */
     /* the report pipeline (docs/controller.md, "Report schedule") */
     sc_proto_ctrl_status rep_status;     /**< CTRL_STATUS snapshot of the current report period */
@@ -345,7 +350,7 @@ typedef struct {
     uint32_t exec_ns;                    /**< last reported execution time */
     sc_ctrl_diag diag;                   /**< diagnostics of the last step */
 
-    /* scratch of one step (kept here, not on the stack: 6796 B in float, 13 168 B in double) */
+    /* scratch of one step (kept here, not on the step's stack) */
     sc_general work_force;               /**< general model of the force-controlled slots */
     /** A cycle builds either the general model of the made slots (a slot
      *  lost or not yet made) or the full task's contact model, never both:
@@ -446,9 +451,9 @@ int sc_ctrl_ready(const sc_ctrl *ctrl);
  * @retval SC_OK the step ran; out holds 1..3 frames (a fault is reported in
  *         the frames and sc_ctrl_diagnostics(), not as a status)
  * @retval SC_ERR_NULL_ARG, SC_ERR_BAD_PARAM (ctrl not initialised); out->n_frames = 0
- * Cost: fixed; two FKs, <= 4 QRs of 6 x 3, one 6 x 6 Cholesky, three encodes
- * (about 2 us on a desktop core, 40 000 instructions on a Cortex-M4F; see
- * docs/controller.md).
+ * Cost: fixed; one FK with the Jacobian, <= 4 QRs of 6 x 3, one 6 x 6
+ * Cholesky, one JOINT_CMD encode and one stage of a report (measured:
+ * docs/performance.md on the host, docs/firmware.md on a Cortex-M4F).
  */
 sc_status sc_ctrl_step(sc_ctrl *ctrl, sc_ctrl_out *out);
 

@@ -113,6 +113,18 @@ static inline void cm_compose(const sc_frame *a, const sc_frame *b, sc_frame *ou
     *out = r;
 }
 
+/* lo <= x <= hi, false for NaN */
+static inline int cm_in_range(sc_real x, sc_real lo, sc_real hi)
+{
+    return x >= lo && x <= hi;
+}
+
+/* The smaller of a and b (b when either is NaN and a is not smaller). */
+static inline sc_real cm_min(sc_real a, sc_real b)
+{
+    return (a < b) ? a : b;
+}
+
 static inline sc_real cm_clamp(sc_real x, sc_real lo, sc_real hi)
 {
     if (!(x >= lo)) {

@@ -102,3 +102,33 @@ def test_senders_and_receivers(db):
         assert len(m.senders) == 1 and m.senders[0] in nodes, m.name
         receivers = {r for s in m.signals for r in s.receivers}
         assert receivers and receivers <= nodes and m.senders[0] not in receivers, m.name
+
+
+def test_wire_limits_header_is_generated_from_the_dbc():
+    """include/seamctl/protocol_wire.h is exactly what gen_wire.py makes of the DBC."""
+    import subprocess
+    import sys
+
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "src/protocol/gen_wire.py"), "--check",
+         str(ROOT / "include/seamctl/protocol_wire.h"), str(ROOT / "src/protocol/seamctl.dbc")],
+        capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
+def test_wire_limits_agree_with_cantools(db):
+    """Each SAFE_MAX is one resolution step inside the DBC maximum, from cantools' own reading."""
+    text = (ROOT / "include" / "seamctl" / "protocol_wire.h").read_text()
+    defs = {m.group(1): float(m.group(2).strip("()")) for m in re.finditer(r"#define (SC_PROTO_\w+) (\S+)", text)}
+    sig = db.get_message_by_name("JOINT_CMD").get_signal_by_name("qd1")
+    assert defs["SC_PROTO_JOINT_CMD_QD_RES"] == sig.scale
+    assert defs["SC_PROTO_JOINT_CMD_QD_MAX"] == sig.maximum
+    assert defs["SC_PROTO_JOINT_CMD_QD_MIN"] == sig.minimum
+    for msg in db.messages:
+        for s in msg.signals:
+            if s.scale == 1:
+                continue
+            base = re.sub(r"\d+[xyz]?$", "", s.name).upper() or s.name.upper()
+            key = f"SC_PROTO_{msg.name}_{base}"
+            assert defs[key + "_MAX"] == pytest.approx(s.maximum, abs=1e-12)
+            assert defs[key + "_SAFE_MAX"] == pytest.approx(s.maximum - s.scale, abs=1e-9)

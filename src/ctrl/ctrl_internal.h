@@ -1,0 +1,308 @@
+/*
+ * Private interface between the stages of the controller step (src/ctrl/).
+ * Not installed, not part of the API: include/seamctl/controller.h is.
+ *
+ * One cycle, stage by stage (docs/controller.md, "One cycle"):
+ *
+ *   receive.c    frames in: decode, E2E, task storage, commands -> events;
+ *                freshness of the sensor streams at the start of a step
+ *   task.c       the task's validation at ARM (the armed copy)
+ *   state.c      the state machine: one transition table, ctrl_fire() the
+ *                only writer of sc_ctrl::state, its entry/exit actions
+ *   sense.c      kinematics, compensated wrench, the tare
+ *   supervise.c  limits on the measured state and the contact force
+ *   contacts.c   force identification, made/lost, travel, normal tracking
+ *   model.c      which contact model and basis, the force-controlled twists
+ *   twist.c      the motion part of the twist and the force loop
+ *   command.c    DLS, acceleration limit, wire rounding, JOINT_CMD
+ *   report.c     diagnostics, the CTRL_STATUS / CTRL_MODEL pipeline
+ *   step.c       sc_ctrl_step(): the order of the stages
+ *   init.c       sc_ctrl_init() and the small entries; params.c the
+ *                parameter table; config.c (host only) the key=value reader
+ *
+ * Every function here has the controller's contract: no OS, no heap, no
+ * clock, loops bounded by SC_CTRL_SLOTS, SC_CTRL_MAX_VERTICES or the six
+ * joints, and no non-finite value leaves a stage without a fault. Functions
+ * that return int return 0 when they raised a fault (ctrl_fault()), after
+ * which the caller stops the cycle.
+ */
+#ifndef SEAMCTL_CTRL_INTERNAL_H
+#define SEAMCTL_CTRL_INTERNAL_H
+
+#include "seamctl/controller.h"
+#include "ctrl_math.h"
+
+/*
+ * CTRL_STAGE: the linkage of the functions between the stages. The builds
+ * that ship (the host libraries, the firmware) compile the step as one
+ * translation unit (src/ctrl/module.mk: build/gen/ctrl_step.c includes
+ * every file of the step, with SC_CTRL_ONE_UNIT), where these functions are
+ * static and the compiler inlines a stage into the cycle as if the step
+ * were one file: the cycle costs what it cost before the split. The tests
+ * compile each file alone (which proves it self-contained), where they are
+ * external. Functions without it (ctrl_transitions and the names) are the
+ * docs check's view of the table.
+ */
+#ifdef SC_CTRL_ONE_UNIT
+#define CTRL_STAGE static
+#else
+#define CTRL_STAGE
+#endif
+
+/* CTRL_COLD: a function on the fault paths only (GCC, clang): the
+ * compiler lays the cycle out for the case without a fault. */
+#if defined(__GNUC__)
+#define CTRL_COLD __attribute__((cold))
+#else
+#define CTRL_COLD
+#endif
+
+/** In a check `sc_status f(..., const char **field)`: unless `cond`, name
+ * the offending key in *field (when field is not NULL) and return
+ * SC_ERR_BAD_CONFIG. */
+#define CTRL_REQUIRE(cond, name)          \
+    do {                                  \
+        if (!(cond)) {                    \
+            if (field != NULL) {          \
+                *field = (name);          \
+            }                             \
+            return SC_ERR_BAD_CONFIG;     \
+        }                                 \
+    } while (0)
+
+/* ---- state.c: the state machine ------------------------------------------ */
+
+/** What can change the state. The transition table in state.c maps
+ * (state, event, guard) to (next state, action); docs/controller.md,
+ * "State machine", is checked against it (tests/ctrl/test_state.c). */
+typedef enum {
+    CTRL_EV_FAULT = 0,   /**< a supervision, decode or geometry fault (ctrl_fault) */
+    CTRL_EV_ARM,         /**< TASK_CMD ARM with a valid task */
+    CTRL_EV_START,       /**< TASK_CMD START */
+    CTRL_EV_STOP,        /**< TASK_CMD STOP */
+    CTRL_EV_RETRACT,     /**< TASK_CMD RETRACT */
+    CTRL_EV_ABORT,       /**< TASK_CMD ABORT */
+    CTRL_EV_RESET,       /**< TASK_CMD RESET */
+    CTRL_EV_BAD_COMMAND, /**< a TASK_CMD command code the controller does not know */
+    CTRL_EV_TASK_EDIT,   /**< TASK_CONFIG or TASK_NORMAL accepted (not while moving) */
+    CTRL_EV_TARED,       /**< the tare has averaged tare_cycles still samples */
+    CTRL_EV_ALL_MADE,    /**< every expected contact is made */
+    CTRL_EV_RETRACTED,   /**< the retract distance is covered, or there is nowhere to retract to */
+    CTRL_EV_COUNT
+} ctrl_event;
+
+/** Guards of a transition row: a condition on the controller besides its state. */
+typedef enum {
+    CTRL_G_NONE = 0,   /**< always */
+    CTRL_G_TARING,     /**< a tare is running (IDLE after ARM) */
+    CTRL_G_NOT_TARING, /**< no tare is running */
+    CTRL_G_SLOTS,      /**< the armed task expects at least one contact */
+    CTRL_G_NO_SLOTS,   /**< the armed task is free motion (model 0) */
+    CTRL_G_COUNT
+} ctrl_guard;
+
+/** Actions of a transition row, run after the state is written. */
+typedef enum {
+    CTRL_A_NONE = 0,     /**< nothing */
+    CTRL_A_LATCH,        /**< latch the fault: stop, clear the tare and pending starts, zero the held command */
+    CTRL_A_GO_IDLE,      /**< stop: clear the tare, pending starts and entries, zero the held command */
+    CTRL_A_DISARM,       /**< GO_IDLE and forget the tare result */
+    CTRL_A_RESET_FAULT,  /**< GO_IDLE, clear the fault and the error history (counters, E2E state) */
+    CTRL_A_TARE_START,   /**< start the tare: zero its sum and count */
+    CTRL_A_START_PENDING,/**< remember the START until the tare is done */
+    CTRL_A_ENTER,        /**< the state's entry action is due: it needs the sensed pose (ctrl_state_enter) */
+    CTRL_A_ARMED,        /**< the tare is done; a pending START fires now */
+    CTRL_A_COUNT
+} ctrl_action;
+
+/** One row of the transition table. */
+typedef struct {
+    uint8_t from_mask;  /**< bit s: the row applies in state s (::sc_ctrl_state) */
+    uint8_t event;      /**< ::ctrl_event */
+    uint8_t guard;      /**< ::ctrl_guard */
+    uint8_t next;       /**< the state afterwards */
+    uint8_t action;     /**< ::ctrl_action */
+    uint8_t fault;      /**< CTRL_A_LATCH: the fault it latches (SC_CTRL_FAULT_NONE: the caller's) */
+    sc_status status;   /**< ... and its status (the caller's for CTRL_EV_FAULT) */
+} ctrl_transition;
+
+/** The transition table and its number of rows (for the docs check). O(1). */
+const ctrl_transition *ctrl_transitions(unsigned *n_rows);
+
+/** Name of an event, guard or action as the docs write it ("START", "taring", "LATCH"). O(1). */
+const char *ctrl_event_name(unsigned ev);
+const char *ctrl_guard_name(unsigned g);
+const char *ctrl_action_name(unsigned a);
+
+/**
+ * Apply `ev`: the first row that matches the state, the event and its guard
+ * writes the next state, then runs its action. No row: nothing happens (the
+ * event is ignored in that state). `fault`/`st` are the fault and status of
+ * a CTRL_EV_FAULT (ignored for the others). The only writer of c->state.
+ * Cost: a scan of the table (~30 rows); an action is O(1) or O(messages).
+ */
+CTRL_STAGE void ctrl_fire(sc_ctrl *c, ctrl_event ev, uint8_t fault, sc_status st);
+
+/** Raise a fault: ctrl_fire(c, CTRL_EV_FAULT, fault, st). The first fault wins (latched). */
+CTRL_STAGE CTRL_COLD void ctrl_fault(sc_ctrl *c, uint8_t fault, sc_status st);
+
+/** Set the initial state (IDLE, no fault) in a zeroed ctrl (sc_ctrl_init). */
+CTRL_STAGE void ctrl_state_init(sc_ctrl *c);
+
+/** 1 in APPROACH, CONTACT and RETRACT (the arm is commanded to move). */
+CTRL_STAGE int ctrl_moving(uint8_t state);
+
+struct ctrl_sense;
+/**
+ * The entry action of a state entered with CTRL_A_ENTER (from sc_ctrl_rx,
+ * where no pose is known): APPROACH/CONTACT reset the contact slots and
+ * remember the start point; RETRACT picks its direction and start point
+ * (CTRL_EV_RETRACTED when there is nowhere to go). Clears enter_pending.
+ */
+CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const struct ctrl_sense *s);
+
+/* ---- receive.c ------------------------------------------------------------ */
+
+/**
+ * Start of a step: take the freshness of JOINT_STATE and FT_SENSOR (with
+ * lockstep the F/T sample must answer the joint state's step), count stale
+ * cycles, raise STATE_STALE / FT_STALE beyond stale_cycles. Returns 1 when
+ * the joint state is fresh.
+ */
+CTRL_STAGE int ctrl_take_fresh(sc_ctrl *c);
+
+/* ---- task.c ---------------------------------------------------------------- */
+
+/**
+ * Validate the stored task (TASK_CONFIG, TASK_NORMAL, set-points) and copy
+ * it to the armed fields (slots, normals, effective limits).
+ * @retval SC_OK, SC_ERR_BAD_CONFIG (the task is incomplete or out of range)
+ */
+CTRL_STAGE sc_status ctrl_task_arm(sc_ctrl *c);
+
+/* ---- sense.c --------------------------------------------------------------- */
+
+/** Everything a cycle derives from one joint state and one F/T sample (base frame unless named). */
+typedef struct ctrl_sense {
+    sc_frame flange, sensor;          /**< poses in the base frame */
+    const sc_basis *jac;              /**< geometric Jacobian (in c->work_jac) */
+    sc_real tool_point[3];            /**< tool point (m) */
+    sc_real vertex[SC_CTRL_SLOTS][3]; /**< vertex centres of the slots (m) */
+    sc_real twist_meas[6];            /**< J qd */
+    sc_real gravity_sensor[6];        /**< gravity wrench on the tool, sensor frame, about its origin */
+    sc_real reading[6];               /**< ft_sign * reading, sensor frame */
+    sc_real wrench_env[6];            /**< environment on the tool, moment about the base origin */
+    sc_metric metric;                 /**< L about the tool point */
+} ctrl_sense;
+
+/**
+ * Kinematics and wrench of the current joint state and F/T sample.
+ * @retval SC_OK, the FK's status, SC_ERR_NONFINITE_RESULT
+ */
+CTRL_STAGE sc_status ctrl_sense_read(sc_ctrl *c, ctrl_sense *s);
+
+/**
+ * One tare sample (IDLE after ARM): averages reading - gravity while the
+ * arm is still; after tare_cycles samples the bias is set, CTRL_EV_TARED
+ * fires and `s` is sensed again with the new bias. Returns 0 on a fault.
+ */
+CTRL_STAGE int ctrl_tare(sc_ctrl *c, ctrl_sense *s);
+
+/** Contact k of each expected slot: tracked normal, vertex centre - radius * normal. */
+CTRL_STAGE void ctrl_build_contacts(const sc_ctrl *c, const ctrl_sense *s, sc_contact out[SC_CTRL_SLOTS]);
+
+/* ---- supervise.c ----------------------------------------------------------- */
+
+/** Joint limits, drive/sensor status, joint and tool speeds, tracking (active states). Returns 0 on a fault. */
+CTRL_STAGE int ctrl_supervise(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps);
+
+/** The contact-force cap (after the tare): total and per slot. Returns 0 on a fault. */
+CTRL_STAGE int ctrl_force_limit(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS]);
+
+/* ---- contacts.c ------------------------------------------------------------ */
+
+/**
+ * Contact forces of every expected slot (friction-aware force
+ * identification) into lambda_n, and the residual; with no slot, the
+ * residual is the force's norm. Returns 0 on a fault.
+ */
+CTRL_STAGE int ctrl_identify(sc_ctrl *c, const ctrl_sense *s, sc_real lambda_n[SC_CTRL_SLOTS], sc_real *residual_n);
+
+/**
+ * APPROACH / CONTACT: low-pass the forces (lambda_n is replaced by the
+ * filtered values), made/lost hysteresis, approach travel and re-approach
+ * limits, CTRL_EV_ALL_MADE, normal tracking and its deviation limit.
+ * Returns 0 on a fault.
+ */
+CTRL_STAGE int ctrl_contacts_update(sc_ctrl *c, const ctrl_sense *s, sc_real lambda_n[SC_CTRL_SLOTS]);
+
+/* ---- model.c --------------------------------------------------------------- */
+
+/** Which model a cycle runs (::ctrl_models::kind). */
+enum {
+    CTRL_MODEL_GENERAL = 0, /**< free motion, one contact, or a partial contact set: the general model */
+    CTRL_MODEL_TWO = 2,     /**< the two-point model (Roll/Pitch/Yaw/Slide) */
+    CTRL_MODEL_THREE = 3    /**< the three-point model (Slide_ij/Slide_ik/Rot_i) */
+};
+
+/** The models of one cycle (built in place in the ctrl's scratch). */
+typedef struct {
+    const sc_basis *basis;             /**< motion basis of the active model */
+    sc_frame frame[SC_CTRL_SLOTS];     /**< task frame of each contact of the basis (LOCAL) */
+    unsigned n_frames;                 /**< frames in frame[] */
+    unsigned frame_slot[SC_CTRL_SLOTS];/**< slot of each frame */
+    sc_two_point *two;                 /**< the two-point model (CTRL_MODEL_TWO) */
+    sc_three_point *three;             /**< the three-point model (CTRL_MODEL_THREE) */
+    int kind;                          /**< CTRL_MODEL_* */
+    int full;                          /**< CONTACT with every expected slot made: the task's own model */
+    unsigned n_made;                   /**< made slots */
+    sc_general *force_model;           /**< general model of the force-controlled slots */
+    unsigned n_force;                  /**< force-controlled slots */
+    unsigned force_slot[SC_CTRL_SLOTS];/**< their slot numbers */
+} ctrl_models;
+
+/**
+ * Build the models of APPROACH / CONTACT: the contact points, which slots
+ * are force-controlled, their normal twists, and the motion basis of the
+ * full model (free, one-, two-, three-point) or of the made contacts.
+ * Returns 0 on a fault (GEOMETRY).
+ */
+CTRL_STAGE int ctrl_build_models(sc_ctrl *c, const ctrl_sense *s, ctrl_models *m);
+
+/* ---- twist.c --------------------------------------------------------------- */
+
+/**
+ * The twist of APPROACH / CONTACT (base frame): the motion part (the
+ * approach projected on the made contacts' twist space, or the task's
+ * motion specification in the full model) plus the force loop of every
+ * force-controlled slot (and the re-approach of lost ones). Returns 0 on a
+ * fault (GEOMETRY, COMMAND).
+ */
+CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS], sc_real twist[6]);
+
+/* ---- command.c ------------------------------------------------------------- */
+
+/**
+ * Joint velocities of a moving state: DLS of `twist` (with one refinement
+ * step) and the acceleration limit, into c->qd_hold_radps. Returns 0 on a
+ * fault (GEOMETRY).
+ */
+CTRL_STAGE int ctrl_command(sc_ctrl *c, const ctrl_sense *s, const sc_real twist[6], sc_real speed_lim_mps);
+
+/**
+ * The step's JOINT_CMD into out->frame[0] (and out->cmd): the held command,
+ * checked against the caps and rounded to the wire's steps with error
+ * feedback, while moving; mode STOP and zeros otherwise (a check that fails
+ * latches GEOMETRY and sends the STOP). Sets n_frames to 1.
+ */
+CTRL_STAGE void ctrl_joint_cmd(sc_ctrl *c, sc_ctrl_out *out);
+
+/* ---- report.c -------------------------------------------------------------- */
+
+/** Copy the step's state into c->diag. */
+CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c);
+
+/** The report work of one step by its phase in the report period (docs/controller.md, "Report schedule"). */
+CTRL_STAGE void ctrl_run_reports(sc_ctrl *c, sc_ctrl_out *out, uint32_t phase);
+
+#endif /* SEAMCTL_CTRL_INTERNAL_H */

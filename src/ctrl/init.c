@@ -1,0 +1,176 @@
+/*
+ * sc_ctrl_init() and the small entries: names, receive IDs, the tool
+ * check, diagnostics, the execution-time report.
+ */
+#include <string.h>
+#include "ctrl_internal.h"
+
+#define WIRE_TRAVEL_MAX ((sc_real)6.5534)
+#define WIRE_SIGMA_MAX ((sc_real)6.5534)
+#define WIRE_DIST_MAX ((sc_real)0.32766)
+#define WIRE_RATE_MAX ((sc_real)3.2766)
+
+static const char *const state_names[] = {"IDLE", "ARMED", "APPROACH", "CONTACT", "RETRACT", "FAULT"};
+static const char *const fault_names[] = {"NONE",         "STATE_STALE", "FT_STALE",    "COUNTER",     "CRC",
+                                          "FORCE_LIMIT",  "SPEED_LIMIT", "JOINT_LIMIT", "GEOMETRY",    "BUS_OFF",
+                                          "TRAVEL_LIMIT", "CONTACT_LOST", "CONFIG",     "ABORTED",     "TRACKING",
+                                          "SENSOR_FAULT", "COMMAND"};
+
+const char *sc_ctrl_state_name(unsigned state)
+{
+    return (state < sizeof state_names / sizeof state_names[0]) ? state_names[state] : "?";
+}
+
+const char *sc_ctrl_fault_name(unsigned fault)
+{
+    return (fault < sizeof fault_names / sizeof fault_names[0]) ? fault_names[fault] : "?";
+}
+
+unsigned sc_ctrl_rx_ids(uint32_t *ids, unsigned n)
+{
+    static const uint32_t rx[7] = {SC_PROTO_JOINT_STATE_ID, SC_PROTO_FT_SENSOR_ID,   SC_PROTO_TASK_CMD_ID,
+                                   SC_PROTO_TASK_CONFIG_ID, SC_PROTO_TASK_NORMAL_ID, SC_PROTO_TASK_FORCE_ID,
+                                   SC_PROTO_TASK_MOTION_ID};
+    unsigned i;
+    for (i = 0; ids != NULL && i < n && i < 7u; ++i) {
+        ids[i] = rx[i];
+    }
+    return 7u;
+}
+
+sc_status sc_ctrl_tool_check(const sc_ctrl_tool *tool, const char **field)
+{
+    unsigned i, j, k;
+    if (field != NULL) {
+        *field = NULL;
+    }
+    if (tool == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    CTRL_REQUIRE(tool->n_vertices >= 1u && tool->n_vertices <= SC_CTRL_MAX_VERTICES, "vertices.count");
+    for (i = 0; i < tool->n_vertices; ++i) {
+        CTRL_REQUIRE(cm_finite(tool->vertex_flange[i], 3u) && sc_v3_norm(tool->vertex_flange[i]) <= (sc_real)2, "vertices.v");
+    }
+    CTRL_REQUIRE(cm_in_range(tool->vertex_radius_m, CM_ZERO, (sc_real)0.1), "vertices.radius_m");
+    CTRL_REQUIRE(cm_in_range(tool->mass_kg, CM_ZERO, (sc_real)50), "tool.mass_kg");
+    CTRL_REQUIRE(cm_finite(tool->com_flange, 3u) && sc_v3_norm(tool->com_flange) <= (sc_real)2, "tool.com_m");
+    CTRL_REQUIRE(cm_finite(&tool->tcp_flange.rot[0][0], 9u) && cm_finite(tool->tcp_flange.origin, 3u) &&
+                sc_v3_norm(tool->tcp_flange.origin) <= (sc_real)2,
+            "tool.point_m");
+    CTRL_REQUIRE(cm_finite(&tool->sensor_flange.rot[0][0], 9u) && cm_finite(tool->sensor_flange.origin, 3u) &&
+                sc_v3_norm(tool->sensor_flange.origin) <= (sc_real)2,
+            "sensor.origin_m");
+    for (j = 0; j < 3u; ++j) {
+        for (k = 0; k < 3u; ++k) {
+            sc_real d = CM_ZERO;
+            for (i = 0; i < 3u; ++i) {
+                d += tool->sensor_flange.rot[i][j] * tool->sensor_flange.rot[i][k];
+            }
+            CTRL_REQUIRE(CM_FABS(d - ((j == k) ? CM_ONE : CM_ZERO)) <= (sc_real)1e-3, "sensor.rpy_deg");
+        }
+    }
+    {
+        /* right-handed */
+        sc_real x[3], y[3], z[3], xy[3];
+        for (i = 0; i < 3u; ++i) {
+            x[i] = tool->sensor_flange.rot[i][0];
+            y[i] = tool->sensor_flange.rot[i][1];
+            z[i] = tool->sensor_flange.rot[i][2];
+        }
+        sc_v3_cross(x, y, xy);
+        CTRL_REQUIRE(sc_v3_dot(xy, z) > (sc_real)0.99, "sensor.rpy_deg");
+    }
+    return SC_OK;
+}
+
+sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, const sc_ctrl_params *params)
+{
+    const char *field = NULL;
+    sc_status st;
+    unsigned i;
+    if (c == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    memset(c, 0, sizeof *c);
+    if (arm == NULL || tool == NULL || params == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    st = sc_kin_prepare(arm, &c->kin);
+    if (st != SC_OK) {
+        c->bad_field = "arm";
+        return st;
+    }
+    for (i = 0; i < SC_ARM_JOINTS; ++i) {
+        if (!(arm->qd_max_rad_s[i] > CM_ZERO) || !(arm->q_max_rad[i] - arm->q_min_rad[i] > (sc_real)0.1)) {
+            c->bad_field = "arm";
+            return SC_ERR_BAD_PARAM;
+        }
+    }
+    st = sc_ctrl_params_check(params, &field);
+    if (st == SC_OK) {
+        st = sc_ctrl_tool_check(tool, &field);
+    }
+    /* the sensor also feels the tool's inertia: a force-loop speed change
+     * dv in one period is an extra force m dv / T, fed back with gain
+     * k_f; the loop v_k = -g (v_k-1 - v_k-2) is stable only for
+     * g = k_f m / T < 0.5 */
+    if (st == SC_OK &&
+        !(params->force_gain_mps_per_n * tool->mass_kg < (sc_real)0.5 * (sc_real)params->period_us * (sc_real)1e-6)) {
+        field = "force_gain_mps_per_n";
+        st = SC_ERR_BAD_CONFIG;
+    }
+    if (st == SC_OK && 2 * params->joint_margin_rad >= arm->q_max_rad[0] - arm->q_min_rad[0]) {
+        field = "joint_margin_rad";
+        st = SC_ERR_BAD_CONFIG;
+    }
+    if (st != SC_OK) {
+        c->bad_field = field;
+        return st;
+    }
+    c->arm = *arm;
+    c->tool = *tool;
+    c->params = *params;
+    c->period_s = (sc_real)params->period_us * (sc_real)1e-6;
+    c->dls_joint_scale = CM_ONE;
+    for (i = 0; i < SC_ARM_JOINTS; ++i) {
+        const sc_real r = params->joint_speed_max_radps / arm->qd_max_rad_s[i];
+        if (r < c->dls_joint_scale) {
+            c->dls_joint_scale = r;
+        }
+    }
+    c->cos_deviation = CM_COS(params->normal_deviation_max_rad);
+    {
+        /* first-order low-pass, bilinear-free form: alpha = w T / (1 + w T) */
+        const sc_real wt = (sc_real)6.283185307179586 * params->force_filter_hz * c->period_s;
+        c->force_alpha = (params->force_filter_hz > CM_ZERO) ? wt / (CM_ONE + wt) : CM_ONE;
+    }
+    sc_v3_copy(params->tool_point_override ? params->tool_point_flange : tool->tcp_flange.origin, c->tool_point_flange);
+    ctrl_state_init(c);
+    for (i = 0; i < SC_CTRL_SLOTS; ++i) {
+        c->force_sp_n[i] = params->force_setpoint_n;
+    }
+    c->initialised = 1;
+    c->diag.state = SC_CTRL_STATE_IDLE;
+    return SC_OK;
+}
+
+const char *sc_ctrl_init_error(const sc_ctrl *c)
+{
+    return (c != NULL) ? c->bad_field : NULL;
+}
+
+const sc_ctrl_diag *sc_ctrl_diagnostics(const sc_ctrl *c)
+{
+    return (c != NULL) ? &c->diag : NULL;
+}
+
+void sc_ctrl_report_exec(sc_ctrl *c, uint32_t exec_ns)
+{
+    if (c == NULL || !c->initialised) {
+        return;
+    }
+    c->exec_ns = exec_ns;
+    if ((uint64_t)exec_ns > (uint64_t)c->params.late_us * 1000u && c->late_total < UINT32_MAX) {
+        ++c->late_total;
+    }
+}

@@ -1,0 +1,170 @@
+/*
+ * The contact model of a cycle: which slots are force-controlled, their
+ * normal twists, and the motion basis: the task's own model (free motion,
+ * one contact, the two-point Roll/Pitch/Yaw/Slide basis, the three-point
+ * Slide_ij/Slide_ik/Rot_i basis) once every expected contact is made in
+ * CONTACT, else the general model of the made contacts.
+ */
+#include <string.h>
+#include "ctrl_internal.h"
+#include "seamctl/screw.h"
+
+/* Basis of the one-point model: rotations about the contact frame's axes
+ * through the contact point, translations along its X and Y. */
+static void one_point_basis(const sc_frame *f, sc_basis *b)
+{
+    unsigned a, r;
+    memset(b, 0, sizeof *b);
+    for (a = 0; a < 3u; ++a) {
+        const sc_real u[3] = {f->rot[0][a], f->rot[1][a], f->rot[2][a]};
+        cm_line_twist(f->origin, u, b->col[a]);
+    }
+    for (a = 0; a < 2u; ++a) {
+        for (r = 0; r < 3u; ++r) {
+            b->col[3u + a][3u + r] = f->rot[r][a];
+        }
+    }
+    b->n = 5u;
+}
+
+/* Basis of free motion: rotations about the base axes through the tool
+ * point, translations along the base axes. */
+static void free_basis(const sc_real tp[3], sc_basis *b)
+{
+    unsigned a;
+    memset(b, 0, sizeof *b);
+    for (a = 0; a < 3u; ++a) {
+        sc_real u[3] = {CM_ZERO, CM_ZERO, CM_ZERO};
+        u[a] = CM_ONE;
+        cm_line_twist(tp, u, b->col[a]);
+        b->col[3u + a][3u + a] = CM_ONE;
+    }
+    b->n = 6u;
+}
+
+/* The task's own model (every expected slot made, in CONTACT): its basis
+ * and the task frames of its contacts. two_st is the status of the
+ * two-point model built with the force twists. */
+static sc_status full_model(sc_ctrl *c, const ctrl_sense *s, const sc_contact all[SC_CTRL_SLOTS], sc_status two_st,
+                            ctrl_models *m)
+{
+    sc_status st = SC_OK;
+    sc_real x_hint[3];
+    unsigned k;
+    x_hint[0] = s->flange.rot[0][0];
+    x_hint[1] = s->flange.rot[1][0];
+    x_hint[2] = s->flange.rot[2][0];
+    if (c->n_slots == 0u) {
+        free_basis(s->tool_point, &c->work_basis);
+        m->frame[0] = s->flange;
+        sc_v3_copy(s->tool_point, m->frame[0].origin);
+        m->n_frames = 1u;
+    } else if (c->n_slots == 1u) {
+        st = sc_contact_frame(&all[0], x_hint, &m->frame[0]);
+        if (st == SC_OK) {
+            one_point_basis(&m->frame[0], &c->work_basis);
+        }
+        m->n_frames = 1u;
+    } else if (c->n_slots == 2u) {
+        st = two_st;
+        if (st == SC_OK) {
+            m->basis = &m->two->twist;
+            m->frame[0] = m->two->seam.frame1;
+            m->frame[1] = m->two->seam.frame2;
+            m->kind = CTRL_MODEL_TWO;
+            c->diag.sigma_rad = m->two->seam.sigma_rad;
+            c->diag.d2_m = m->two->seam.d2_m;
+            c->diag.d1_m = m->two->seam.d1_m;
+            if (!c->seam_ref_valid) {
+                sc_v3_copy(all[0].point, c->seam_ref_base);
+                c->seam_ref_valid = 1;
+            }
+        }
+        m->n_frames = 2u;
+    } else {
+        st = sc_three_point_compute(all, c->base_i, m->three);
+        if (st == SC_OK) {
+            m->basis = &m->three->twist;
+            m->kind = CTRL_MODEL_THREE;
+            for (k = 0; k < 3u && st == SC_OK; ++k) {
+                st = sc_contact_frame(&all[k], x_hint, &m->frame[k]);
+            }
+            /* seam (i, j): j is the first slot other than i */
+            c->diag.sigma_rad = m->three->seam[(c->base_i == 2u) ? SC_PAIR_02 : SC_PAIR_01].sigma_rad;
+        }
+        m->n_frames = 3u;
+    }
+    for (k = 0; k < m->n_frames; ++k) {
+        m->frame_slot[k] = k;
+    }
+    return st;
+}
+
+CTRL_STAGE int ctrl_build_models(sc_ctrl *c, const ctrl_sense *s, ctrl_models *m)
+{
+    sc_contact all[SC_CTRL_SLOTS], fc[SC_CTRL_SLOTS], mc[SC_CTRL_SLOTS];
+    unsigned n_f = 0, n_m = 0, k;
+    sc_status st, two_st = SC_OK;
+    m->basis = &c->work_basis;
+    m->n_frames = 0u;
+    m->two = &c->work_model.full.two;
+    m->three = &c->work_model.full.three;
+    m->kind = CTRL_MODEL_GENERAL;
+    m->force_model = &c->work_force;
+    ctrl_build_contacts(c, s, all);
+    for (k = 0; k < c->n_slots; ++k) {
+        sc_v3_copy(all[k].point, c->diag.contact_base[k]);
+    }
+    /* a stalled approach (the approach direction has next to nothing left
+     * in the twist space of the made contacts, e.g. it is along a made
+     * contact's normal) drives each missing contact along its own -normal,
+     * as a lost contact is re-approached */
+    const int push_unmade = (c->state == SC_CTRL_STATE_APPROACH && c->approach_stalled);
+    for (k = 0; k < c->n_slots; ++k) {
+        const int made = (c->slot_flags[k] & SC_CTRL_SLOT_MADE) != 0;
+        const int lost = (c->slot_flags[k] & SC_CTRL_SLOT_LOST) != 0;
+        if (made) {
+            mc[n_m++] = all[k];
+        }
+        if (made || (lost && c->state == SC_CTRL_STATE_CONTACT) || push_unmade) {
+            m->force_slot[n_f] = k;
+            fc[n_f++] = all[k];
+        }
+    }
+    m->n_made = n_m;
+    m->n_force = n_f;
+    m->full = (c->state == SC_CTRL_STATE_CONTACT && n_m == c->n_slots);
+    /* the force-controlled twists; with the full model the motion basis
+     * comes from the contact model below, so the general model's twist
+     * space is not needed (two contacts: the closed form of
+     * sc_two_point_normal_twists). The models are built in place in
+     * c->work_*: m->basis points at the active model's J, nothing is copied. */
+    if (m->full && n_f == 2u) {
+        /* full with two made contacts: fc is all[] (n_slots = 2); the
+         * two-point basis is built here too, with one check of the contacts */
+        two_st = sc_two_point_basis_normal_twists(fc, &s->metric, m->two, &m->force_model->normal_twist);
+        st = (m->force_model->normal_twist.n == 2u) ? SC_OK : two_st;
+    } else if (m->full) {
+        st = sc_general_normal_twists(fc, n_f, &s->metric, &m->force_model->normal_twist);
+    } else {
+        st = sc_general_compute(fc, n_f, &s->metric, m->force_model);
+    }
+    if (st == SC_OK && m->full) {
+        st = full_model(c, s, all, two_st, m);
+    } else if (st == SC_OK) {
+        if (n_m == n_f) {
+            m->basis = &m->force_model->twist;
+        } else {
+            st = sc_general_compute(mc, n_m, &s->metric, &c->work_model.made);
+            m->basis = &c->work_model.made.twist;
+        }
+    }
+    if (!m->full) {
+        c->seam_ref_valid = 0;
+    }
+    if (st != SC_OK) {
+        ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
+        return 0;
+    }
+    return 1;
+}

@@ -1,0 +1,251 @@
+/*
+ * Frames in: decode and E2E checks of every consumed frame, the task's
+ * storage, TASK_CMD commands turned into state-machine events, and the
+ * freshness of the sensor streams at the start of a step.
+ */
+#include <string.h>
+#include "ctrl_internal.h"
+
+static void handle_command(sc_ctrl *c, uint8_t cmd)
+{
+    const uint8_t s = c->state;
+    switch (cmd) {
+    case SC_TASK_COMMAND_NONE:
+        break;
+    case SC_TASK_COMMAND_ARM:
+        if (s == SC_CTRL_STATE_IDLE || s == SC_CTRL_STATE_ARMED) {
+            const sc_status st = ctrl_task_arm(c);
+            if (st != SC_OK) {
+                ctrl_fault(c, SC_CTRL_FAULT_CONFIG, st);
+                return;
+            }
+        }
+        ctrl_fire(c, CTRL_EV_ARM, SC_CTRL_FAULT_NONE, SC_OK);
+        break;
+    case SC_TASK_COMMAND_START:
+        if (s == SC_CTRL_STATE_ARMED) {
+            unsigned k;
+            for (k = 0; k < c->n_slots; ++k) {
+                if (!(c->force_sp_n[k] <= c->force_max_n)) {
+                    ctrl_fault(c, SC_CTRL_FAULT_CONFIG, SC_ERR_BAD_CONFIG);
+                    return;
+                }
+            }
+        }
+        ctrl_fire(c, CTRL_EV_START, SC_CTRL_FAULT_NONE, SC_OK);
+        break;
+    case SC_TASK_COMMAND_STOP:
+        ctrl_fire(c, CTRL_EV_STOP, SC_CTRL_FAULT_NONE, SC_OK);
+        break;
+    case SC_TASK_COMMAND_RETRACT:
+        ctrl_fire(c, CTRL_EV_RETRACT, SC_CTRL_FAULT_NONE, SC_OK);
+        break;
+    case SC_TASK_COMMAND_ABORT:
+        ctrl_fire(c, CTRL_EV_ABORT, SC_CTRL_FAULT_NONE, SC_OK);
+        break;
+    case SC_TASK_COMMAND_RESET:
+        ctrl_fire(c, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
+        break;
+    default:
+        ctrl_fire(c, CTRL_EV_BAD_COMMAND, SC_CTRL_FAULT_NONE, SC_OK);
+        break;
+    }
+}
+
+/* TASK_CONFIG / TASK_NORMAL are taken in IDLE, ARMED (which disarms) and FAULT. */
+static int task_editable(sc_ctrl *c)
+{
+    if (ctrl_moving(c->state)) {
+        return 0;
+    }
+    ctrl_fire(c, CTRL_EV_TASK_EDIT, SC_CTRL_FAULT_NONE, SC_OK);
+    return 1;
+}
+
+static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
+{
+    unsigned k;
+    switch (m->kind) {
+    case SC_PROTO_JOINT_STATE:
+        c->js = m->u.joint_state;
+        c->js_new = 1;
+        c->js_seen = 1;
+        break;
+    case SC_PROTO_FT_SENSOR:
+        c->ft = m->u.ft_sensor;
+        c->ft_new = 1;
+        c->ft_seen = 1;
+        break;
+    case SC_PROTO_TASK_CMD:
+        handle_command(c, m->u.task_cmd.command);
+        break;
+    case SC_PROTO_TASK_CONFIG:
+        if (!task_editable(c)) {
+            return SC_ERR_BAD_CONFIG;
+        }
+        c->task = m->u.task_config;
+        c->task_valid = 1;
+        c->motion_mode = c->task.motion_mode;
+        memset(c->motion_mask, 0, sizeof c->motion_mask);
+        memset(c->motion_value, 0, sizeof c->motion_value);
+        break;
+    case SC_PROTO_TASK_NORMAL:
+        if (!task_editable(c)) {
+            return SC_ERR_BAD_CONFIG;
+        }
+        k = m->u.task_normal.slot;
+        if (k < SC_CTRL_SLOTS) {
+            c->normal_msg[k] = m->u.task_normal;
+            c->normal_valid[k] = 1;
+        }
+        break;
+    case SC_PROTO_TASK_FORCE:
+        for (k = 0; k < SC_CTRL_SLOTS; ++k) {
+            if (c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT &&
+                !(m->u.task_force.force_n[k] <= c->force_max_n)) {
+                ctrl_fault(c, SC_CTRL_FAULT_CONFIG, SC_ERR_BAD_CONFIG);
+                return SC_ERR_BAD_CONFIG;
+            }
+        }
+        for (k = 0; k < SC_CTRL_SLOTS; ++k) {
+            c->force_sp_n[k] = m->u.task_force.force_n[k];
+        }
+        break;
+    case SC_PROTO_TASK_MOTION: {
+        const sc_proto_task_motion *t = &m->u.task_motion;
+        const unsigned mode = t->mode;
+        const unsigned slot = (mode == SC_MOTION_MODE_LOCAL) ? t->slot : 0u;
+        if (mode > 2u || slot >= SC_CTRL_SLOTS) {
+            return SC_ERR_RANGE;
+        }
+        c->motion_mode = (uint8_t)mode;
+        c->motion_mask[mode][slot] = t->mask;
+        for (k = 0; k < 6u; ++k) {
+            c->motion_value[mode][slot][k] = t->value[k];
+        }
+        break;
+    }
+    default:
+        break;
+    }
+    return SC_OK;
+}
+
+void sc_ctrl_bus_error(sc_ctrl *c, sc_status status)
+{
+    if (c == NULL || !c->initialised) {
+        return;
+    }
+    if (status == SC_ERR_BUS_OFF) {
+        c->bus_off = 1;
+        ctrl_fault(c, SC_CTRL_FAULT_BUS_OFF, SC_ERR_BUS_OFF);
+    }
+}
+
+sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
+{
+    sc_proto_kind kind;
+    sc_proto_msg msg;
+    sc_e2e_verdict verdict;
+    sc_status st;
+    int stream;
+    if (c == NULL || f == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    if (!c->initialised) {
+        return SC_ERR_BAD_PARAM;
+    }
+    if ((f->flags & SC_CAN_FLAG_ERR) != 0u) {
+        if ((f->id & SC_CTRL_CAN_ERR_BUSOFF) != 0u) {
+            sc_ctrl_bus_error(c, SC_ERR_BUS_OFF);
+            return SC_ERR_BUS_OFF;
+        }
+        return SC_OK;
+    }
+    kind = sc_proto_kind_of(f->id);
+    switch (kind) {
+    case SC_PROTO_JOINT_STATE:
+    case SC_PROTO_FT_SENSOR:
+    case SC_PROTO_TASK_CMD:
+    case SC_PROTO_TASK_CONFIG:
+    case SC_PROTO_TASK_NORMAL:
+    case SC_PROTO_TASK_FORCE:
+    case SC_PROTO_TASK_MOTION:
+        break;
+    default:
+        return SC_OK; /* not ours (our own frames, other nodes) */
+    }
+    st = sc_proto_decode(f, &msg);
+    if (st == SC_ERR_CRC || st == SC_ERR_BAD_FRAME) {
+        if (c->crc_errors < UINT32_MAX) {
+            ++c->crc_errors;
+        }
+        if (c->crc_errors > c->params.crc_errors_max) {
+            ctrl_fault(c, SC_CTRL_FAULT_CRC, st);
+        }
+        return st;
+    }
+    if (st == SC_ERR_RANGE) {
+        if (c->range_errors < UINT32_MAX) {
+            ++c->range_errors;
+        }
+        if (kind == SC_PROTO_TASK_CMD) {
+            ctrl_fault(c, SC_CTRL_FAULT_COMMAND, st);
+        }
+        return st;
+    }
+    if (st != SC_OK) {
+        return st;
+    }
+    stream = (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_FT_SENSOR);
+    verdict = sc_e2e_check(&c->e2e[kind], msg.counter);
+    if (verdict == SC_E2E_REPEATED || verdict == SC_E2E_SKIPPED) {
+        if (c->counter_errors < UINT32_MAX) {
+            ++c->counter_errors;
+        }
+        if ((stream || (verdict == SC_E2E_SKIPPED && c->params.task_counter_strict)) &&
+            c->counter_errors > c->params.counter_errors_max) {
+            ctrl_fault(c, SC_CTRL_FAULT_COUNTER, SC_ERR_COUNTER);
+        }
+        if (verdict == SC_E2E_REPEATED) {
+            return SC_ERR_COUNTER; /* the same data again: discard */
+        }
+    }
+    st = dispatch(c, &msg);
+    if (st == SC_OK && verdict == SC_E2E_SKIPPED) {
+        st = SC_ERR_COUNTER;
+    }
+    return st;
+}
+
+int sc_ctrl_ready(const sc_ctrl *c)
+{
+    if (c == NULL || !c->initialised) {
+        return 0;
+    }
+    return c->js_new && c->ft_new && (!c->params.lockstep || c->ft.step == c->js.step);
+}
+
+CTRL_STAGE int ctrl_take_fresh(sc_ctrl *c)
+{
+    const int js_fresh = c->js_new;
+    const int ft_fresh = c->ft_new && (!c->params.lockstep || c->ft.step == c->js.step);
+    c->js_new = 0;
+    if (ft_fresh) {
+        c->ft_new = 0;
+    }
+    c->js_stale = js_fresh ? 0u : (c->js_stale < UINT32_MAX ? c->js_stale + 1u : c->js_stale);
+    c->ft_stale = ft_fresh ? 0u : (c->ft_stale < UINT32_MAX ? c->ft_stale + 1u : c->ft_stale);
+    if ((!js_fresh || !ft_fresh) && c->stale_total < UINT32_MAX) {
+        ++c->stale_total;
+    }
+    if (c->state != SC_CTRL_STATE_FAULT) {
+        const int watching = c->state != SC_CTRL_STATE_IDLE || c->taring;
+        if ((c->js_seen || watching) && c->js_stale > c->params.stale_cycles) {
+            ctrl_fault(c, SC_CTRL_FAULT_STATE_STALE, SC_ERR_TIMEOUT);
+        } else if ((c->ft_seen || watching) && c->ft_stale > c->params.stale_cycles) {
+            ctrl_fault(c, SC_CTRL_FAULT_FT_STALE, SC_ERR_TIMEOUT);
+        }
+    }
+    return js_fresh;
+}

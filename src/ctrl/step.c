@@ -1,0 +1,126 @@
+/*
+ * sc_ctrl_step(): one control cycle, the stages in their order
+ * (docs/controller.md, "One cycle"). Each stage lives in its own file
+ * (ctrl_internal.h lists them); this file only sequences them.
+ */
+#include <string.h>
+#include "ctrl_internal.h"
+
+/* Clear the model diagnostics: they are those of this cycle only. */
+static void clear_model_diag(sc_ctrl *c)
+{
+    c->diag.sigma_rad = CM_ZERO;
+    c->diag.d1_m = CM_ZERO;
+    c->diag.d2_m = CM_ZERO;
+    c->diag.basis_n = 0u;
+    cm_zero(c->diag.rate, 6u);
+    cm_zero(c->diag.twist_cmd_base, 6u);
+    cm_zero(c->diag.twist_motion_base, 6u);
+    cm_zero(&c->diag.contact_base[0][0], 3u * SC_CTRL_SLOTS);
+}
+
+/* The twist of RETRACT: straight back along the retract direction, until
+ * retract_distance_m is covered (then IDLE). */
+static void retract_twist(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps, sc_real twist[6])
+{
+    sc_real d[3];
+    unsigned k;
+    sc_v3_sub(s->tool_point, c->retract_point_base, d);
+    if (sc_v3_dot(d, c->retract_dir_base) >= c->params.retract_distance_m) {
+        ctrl_fire(c, CTRL_EV_RETRACTED, SC_CTRL_FAULT_NONE, SC_OK);
+    } else {
+        const sc_real sp = cm_min(c->params.retract_speed_mps, speed_lim_mps);
+        for (k = 0; k < 3u; ++k) {
+            twist[3u + k] = sp * c->retract_dir_base[k];
+        }
+        cm_copy6(twist, c->diag.twist_motion_base);
+    }
+}
+
+/* Stages 2..7 on a fresh joint state: sense, tare, supervise, contacts,
+ * twist, command. A stage that raises a fault ends the cycle. */
+static void run_cycle(sc_ctrl *c)
+{
+    ctrl_sense s;
+    sc_real lambda[SC_CTRL_SLOTS] = {CM_ZERO, CM_ZERO, CM_ZERO};
+    sc_real twist[6] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO};
+    sc_real residual = CM_ZERO, speed_lim;
+    sc_status st;
+    const int armed_task = (c->state != SC_CTRL_STATE_IDLE || c->taring) && c->state != SC_CTRL_STATE_FAULT;
+
+    clear_model_diag(c);
+    st = ctrl_sense_read(c, &s);
+    if (st != SC_OK) {
+        ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
+        cm_zero(c->qd_hold_radps, 6u);
+        return;
+    }
+    speed_lim = armed_task ? c->speed_max_mps : c->params.speed_max_mps;
+    if (!(speed_lim > CM_ZERO)) {
+        speed_lim = c->params.speed_max_mps;
+    }
+    if (c->taring && c->state == SC_CTRL_STATE_IDLE && !ctrl_tare(c, &s)) {
+        return;
+    }
+    sc_v3_copy(s.tool_point, c->diag.tool_point_base);
+    cm_copy6(s.twist_meas, c->diag.twist_meas_base);
+    cm_copy6(s.wrench_env, c->diag.wrench_env_base);
+
+    if (c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT && !ctrl_supervise(c, &s, speed_lim)) {
+        return;
+    }
+    if (c->enter_pending) {
+        ctrl_state_enter(c, &s);
+    }
+    if (!ctrl_identify(c, &s, lambda, &residual)) {
+        return;
+    }
+    if (c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT && !ctrl_force_limit(c, &s, lambda)) {
+        return;
+    }
+    switch (c->state) {
+    case SC_CTRL_STATE_APPROACH:
+    case SC_CTRL_STATE_CONTACT:
+        if (!ctrl_contacts_update(c, &s, lambda) || !ctrl_contact_twist(c, &s, lambda, twist)) {
+            return;
+        }
+        break;
+    case SC_CTRL_STATE_RETRACT:
+        retract_twist(c, &s, speed_lim, twist);
+        break;
+    default:
+        break;
+    }
+    if (ctrl_moving(c->state)) {
+        (void)ctrl_command(c, &s, twist, speed_lim);
+    } else {
+        cm_zero(c->qd_hold_radps, 6u);
+    }
+}
+
+sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
+{
+    int js_fresh;
+    if (out != NULL) {
+        memset(out, 0, sizeof *out);
+    }
+    if (c == NULL || out == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    if (!c->initialised) {
+        return SC_ERR_BAD_PARAM;
+    }
+    ++c->cycle;
+    /* 1. freshness */
+    js_fresh = ctrl_take_fresh(c);
+    /* 2..7. the control law, on a fresh joint state (else the last command is held) */
+    if (c->state != SC_CTRL_STATE_FAULT && c->js_seen && c->ft_seen && js_fresh) {
+        run_cycle(c);
+    }
+    ctrl_fill_diag(c);
+    /* 8. the command: checked, limited, finite */
+    ctrl_joint_cmd(c, out);
+    /* 9. the reports: a fixed share of their encoding on every cycle */
+    ctrl_run_reports(c, out, (c->cycle - 1u) % SC_CTRL_REPORT_CYCLES);
+    return SC_OK;
+}

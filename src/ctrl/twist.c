@@ -1,0 +1,190 @@
+/*
+ * The twist of APPROACH and CONTACT: the motion part (the approach
+ * projected on the made contacts' twist space, or the task's motion
+ * specification in the full model: basis rates, LOCAL, distances) plus the
+ * force loop along each force-controlled contact's normal twist.
+ */
+#include <string.h>
+#include "ctrl_internal.h"
+#include "seamctl/screw.h"
+
+/* The motion part of a full model: the twist t (base frame) and its
+ * coordinates `rates` in m->basis (m->basis->n entries; the rest zeroed).
+ * t is in span(m->basis) by construction (t = basis * rates), so it needs no
+ * projection. */
+static sc_status motion_part(sc_ctrl *c, const ctrl_sense *s, const ctrl_models *m, sc_real t[6], sc_real rates[6])
+{
+    const unsigned mode = c->motion_mode;
+    sc_status st = SC_OK;
+    unsigned k, j;
+    cm_zero(t, 6u);
+    cm_zero(rates, 6u);
+    if (mode == SC_MOTION_MODE_BASIS_RATES) {
+        /* t = basis * rates: the basis is a model's finite output, the
+         * rates are decoded from TASK_MOTION's fixed-point signals (finite,
+         * bounded), and the commanded twist is checked before the DLS */
+        for (k = 0; k < m->basis->n; ++k) {
+            rates[k] = (((unsigned)c->motion_mask[0][0] >> k) & 1u) ? c->motion_value[0][0][k] : CM_ZERO;
+            for (j = 0; j < 6u; ++j) {
+                t[j] += rates[k] * m->basis->col[k][j];
+            }
+        }
+    } else if (mode == SC_MOTION_MODE_LOCAL) {
+        sc_local_spec spec;
+        memset(&spec, 0, sizeof spec);
+        for (j = 0; j < m->n_frames; ++j) {
+            k = m->frame_slot[j];
+            if (c->motion_mask[1][k] != 0u) {
+                spec.task_frame[spec.n_contacts] = m->frame[j];
+                spec.mask[spec.n_contacts] = c->motion_mask[1][k];
+                cm_copy6(c->motion_value[1][k], spec.value[spec.n_contacts]);
+                ++spec.n_contacts;
+            }
+        }
+        if (spec.n_contacts > 0u) {
+            st = sc_motion_local_work(m->basis, &spec, &s->metric, &c->work_local, t, rates);
+        }
+    } else if (mode == SC_MOTION_MODE_DISTANCES && (m->kind == CTRL_MODEL_TWO || m->kind == CTRL_MODEL_THREE)) {
+        sc_distances d;
+        sc_real ddot[4] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO}, qd6[6];
+        st = (m->kind == CTRL_MODEL_TWO) ? sc_two_point_distances(m->two, s->tool_point, c->seam_ref_base, &d)
+                                         : sc_three_point_distances(m->three, &d);
+        if (st == SC_OK) {
+            /* the specified distances only (the others are don't-cares):
+             * least-norm basis rates with D_sel qd = ddot_sel */
+            static const sc_real zero6[6] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO};
+            sc_real a[4][6], x[6], res = CM_ZERO;
+            unsigned n_sel = 0, r;
+            for (k = 0; k < d.n; ++k) {
+                if (((unsigned)c->motion_mask[2][0] >> k) & 1u) {
+                    ddot[n_sel] =
+                        cm_clamp(c->params.distance_gain_per_s * (c->motion_value[2][0][k] - d.value[k]),
+                                 -c->params.distance_rate_max_mps, c->params.distance_rate_max_mps);
+                    for (r = 0; r < 6u; ++r) {
+                        a[n_sel][r] = (r < d.n) ? d.rate[k][r] : CM_ZERO;
+                    }
+                    ++n_sel;
+                }
+            }
+            cm_copy6(zero6, qd6);
+            if (n_sel == d.n) {
+                /* every distance specified: the square system */
+                st = sc_motion_from_distance_rates(&d, ddot, qd6);
+            } else if (n_sel > 0u) {
+                st = sc_qr_factor(d.n, n_sel, a, &c->work_qr);
+                if (st == SC_OK && c->work_qr.rank < n_sel) {
+                    st = SC_ERR_SINGULAR; /* the specified distances are not independent here */
+                }
+                if (st == SC_OK) {
+                    sc_qr_solve_transposed(&c->work_qr, ddot, x, &res);
+                    cm_copy6(x, qd6);
+                }
+            }
+        }
+        if (st == SC_OK) {
+            st = sc_motion_global(m->basis, qd6, t);
+        }
+        if (st == SC_OK) {
+            for (k = 0; k < m->basis->n; ++k) {
+                rates[k] = qd6[k];
+            }
+        }
+    }
+    if (st != SC_OK) {
+        cm_zero(rates, 6u);
+    }
+    return st;
+}
+
+/* d1 of the two-point distances (two_point.h, SC_DIST_D1): the signed
+ * distance of contact 1 from the seam, e2 . (p1 - p2) / sin(sigma), as
+ * sc_two_point_distances() computes it, without the other three distances
+ * and their rates (only CTRL_MODEL reports it). The model is the output of
+ * a successful sc_two_point_compute(), so sin(sigma) > SC_TOL_SIN and the
+ * result is finite. Cost: ~10 flops. */
+static sc_real signed_d1(const sc_two_point *two)
+{
+    sc_real d[3];
+    sc_v3_sub(two->contact[0].point, two->contact[1].point, d);
+    return sc_v3_dot(two->contact[1].normal, d) * (CM_ONE / two->seam.sin_sigma);
+}
+
+/* The motion part of the twist into tp (and its basis coordinates): the
+ * approach in APPROACH, the task's specification in the full model, none
+ * in CONTACT with a slot lost. Returns 0 on a fault. */
+static int motion_twist(sc_ctrl *c, const ctrl_sense *s, const ctrl_models *m, sc_real tp[6], sc_real rates[6])
+{
+    sc_real tm[6];
+    sc_status st;
+    unsigned k;
+    cm_zero(tm, 6u);
+    cm_zero(tp, 6u);
+    cm_zero(rates, 6u);
+    if (c->state == SC_CTRL_STATE_APPROACH) {
+        for (k = 0; k < 3u; ++k) {
+            tm[3u + k] = c->approach_speed_mps * c->approach_dir_base[k];
+        }
+        st = sc_motion_project(m->basis, &s->metric, tm, tp, rates);
+        if (st != SC_OK) {
+            ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
+            return 0;
+        }
+    } else if (m->full) {
+        st = motion_part(c, s, m, tp, rates);
+        if (st == SC_ERR_OVERSPECIFIED || st == SC_ERR_CONTRADICTORY) {
+            ctrl_fault(c, SC_CTRL_FAULT_COMMAND, st);
+            return 0;
+        }
+        if (st != SC_OK) {
+            ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
+            return 0;
+        }
+        if (m->kind == CTRL_MODEL_TWO) {
+            c->diag.d1_m = signed_d1(m->two);
+            c->diag.d2_m = m->two->seam.d2_m;
+        } else if (m->kind == CTRL_MODEL_THREE) {
+            sc_distances d;
+            if (sc_three_point_distances(m->three, &d) == SC_OK) {
+                c->diag.d1_m = d.value[0];
+                c->diag.d2_m = d.value[1];
+            }
+        }
+    }
+    return 1;
+}
+
+CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS], sc_real twist[6])
+{
+    ctrl_models m;
+    sc_real tp[6], rates[6];
+    unsigned k, j;
+    if (!ctrl_build_models(c, s, &m) || !motion_twist(c, s, &m, tp, rates)) {
+        return 0;
+    }
+    cm_copy6(rates, c->diag.rate);
+    c->diag.basis_n = m.basis->n;
+    cm_copy6(tp, c->diag.twist_motion_base);
+    cm_copy6(tp, twist);
+    if (c->state == SC_CTRL_STATE_APPROACH) {
+        sc_real v_tp[6];
+        sc_twist_at_point(tp, s->tool_point, v_tp);
+        c->approach_stalled = m.n_made > 0u && sc_v3_norm(v_tp + 3) < (sc_real)0.25 * c->approach_speed_mps;
+    }
+    /* force loop along the wrench space, re-approach of lost contacts */
+    cm_zero(c->normal_speed_cmd_mps, SC_CTRL_SLOTS);
+    for (j = 0; j < m.n_force; ++j) {
+        const unsigned sl = m.force_slot[j];
+        sc_real coef;
+        if (c->slot_flags[sl] & SC_CTRL_SLOT_MADE) {
+            coef = cm_clamp(c->params.force_gain_mps_per_n * (lambda_n[sl] - c->force_sp_n[sl]),
+                            -c->params.force_speed_max_mps, c->params.force_speed_max_mps);
+        } else {
+            coef = -c->approach_speed_mps;
+        }
+        c->normal_speed_cmd_mps[sl] = coef;
+        for (k = 0; k < 6u; ++k) {
+            twist[k] += coef * m.force_model->normal_twist.col[j][k];
+        }
+    }
+    return 1;
+}
