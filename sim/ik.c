@@ -164,7 +164,7 @@ int sim_ik_rates(const sc_arm *arm, const double q[SC_ARM_JOINTS], const double 
     double p[3], jj[6][6], b[6], y[6];
     unsigned i, j, k;
     (void)sc_kin_fk(arm, q, &f, NULL);
-    sm_mul_v(SM_C(f.rot), point_flange, p);
+    sc_m3_mul_v(SM_C(f.rot), point_flange, p);
     sc_v3_axpy(p, 1.0, f.origin, p);
     (void)sc_kin_jacobian(arm, q, &jac);
     for (i = 0; i < 6u; ++i) {

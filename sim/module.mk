@@ -31,7 +31,7 @@ SIM_DEP_LIBS := $(BUILD)/lib/libseamctl_proto.a $(BUILD)/lib/libseamctl_port.a $
 # their sanitized objects, for the test binaries
 SIM_DEP_TEST_OBJ := $(BUILD)/proto/test-d/e2e.o $(BUILD)/proto/test-d/frames.o $(BUILD)/proto/test-d/seamctl_dbc.o \
                     $(BUILD)/port/test/can_fd_len.o $(BUILD)/port/test/loopback.o $(BUILD)/port/test/socketcan.o \
-                    $(BUILD)/util/test/kvconf.o \
+                    $(BUILD)/util/test/kvconf.o $(BUILD)/util/test/tool.o \
                     $(patsubst src/core/%.c,$(BUILD)/test-d/core/%.o,$(CORE_SRC))
 
 $(BUILD)/sim/rel/%.o: sim/%.c $(SIM_HDR)

@@ -49,13 +49,7 @@ typedef struct {
     double stiffness, damping, friction, friction_damping;
 } contact_params;
 
-#define TRY(expr)          \
-    do {                   \
-        st = (expr);       \
-        if (st != SC_OK) { \
-            return st;     \
-        }                  \
-    } while (0)
+#define TRY(expr) SC_KV_TRY(st, expr)
 
 /* A required direction (normalised). */
 static sc_status get_dir(sc_kv *kv, const char *section, const char *name, double out[3])
@@ -243,7 +237,7 @@ static sc_status parse_surface(sim_scene *sc, sc_kv *kv, const char *section, co
         TRY(get_real(kv, section, "angle_deg", &angle, 10.0, 170.0));
         make_key(key, sizeof key, section, "width_m");
         TRY(sc_kv_real_opt(kv, key, &width, HUGE_VAL, 1e-4, SCENE_MAX_M));
-        half = 0.5 * angle * SIM_PI / 180.0;
+        half = 0.5 * angle * SC_PI / 180.0;
         sc_v3_cross(open, axis, side); /* "left" when looking along the seam with the opening up */
         {
             const double c = cos(half), s = sin(half);
@@ -288,7 +282,7 @@ static sc_status parse_surface(sim_scene *sc, sc_kv *kv, const char *section, co
         TRY(get_real(kv, section, "radius_m", &r0, 1e-3, SCENE_MAX_M));
         TRY(get_real(kv, section, "angle_deg", &angle, 10.0, 170.0));
         TRY(get_real(kv, section, "width_m", &width, 1e-4, SCENE_MAX_M));
-        half = 0.5 * angle * SIM_PI / 180.0;
+        half = 0.5 * angle * SC_PI / 180.0;
         c = cos(half);
         s = sin(half);
         /* extend each flank past the groove bottom (inside the other flank's solid), staying off the axis */
@@ -367,11 +361,11 @@ static sc_status parse_scene(sim_scene *sc, sc_kv *kv, sc_kv *tool_kv)
         sc_v3_copy(pos, sc->start_pose.origin);
     } else {
         TRY(sc_kv_vec(kv, "start.rpy_deg", rpy, 3u, -360.0, 360.0));
-        sim_frame_from_pos_rpy(pos, rpy, &sc->start_pose);
+        sc_frame_from_pos_rpy_deg(pos, rpy, &sc->start_pose);
     }
     TRY(sc_kv_vec_opt(kv, "start.seed_deg", seed_deg, 6u, nominal_seed_deg, -360.0, 360.0));
     for (i = 0; i < 6u; ++i) {
-        sc->seed_rad[i] = seed_deg[i] * SIM_PI / 180.0;
+        sc->seed_rad[i] = seed_deg[i] * SC_PI / 180.0;
     }
     TRY(sc_kv_int_opt(kv, "start.ik_iterations", &n, 200, 1, 10000));
     sc->ik_iterations = (unsigned)n;

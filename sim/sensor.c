@@ -10,7 +10,7 @@ void sim_sensor_init(sim_sensor *s, const sim_sensor_config *cfg, double step_s)
     int i;
     s->cfg = *cfg;
     sim_prng_seed(&s->prng, cfg->seed);
-    s->alpha = cfg->filter_hz > 0.0 ? 1.0 - exp(-2.0 * SIM_PI * cfg->filter_hz * step_s) : 1.0;
+    s->alpha = cfg->filter_hz > 0.0 ? 1.0 - exp(-2.0 * SC_PI * cfg->filter_hz * step_s) : 1.0;
     for (i = 0; i < 6; ++i) {
         s->y[i] = 0.0;
     }

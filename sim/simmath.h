@@ -1,11 +1,9 @@
 /**
  * @file simmath.h
- * @brief Small 3-vector and 3x3-matrix helpers of the simulator (double
- *        precision, static inline, loop bounds 3, cannot fail).
- *
- * Rotation matrices are row-major `m[r][c]`, columns = the rotated frame's
- * axes in the parent frame (as ::sc_frame). Roll-pitch-yaw angles are fixed
- * axes X, Y, Z: `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+ * @brief The simulator's own small helpers (double precision, static
+ *        inline, loop bounds 3, cannot fail) on top of seamctl/vec3.h and
+ *        seamctl/frame.h (rotations, frames, pi, roll-pitch-yaw), which the
+ *        core and the controller share.
  */
 #ifndef SEAMCTL_SIM_SIMMATH_H
 #define SEAMCTL_SIM_SIMMATH_H
@@ -13,6 +11,7 @@
 #include <math.h>
 #include "seamctl/core.h"
 #include "seamctl/vec3.h"
+#include "seamctl/frame.h"
 
 #if SC_REAL_IS_FLOAT
 #error "the simulator is built against the double-precision core (sc_real = double)"
@@ -20,9 +19,6 @@
 
 /** View a non-const 3x3 matrix as const (C99 does not convert double (*)[3] implicitly). */
 #define SM_C(m) ((const double(*)[3])(m))
-
-/** pi. */
-#define SIM_PI 3.14159265358979323846
 
 /** Normalise a in place; returns the former length (a unchanged when 0). */
 static inline double sv_normalize(double a[3])
@@ -34,55 +30,6 @@ static inline double sv_normalize(double a[3])
         a[2] /= n;
     }
     return n;
-}
-
-/** out = R a */
-static inline void sm_mul_v(const double r[3][3], const double a[3], double out[3])
-{
-    const double x = r[0][0] * a[0] + r[0][1] * a[1] + r[0][2] * a[2];
-    const double y = r[1][0] * a[0] + r[1][1] * a[1] + r[1][2] * a[2];
-    const double z = r[2][0] * a[0] + r[2][1] * a[1] + r[2][2] * a[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
-/** out = R^T a */
-static inline void sm_tmul_v(const double r[3][3], const double a[3], double out[3])
-{
-    const double x = r[0][0] * a[0] + r[1][0] * a[1] + r[2][0] * a[2];
-    const double y = r[0][1] * a[0] + r[1][1] * a[1] + r[2][1] * a[2];
-    const double z = r[0][2] * a[0] + r[1][2] * a[1] + r[2][2] * a[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
-/** out = A B (out must not alias A or B). */
-static inline void sm_mul(const double a[3][3], const double b[3][3], double out[3][3])
-{
-    int i, j;
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            out[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
-        }
-    }
-}
-
-/** Rotation from roll-pitch-yaw (rad): R = Rz(yaw) Ry(pitch) Rx(roll). */
-static inline void sm_from_rpy(double roll, double pitch, double yaw, double r[3][3])
-{
-    const double cr = cos(roll), sr = sin(roll), cp = cos(pitch), sp = sin(pitch);
-    const double cy = cos(yaw), sy = sin(yaw);
-    r[0][0] = cy * cp;
-    r[0][1] = cy * sp * sr - sy * cr;
-    r[0][2] = cy * sp * cr + sy * sr;
-    r[1][0] = sy * cp;
-    r[1][1] = sy * sp * sr + cy * cr;
-    r[1][2] = sy * sp * cr - cy * sr;
-    r[2][0] = -sp;
-    r[2][1] = cp * sr;
-    r[2][2] = cp * cr;
 }
 
 /**

@@ -126,7 +126,7 @@ static void vertex_centres(const sim_world *w, double centres[SIM_MAX_VERTICES][
     for (v = 0; v < w->scene.tool.vertex_count; ++v) {
         double rel[3], d[3];
         sc_v3_sub(w->scene.tool.vertex_m[v], w->scene.tool.com_m, rel);
-        sm_mul_v(SM_C(rot), rel, d);
+        sc_m3_mul_v(SM_C(rot), rel, d);
         sc_v3_axpy(pos, 1.0, d, centres[v]);
     }
 }
@@ -226,10 +226,10 @@ static void read_encoders(sim_world *w)
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
         const double raw = dJointGetHingeAngle(w->hinge[i]);
         double d = raw - w->raw_prev[i];
-        if (d > SIM_PI) {
-            d -= 2.0 * SIM_PI;
-        } else if (d < -SIM_PI) {
-            d += 2.0 * SIM_PI;
+        if (d > SC_PI) {
+            d -= 2.0 * SC_PI;
+        } else if (d < -SC_PI) {
+            d += 2.0 * SC_PI;
         }
         w->raw_prev[i] = raw;
         w->q[i] += d;
@@ -274,10 +274,10 @@ static void update_state(sim_world *w)
     /* flange: link 6 body axes are DH frame 6; its origin is the COM */
     body_pose(w->link[SC_ARM_JOINTS - 1u], rot, pos);
     memcpy(st->flange.rot, rot, sizeof rot);
-    sm_mul_v(SM_C(rot), w->arm.com_m[SC_ARM_JOINTS - 1u], d);
+    sc_m3_mul_v(SM_C(rot), w->arm.com_m[SC_ARM_JOINTS - 1u], d);
     sc_v3_sub(pos, d, st->flange.origin);
-    sim_frame_mul(&st->flange, &tool->tcp, &st->tcp);
-    sim_frame_mul(&st->flange, &tool->sensor, &st->sensor);
+    sc_frame_compose(&st->flange, &tool->tcp, &st->tcp);
+    sc_frame_compose(&st->flange, &tool->sensor, &st->sensor);
 
     /* sensor: the wrench the tool exerts on the sensor = -(joint wrench on the tool) */
     {
@@ -289,8 +289,8 @@ static void update_state(sim_world *w)
         double m[3], fs[3], ms[3];
         sc_v3_cross(lever, f, m);
         sc_v3_axpy(mt, 1.0, m, m);
-        sm_tmul_v(SM_C(st->sensor.rot), f, fs);
-        sm_tmul_v(SM_C(st->sensor.rot), m, ms);
+        sc_m3_tmul_v(SM_C(st->sensor.rot), f, fs);
+        sc_m3_tmul_v(SM_C(st->sensor.rot), m, ms);
         for (i = 0; i < 3u; ++i) {
             st->wrench_true[i] = fs[i];
             st->wrench_true[i + 3u] = ms[i];
@@ -386,8 +386,8 @@ sc_status sim_world_create(const sim_scene *scene, sim_world **out, char *msg, s
 
     /* start joint angles */
     if (scene->start_frame == SIM_START_TOOL) {
-        sim_frame_inv(&scene->tool.tcp, &inv);
-        sim_frame_mul(&scene->start_pose, &inv, &target);
+        sc_frame_inverse(&scene->tool.tcp, &inv);
+        sc_frame_compose(&scene->start_pose, &inv, &target);
     } else {
         target = scene->start_pose;
     }
@@ -441,7 +441,7 @@ sc_status sim_world_create(const sim_scene *scene, sim_world **out, char *msg, s
         cylinder_inertia(w->arm.mass_kg[i], i < 3u ? LINK_RADIUS_ARM : LINK_RADIUS_WRIST, len, u, inertia);
         w->link[i] = dBodyCreate(w->world);
         set_mass(w->link[i], w->arm.mass_kg[i], inertia);
-        sim_frame_point(f, w->arm.com_m[i], com);
+        sc_frame_point(f, w->arm.com_m[i], com);
         dBodySetPosition(w->link[i], com[0], com[1], com[2]);
         frame_to_ode(f, r);
         dBodySetRotation(w->link[i], r);
@@ -467,7 +467,7 @@ sc_status sim_world_create(const sim_scene *scene, sim_world **out, char *msg, s
         dMatrix3 r;
         w->tool = dBodyCreate(w->world);
         set_mass(w->tool, t->mass_kg, inertia);
-        sim_frame_point(&flange, t->com_m, com);
+        sc_frame_point(&flange, t->com_m, com);
         dBodySetPosition(w->tool, com[0], com[1], com[2]);
         frame_to_ode(&flange, r);
         dBodySetRotation(w->tool, r);

@@ -55,6 +55,8 @@ typedef double sc_real;
 #define SC_MAX_CONTACTS 5u
 /** Maximum twist-space dimension (6: free motion, no contact). */
 #define SC_MAX_DOF 6u
+/** pi, as sc_real (the one definition for the core, controller and simulator). */
+#define SC_PI ((sc_real)3.14159265358979323846)
 
 /**
  * Status of every core routine. 0 is success; every failure has a name

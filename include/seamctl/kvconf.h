@@ -18,7 +18,7 @@
  * Numbers are C decimal or exponent notation (strtod, "C" locale); NaN and
  * infinities are refused.
  *
- * All storage is caller-owned and fixed-size (::sc_kv, about 90 KiB; keep it
+ * All storage is caller-owned and fixed-size (::sc_kv, about 71 KiB; keep it
  * static or on the heap of the caller, not on a small stack). Nothing here
  * allocates. Only sc_kv_load() touches the OS (stdio, to read the file); the
  * rest is pure C99 and usable on the firmware.
@@ -228,5 +228,17 @@ void sc_kv_use_section(sc_kv *kv, const char *section);
  * Cost: O(entries + sections).
  */
 sc_status sc_kv_unused(sc_kv *kv, unsigned *count);
+
+/**
+ * For readers that fetch key after key: `st = expr`, and return st from
+ * the calling function unless it is SC_OK (the message is already in kv).
+ */
+#define SC_KV_TRY(st, expr)  \
+    do {                     \
+        (st) = (expr);       \
+        if ((st) != SC_OK) { \
+            return (st);     \
+        }                    \
+    } while (0)
 
 #endif /* SEAMCTL_KVCONF_H */

@@ -1,7 +1,9 @@
 /*
  * Internal helpers of the core (not part of the public API): precision-
- * generic math wrappers and small 3-vector operations. All are static
- * inline, loop-free or bounded by 3, and cannot fail.
+ * generic math wrappers, finite and range checks, and the declarations of
+ * the core's private routines (util.c, two_point.c, seam.c, screw.c...).
+ * The inline helpers are loop-free or bounded by 3 and cannot fail; the
+ * 3-vector and frame helpers are seamctl/vec3.h's and seamctl/frame.h's.
  */
 #ifndef SEAMCTL_INTERNAL_H
 #define SEAMCTL_INTERNAL_H
@@ -9,6 +11,7 @@
 #include <math.h>
 #include "seamctl/core.h"
 #include "seamctl/vec3.h"
+#include "seamctl/frame.h"
 #include "seamctl/two_point.h"
 
 #if SC_REAL_IS_FLOAT
@@ -25,7 +28,7 @@
 #define SC_ZERO ((sc_real)0)
 #define SC_ONE ((sc_real)1)
 
-/* out = a + s * b */
+/* Non-zero when all three components are finite. */
 static inline int v3_finite(const sc_real a[3])
 {
     return SC_ISFINITE(a[0]) && SC_ISFINITE(a[1]) && SC_ISFINITE(a[2]);
@@ -38,30 +41,6 @@ static inline int sc_point_in_range(const sc_real p[3])
            SC_FABS(p[2]) <= SC_MAX_COORD_M;
 }
 
-/* out = R a (R = f->rot, whose columns are the frame's axes) */
-static inline void m3_mul(const sc_frame *f, const sc_real a[3], sc_real out[3])
-{
-    const sc_real (*r)[3] = f->rot;
-    const sc_real x = r[0][0] * a[0] + r[0][1] * a[1] + r[0][2] * a[2];
-    const sc_real y = r[1][0] * a[0] + r[1][1] * a[1] + r[1][2] * a[2];
-    const sc_real z = r[2][0] * a[0] + r[2][1] * a[1] + r[2][2] * a[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
-/* out = R^T a (R = f->rot) */
-static inline void m3_tmul(const sc_frame *f, const sc_real a[3], sc_real out[3])
-{
-    const sc_real (*r)[3] = f->rot;
-    const sc_real x = r[0][0] * a[0] + r[1][0] * a[1] + r[2][0] * a[2];
-    const sc_real y = r[0][1] * a[0] + r[1][1] * a[1] + r[2][1] * a[2];
-    const sc_real z = r[0][2] * a[0] + r[1][2] * a[1] + r[2][2] * a[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
 /* Set the columns of a rotation matrix. */
 static inline void m3_set_columns(sc_real r[3][3], const sc_real x[3], const sc_real y[3], const sc_real z[3])
 {
@@ -71,14 +50,6 @@ static inline void m3_set_columns(sc_real r[3][3], const sc_real x[3], const sc_
         r[i][1] = y[i];
         r[i][2] = z[i];
     }
-}
-
-/* Twist / wrench of a unit line: [dir; point x dir] (a rotation about the line
- * through `point` with direction `dir`, or a unit force along that line). */
-static inline void screw_line(const sc_real point[3], const sc_real dir[3], sc_real out[6])
-{
-    sc_v3_copy(dir, out);
-    sc_v3_cross(point, dir, out + 3);
 }
 
 /* Thin QR of the 6 x 2 matrix [a[0] a[1]] with column pivoting, by

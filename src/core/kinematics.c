@@ -12,7 +12,6 @@
 #define SC_COS(x) cos(x)
 #endif
 
-#define SC_PI ((sc_real)3.14159265358979323846)
 
 void sc_arm_ur5e(sc_arm *arm)
 {
@@ -155,7 +154,7 @@ sc_status sc_kin_fk_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], 
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
         const sc_frame *fi = (i == 0u) ? &identity_frame : &links[i - 1u];
         const sc_real z[3] = {fi->rot[0][2], fi->rot[1][2], fi->rot[2][2]};
-        screw_line(fi->origin, z, jac->col[i]);
+        sc_screw_line(fi->origin, z, jac->col[i]);
     }
     jac->n = SC_ARM_JOINTS;
     return SC_OK;

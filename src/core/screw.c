@@ -6,8 +6,8 @@
 static void to_parent(const sc_frame *f, const sc_real in[6], sc_real out[6])
 {
     sc_real ang[3], lin[3], oxa[3];
-    m3_mul(f, in, ang);
-    m3_mul(f, in + 3, lin);
+    sc_frame_rot(f, in, ang);
+    sc_frame_rot(f, in + 3, lin);
     sc_v3_cross(f->origin, ang, oxa);
     sc_v3_copy(ang, out);
     sc_v3_add(lin, oxa, out + 3);
@@ -19,8 +19,8 @@ static void to_child(const sc_frame *f, const sc_real in[6], sc_real out[6])
     sc_real oxa[3], lin[3];
     sc_v3_cross(f->origin, in, oxa);
     sc_v3_sub(in + 3, oxa, lin);
-    m3_tmul(f, in, out);
-    m3_tmul(f, lin, out + 3);
+    sc_frame_rot_t(f, in, out);
+    sc_frame_rot_t(f, lin, out + 3);
 }
 
 /* A twist [w; v] and a wrench [F; M] transform alike with (first, second)

@@ -59,7 +59,7 @@ sc_status sc_seam_geometry(const sc_contact *c1, const sc_contact *c2, sc_seam *
     m3_set_columns(out->frame2.rot, out->axis, y2, e2);
     sc_v3_copy(c2->point, out->frame2.origin);
 
-    m3_tmul(&out->frame1, p, out->p_par);
+    sc_frame_rot_t(&out->frame1, p, out->p_par);
     e2p = sc_v3_dot(e2, p);
     e1p = sc_v3_dot(e1, p);
     /* pd1 = p1 - (e2.p)/n Y1, pd2 = p2 + (e1.p)/n Y2 */

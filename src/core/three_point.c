@@ -42,7 +42,7 @@ static sc_status slide_screw(const sc_contact *ci, const sc_contact *co, const s
         return SC_ERR_DEPENDENT_BASIS; /* the slide would leave contact i still: it is Rot_i */
     }
     inv = SC_ONE / speed;
-    screw_line(point, u, col);
+    sc_screw_line(point, u, col);
     sc_v3_axpy(col + 3, h, u, col + 3);
     {
         unsigned r;
@@ -153,13 +153,13 @@ sc_status sc_three_point_compute(const sc_contact c[3], unsigned base_i, sc_thre
         return SC_ERR_NO_ROTATION_AXIS;
     }
     sc_v3_scale(m, SC_ONE / mn, out->rot_axis);
-    screw_line(ci->point, out->rot_axis, out->twist.col[SC_ROT_I]);
+    sc_screw_line(ci->point, out->rot_axis, out->twist.col[SC_ROT_I]);
     out->twist.n = 3u;
 
     out->wrench.n = 3u;
     for (q = 0; q < 3u; ++q) {
         out->contact[q] = c[q];
-        screw_line(c[q].point, c[q].normal, out->wrench.col[q]);
+        sc_screw_line(c[q].point, c[q].normal, out->wrench.col[q]);
         out->seam_status[q] = sc_seam_geometry(&c[pair_a[q]], &c[pair_b[q]], &out->seam[q]);
     }
     if (!independent3(&out->twist, ci->point, scale)) {

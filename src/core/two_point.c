@@ -98,11 +98,11 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
     out->wrench_par.col[0][2] = SC_ONE;
     {
         const sc_real e2p[3] = {SC_ZERO, -s, -cs};
-        screw_line(out->seam.p_par, e2p, out->wrench_par.col[1]);
+        sc_screw_line(out->seam.p_par, e2p, out->wrench_par.col[1]);
     }
     out->wrench.n = 2u;
     for (i = 0; i < 2u; ++i) {
-        screw_line(c[i].point, c[i].normal, out->wrench.col[i]);
+        sc_screw_line(c[i].point, c[i].normal, out->wrench.col[i]);
     }
 
     /* Slip: unit rotation about the line through both contacts */

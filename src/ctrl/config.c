@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "seamctl/controller.h"
+#include "seamctl/tool.h"
 
 /* A real-valued key: name (= the params field), offset, range. */
 typedef struct {
@@ -165,24 +166,6 @@ sc_status sc_ctrl_config_from_kv(sc_kv *kv, sc_ctrl_params *p, char tool_path[SC
     return sc_kv_unused(kv, NULL);
 }
 
-/* R = Rz(yaw) Ry(pitch) Rx(roll), angles in degrees (the simulator's convention). */
-static void rot_from_rpy_deg(const double rpy[3], sc_real r[3][3])
-{
-    const double k = 3.14159265358979323846 / 180.0;
-    const double cr = cos(rpy[0] * k), sr = sin(rpy[0] * k);
-    const double cp = cos(rpy[1] * k), sp = sin(rpy[1] * k);
-    const double cy = cos(rpy[2] * k), sy = sin(rpy[2] * k);
-    const double m[3][3] = {{cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr},
-                            {sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr},
-                            {-sp, cp * sr, cp * cr}};
-    unsigned i, j;
-    for (i = 0; i < 3u; ++i) {
-        for (j = 0; j < 3u; ++j) {
-            r[i][j] = (sc_real)m[i][j];
-        }
-    }
-}
-
 static void copy_vec(const double in[3], sc_real out[3])
 {
     out[0] = (sc_real)in[0];
@@ -190,11 +173,22 @@ static void copy_vec(const double in[3], sc_real out[3])
     out[2] = (sc_real)in[2];
 }
 
+/* every tool the reader accepts fits sc_ctrl_tool */
+typedef char tool_vertices_fit[(SC_TOOL_MAX_VERTICES <= SC_CTRL_MAX_VERTICES) ? 1 : -1];
+
+static void copy_pose(const sc_tool_pose *in, sc_frame *out)
+{
+    unsigned i;
+    for (i = 0; i < 3u; ++i) {
+        copy_vec(in->rot[i], out->rot[i]);
+    }
+    copy_vec(in->origin_m, out->origin);
+}
+
+/* The tool file through the simulator's reader (seamctl/tool.h), in sc_real. */
 sc_status sc_ctrl_tool_from_kv(sc_kv *kv, sc_ctrl_tool *tool)
 {
-    static const double zero3[3] = {0.0, 0.0, 0.0};
-    double v3[3], rpy[3], x;
-    long count = 0;
+    sc_tool_file file;
     unsigned i;
     sc_status st;
     const char *field = NULL;
@@ -202,38 +196,19 @@ sc_status sc_ctrl_tool_from_kv(sc_kv *kv, sc_ctrl_tool *tool)
         return SC_ERR_NULL_ARG;
     }
     memset(tool, 0, sizeof *tool);
-#define TRY(expr)          \
-    do {                   \
-        st = (expr);       \
-        if (st != SC_OK) { \
-            return st;     \
-        }                  \
-    } while (0)
-    /* the same keys and ranges as the simulator's reader (sim/tool.c) */
-    TRY(sc_kv_real(kv, "tool.mass_kg", &x, 1e-3, 100.0));
-    tool->mass_kg = (sc_real)x;
-    TRY(sc_kv_vec(kv, "tool.com_m", v3, 3u, -2.0, 2.0));
-    copy_vec(v3, tool->com_flange);
-    TRY(sc_kv_vec_opt(kv, "tool.inertia_kgm2", v3, 3u, zero3, 1e-8, 100.0)); /* the simulator's; unused here */
-    TRY(sc_kv_vec(kv, "tool.point_m", v3, 3u, -2.0, 2.0));
-    TRY(sc_kv_vec_opt(kv, "tool.point_rpy_deg", rpy, 3u, zero3, -360.0, 360.0));
-    copy_vec(v3, tool->tcp_flange.origin);
-    rot_from_rpy_deg(rpy, tool->tcp_flange.rot);
-    TRY(sc_kv_vec(kv, "sensor.origin_m", v3, 3u, -2.0, 2.0));
-    TRY(sc_kv_vec_opt(kv, "sensor.rpy_deg", rpy, 3u, zero3, -360.0, 360.0));
-    copy_vec(v3, tool->sensor_flange.origin);
-    rot_from_rpy_deg(rpy, tool->sensor_flange.rot);
-    TRY(sc_kv_int(kv, "vertices.count", &count, 1, (long)SC_CTRL_MAX_VERTICES));
-    tool->n_vertices = (unsigned)count;
-    TRY(sc_kv_real(kv, "vertices.radius_m", &x, 1e-4, 0.1));
-    tool->vertex_radius_m = (sc_real)x;
-    for (i = 0; i < tool->n_vertices; ++i) {
-        char key[32];
-        (void)snprintf(key, sizeof key, "vertices.v%u", i);
-        TRY(sc_kv_vec(kv, key, v3, 3u, -2.0, 2.0));
-        copy_vec(v3, tool->vertex_flange[i]);
+    st = sc_tool_from_kv(kv, &file);
+    if (st != SC_OK) {
+        return st;
     }
-#undef TRY
+    tool->mass_kg = (sc_real)file.mass_kg;
+    copy_vec(file.com_m, tool->com_flange);
+    copy_pose(&file.tcp, &tool->tcp_flange);
+    copy_pose(&file.sensor, &tool->sensor_flange);
+    tool->n_vertices = file.vertex_count;
+    tool->vertex_radius_m = (sc_real)file.radius_m;
+    for (i = 0; i < tool->n_vertices; ++i) {
+        copy_vec(file.vertex_m[i], tool->vertex_flange[i]);
+    }
     st = sc_ctrl_tool_check(tool, &field);
     if (st != SC_OK) {
         (void)snprintf(kv->message, sizeof kv->message, "%s:%u: %s is invalid", kv->name,

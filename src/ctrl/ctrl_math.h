@@ -1,6 +1,7 @@
 /*
  * Small helpers of the controller (private to src/ctrl/), on top of the
- * shared 3-vector helpers of seamctl/vec3.h: 6-vectors, frames, clamping.
+ * shared 3-vector and frame helpers of seamctl/vec3.h and seamctl/frame.h:
+ * 6-vectors, finite checks, normalising, clamping.
  * All are static inline, bounded by 3 or 6, and cannot fail.
  * Precision-generic: sc_real is double, or float with -DSC_REAL_FLOAT.
  */
@@ -10,6 +11,7 @@
 #include <math.h>
 #include "seamctl/core.h"
 #include "seamctl/vec3.h"
+#include "seamctl/frame.h"
 
 #if SC_REAL_IS_FLOAT
 #define CM_SQRT(x) sqrtf(x)
@@ -67,52 +69,6 @@ static inline sc_real cm_normalise3(sc_real a[3])
     return n;
 }
 
-/* out = R a */
-static inline void cm_rot(const sc_frame *f, const sc_real a[3], sc_real out[3])
-{
-    const sc_real x = f->rot[0][0] * a[0] + f->rot[0][1] * a[1] + f->rot[0][2] * a[2];
-    const sc_real y = f->rot[1][0] * a[0] + f->rot[1][1] * a[1] + f->rot[1][2] * a[2];
-    const sc_real z = f->rot[2][0] * a[0] + f->rot[2][1] * a[1] + f->rot[2][2] * a[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
-/* out = R^T a */
-static inline void cm_rot_t(const sc_frame *f, const sc_real a[3], sc_real out[3])
-{
-    const sc_real x = f->rot[0][0] * a[0] + f->rot[1][0] * a[1] + f->rot[2][0] * a[2];
-    const sc_real y = f->rot[0][1] * a[0] + f->rot[1][1] * a[1] + f->rot[2][1] * a[2];
-    const sc_real z = f->rot[0][2] * a[0] + f->rot[1][2] * a[1] + f->rot[2][2] * a[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
-/* point in frame f -> parent: R p + o */
-static inline void cm_point_to_parent(const sc_frame *f, const sc_real p[3], sc_real out[3])
-{
-    sc_real r[3];
-    cm_rot(f, p, r);
-    out[0] = r[0] + f->origin[0];
-    out[1] = r[1] + f->origin[1];
-    out[2] = r[2] + f->origin[2];
-}
-
-/* out = a * b (pose of frame C in A, from B in A and C in B) */
-static inline void cm_compose(const sc_frame *a, const sc_frame *b, sc_frame *out)
-{
-    sc_frame r;
-    unsigned i, j;
-    for (i = 0; i < 3u; ++i) {
-        for (j = 0; j < 3u; ++j) {
-            r.rot[i][j] = a->rot[i][0] * b->rot[0][j] + a->rot[i][1] * b->rot[1][j] + a->rot[i][2] * b->rot[2][j];
-        }
-    }
-    cm_point_to_parent(a, b->origin, r.origin);
-    *out = r;
-}
-
 static inline sc_real cm_clamp(sc_real x, sc_real lo, sc_real hi)
 {
     if (!(x >= lo)) {
@@ -121,13 +77,11 @@ static inline sc_real cm_clamp(sc_real x, sc_real lo, sc_real hi)
     return (x > hi) ? hi : x;
 }
 
-/* Unit rotation about the line through p with unit direction u: [u; p x u]. */
-static inline void cm_line_twist(const sc_real p[3], const sc_real u[3], sc_real out[6])
-{
-    out[0] = u[0];
-    out[1] = u[1];
-    out[2] = u[2];
-    sc_v3_cross(p, u, out + 3);
-}
+/* The controller's names of seamctl/frame.h's helpers, until controller.c
+ * calls them by their own names (then delete these four lines). */
+#define cm_rot_t sc_frame_rot_t
+#define cm_point_to_parent sc_frame_point
+#define cm_compose sc_frame_compose
+#define cm_line_twist sc_screw_line
 
 #endif /* SEAMCTL_CTRL_MATH_H */

@@ -31,7 +31,7 @@ CTRL_UTIL_LIB    := $(BUILD)/lib/libseamctl_util.a
 CTRL_PORT_LIB    := $(BUILD)/lib/libseamctl_port.a
 CTRL_PROTO_TEST  := $(BUILD)/proto/test-d/e2e.o $(BUILD)/proto/test-d/frames.o $(BUILD)/proto/test-d/seamctl_dbc.o
 CTRL_PORT_TEST   := $(BUILD)/port/test/can_fd_len.o $(BUILD)/port/test/loopback.o
-CTRL_UTIL_TEST   := $(BUILD)/util/test/kvconf.o
+CTRL_UTIL_TEST   := $(BUILD)/util/test/kvconf.o $(BUILD)/util/test/tool.o
 CTRL_CORE_TEST   := $(patsubst src/core/%.c,$(BUILD)/test-d/core/%.o,$(CORE_SRC))
 
 $(BUILD)/ctrl/d/%.o: src/ctrl/%.c $(CTRL_HDR)

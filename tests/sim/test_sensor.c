@@ -48,7 +48,7 @@ static void test_filter_bias_saturation(void **state)
     sim_sensor s;
     const double zero[6] = {0, 0, 0, 0, 0, 0}, one[6] = {1, 1, 1, 0.1, 0.1, 0.1};
     double out[6];
-    const double h = 0.001, fc = 50.0, alpha = 1.0 - exp(-2.0 * SIM_PI * fc * h);
+    const double h = 0.001, fc = 50.0, alpha = 1.0 - exp(-2.0 * SC_PI * fc * h);
     unsigned n;
     (void)state;
     memset(&cfg, 0, sizeof cfg);

@@ -29,7 +29,7 @@ static void sample(const sim_surface *s, double a, double b, double x[3])
         /* meridian point strictly inside the segment, then revolve by an angle */
         const double l = s->mlen[0] + (0.05 + 0.9 * a) * (s->mlen[1] - s->mlen[0]);
         const double t = s->m0[0] + l * s->mdir[0], r = s->m0[1] + l * s->mdir[1];
-        const double phi = 2.0 * SIM_PI * b;
+        const double phi = 2.0 * SC_PI * b;
         double e1[3], e2[3], h[3] = {1.0, 0.0, 0.0};
         if (fabs(s->axis[0]) > 0.9) {
             h[0] = 0.0;
@@ -126,7 +126,7 @@ static void test_pulley_normals_turn(void **state)
     (void)state;
     h_load_scene("pulley", &scene, 1);
     for (k = 0; k < 12u; ++k) {
-        const double phi = 2.0 * SIM_PI * k / 12.0;
+        const double phi = 2.0 * SC_PI * k / 12.0;
         const double *a = scene.surface[0].axis, *o = scene.surface[0].point;
         /* a point 10 mm out from the seam circle (radius 0.1 m), on the groove's mid-plane */
         const double radial[3] = {0.0, cos(phi), sin(phi)};
@@ -138,8 +138,8 @@ static void test_pulley_normals_turn(void **state)
         assert_true(sim_surface_query(&scene.surface[1], x, &hm));
         assert_true(fabs(sc_v3_dot(hp.normal, radial) - sc_v3_dot(hm.normal, radial)) < 1e-12);
         assert_true(fabs(sc_v3_dot(hp.normal, a) + sc_v3_dot(hm.normal, a)) < 1e-12);
-        assert_true(fabs(acos(sc_v3_dot(hp.normal, hm.normal)) - SIM_PI / 2.0) < 1e-9); /* 180 - 90 degrees */
-        assert_true(fabs(sc_v3_dot(hp.normal, radial) - sin(SIM_PI / 4.0)) < 1e-12);
+        assert_true(fabs(acos(sc_v3_dot(hp.normal, hm.normal)) - SC_PI / 2.0) < 1e-9); /* 180 - 90 degrees */
+        assert_true(fabs(sc_v3_dot(hp.normal, radial) - sin(SC_PI / 4.0)) < 1e-12);
         assert_true(fabs(hp.distance_m - hm.distance_m) < 1e-12);
     }
 }

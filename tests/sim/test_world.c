@@ -139,14 +139,14 @@ static void test_resting_load(void **state)
         }
         s = sim_world_state(w);
         /* expected, from the tool file and the reported flange pose */
-        sim_frame_point(&s->flange, scene.tool.com_m, c);
+        sc_frame_point(&s->flange, scene.tool.com_m, c);
         sc_v3_sub(c, s->sensor.origin, lever);
         fw[0] = 0.0;
         fw[1] = 0.0;
         fw[2] = -scene.tool.mass_kg * 9.81;
         sc_v3_cross(lever, fw, mw);
-        sm_tmul_v(SM_C(s->sensor.rot), fw, fs);
-        sm_tmul_v(SM_C(s->sensor.rot), mw, ms);
+        sc_m3_tmul_v(SM_C(s->sensor.rot), fw, fs);
+        sc_m3_tmul_v(SM_C(s->sensor.rot), mw, ms);
         for (i = 0; i < 3u; ++i) {
             assert_true(fabs(s->wrench_true[i] - fs[i]) < 1e-6);
             assert_true(fabs(s->wrench_true[i + 3u] - ms[i]) < 1e-7);
@@ -155,7 +155,7 @@ static void test_resting_load(void **state)
         /* the sensor frame is the flange frame times the tool file's offset */
         {
             sc_frame expect;
-            sim_frame_mul(&s->flange, &scene.tool.sensor, &expect);
+            sc_frame_compose(&s->flange, &scene.tool.sensor, &expect);
             assert_true(h_dist3(expect.origin, s->sensor.origin) < 1e-12);
         }
         sim_world_destroy(w);
@@ -184,10 +184,10 @@ static void test_static_joint_torques(void **state)
     arm = sim_world_arm(w);
     assert_int_equal(sc_kin_fk(arm, s->q_rad, &flange, links), SC_OK);
     for (i = 0; i < 6u; ++i) {
-        sim_frame_point(&links[i], arm->com_m[i], coms[i]);
+        sc_frame_point(&links[i], arm->com_m[i], coms[i]);
         mass[i] = arm->mass_kg[i];
     }
-    sim_frame_point(&flange, scene.tool.com_m, coms[6]);
+    sc_frame_point(&flange, scene.tool.com_m, coms[6]);
     mass[6] = scene.tool.mass_kg;
     for (j = 0; j < 6u; ++j) {
         const double o[3] = {j == 0u ? 0.0 : links[j - 1u].origin[0], j == 0u ? 0.0 : links[j - 1u].origin[1],
@@ -260,7 +260,7 @@ static void test_press_force(void **state)
         assert_true(fabs(s->vertex[0].point[2] - 0.10) < 1e-12);
     }
     /* sensor, rotated to the base frame: weight plus the contact force */
-    sm_mul_v(SM_C(s->sensor.rot), s->wrench_true, fw);
+    sc_m3_mul_v(SM_C(s->sensor.rot), s->wrench_true, fw);
     assert_true(fabs(fw[0]) < 1e-3);
     assert_true(fabs(fw[1]) < 1e-3);
     assert_true(fabs(fw[2] - (s->vertex[0].force_n - scene.tool.mass_kg * 9.81)) < 1e-3);
@@ -355,7 +355,7 @@ static void test_vgroove_angles(void **state)
         }
         /* the flanks' normals are 180 - angle apart */
         assert_true(fabs(acos(sc_v3_dot(scene.surface[0].normal, scene.surface[1].normal)) -
-                         (180.0 - angles[i]) * SIM_PI / 180.0) < 1e-9);
+                         (180.0 - angles[i]) * SC_PI / 180.0) < 1e-9);
         check_expected_contacts();
     }
 }
