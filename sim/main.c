@@ -1,37 +1,20 @@
 /* seamctl-sim: the simulated manipulator on a CAN FD bus (docs/scenes.md). */
 #include <errno.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "seamctl/port_socketcan.h"
+#include "seamctl/proc.h"
 #include "bus.h"
 #include "scene.h"
 #include "truth.h"
 #include "world.h"
 
-static volatile sig_atomic_t stop_requested;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_requested = 1;
-}
-
-static uint64_t now_ns(void *ctx)
-{
-    struct timespec ts;
-    (void)ctx;
-    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
-}
-
 static int should_stop(void *ctx)
 {
     (void)ctx;
-    return stop_requested != 0;
+    return sc_proc_stop_requested();
 }
 
 static void usage(FILE *f)
@@ -393,9 +376,8 @@ int main(int argc, char **argv)
     sc_socketcan can;
     sc_can_port port;
     sim_bus bus;
-    sim_bus_hooks hooks = {now_ns, should_stop, NULL};
+    sim_bus_hooks hooks = {sc_proc_mono_ns, should_stop, NULL};
     FILE *truth = NULL;
-    struct sigaction sa;
     int rc, exit_code = 0;
     uint64_t done = 0, overruns = 0;
     sc_status st;
@@ -423,11 +405,7 @@ int main(int argc, char **argv)
         return 0;
     }
 
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal; /* no SA_RESTART: a wait ends at once */
-    sigemptyset(&sa.sa_mask);
-    (void)sigaction(SIGTERM, &sa, NULL);
-    (void)sigaction(SIGINT, &sa, NULL);
+    sc_proc_catch_stop();
 
     {
         const uint32_t ids[1] = {SC_PROTO_JOINT_CMD_ID};
@@ -459,9 +437,9 @@ int main(int argc, char **argv)
     }
 
     if (!o.realtime) {
-        const uint64_t start = now_ns(NULL);
+        const uint64_t start = sc_proc_mono_ns(NULL);
         int recorded = 0;
-        while (!stop_requested && exit_code == 0 && (o.steps == 0u || done < o.steps)) {
+        while (!sc_proc_stop_requested() && exit_code == 0 && (o.steps == 0u || done < o.steps)) {
             int got;
             (void)sim_bus_publish(&bus);
             if (!recorded) {
@@ -475,7 +453,7 @@ int main(int argc, char **argv)
             got = sim_bus_wait_command(&bus, o.bus.cmd_timeout_us);
             if (!bus.have_cmd && !got) {
                 /* no controller yet: keep offering step 0 */
-                if (o.start_timeout_ms > 0u && now_ns(NULL) - start > o.start_timeout_ms * 1000000u) {
+                if (o.start_timeout_ms > 0u && sc_proc_mono_ns(NULL) - start > o.start_timeout_ms * 1000000u) {
                     fprintf(stderr, "seamctl-sim: no JOINT_CMD on %s within %llu ms of the start\n", o.can,
                             (unsigned long long)o.start_timeout_ms);
                     exit_code = 1;
@@ -488,27 +466,20 @@ int main(int argc, char **argv)
         }
     } else {
         const uint64_t period = (uint64_t)(scene.step_s * 1e9 + 0.5);
-        struct timespec next;
-        (void)clock_gettime(CLOCK_MONOTONIC, &next);
-        while (!stop_requested && exit_code == 0 && (o.steps == 0u || done < o.steps)) {
-            struct timespec now;
-            uint64_t deadline;
+        uint64_t deadline = sc_proc_mono_ns(NULL);
+        while (!sc_proc_stop_requested() && exit_code == 0 && (o.steps == 0u || done < o.steps)) {
             (void)sim_bus_publish(&bus);
             if (write_record(truth, buf, sim_truth_record(buf, sizeof buf, &bus)) != 0) {
                 fprintf(stderr, "seamctl-sim: %s: write failed\n", o.truth);
                 exit_code = 1;
                 break;
             }
-            deadline = (uint64_t)next.tv_sec * 1000000000u + (uint64_t)next.tv_nsec + period;
-            next.tv_sec = (time_t)(deadline / 1000000000u);
-            next.tv_nsec = (long)(deadline % 1000000000u);
-            while (!stop_requested && clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL) == EINTR) {
-            }
+            deadline += period;
+            sc_proc_sleep_until_ns(deadline);
             (void)sim_bus_drain(&bus);
             sim_bus_advance(&bus);
             ++done;
-            (void)clock_gettime(CLOCK_MONOTONIC, &now);
-            if ((uint64_t)now.tv_sec * 1000000000u + (uint64_t)now.tv_nsec > deadline + period) {
+            if (sc_proc_mono_ns(NULL) > deadline + period) {
                 ++overruns;
             }
         }
@@ -528,7 +499,7 @@ int main(int argc, char **argv)
         fprintf(stderr,
                 "seamctl-sim: %s: %llu steps (%.3f s simulated)%s; tx %u (errors %u), rx %u: crc %u, repeated %u, "
                 "skipped %u, bad %u, stale %u, other %u; late steps %u, watchdog trips %u%s\n",
-                scene.name, (unsigned long long)done, (double)done * scene.step_s, stop_requested ? ", stopped" : "",
+                scene.name, (unsigned long long)done, (double)done * scene.step_s, sc_proc_stop_requested() ? ", stopped" : "",
                 bus.count.tx_frames, bus.count.tx_errors, bus.count.rx_frames, bus.count.rx_crc,
                 bus.count.rx_repeated, bus.count.rx_skipped, bus.count.rx_bad, bus.count.stale, bus.count.rx_other,
                 bus.count.late, bus.count.watchdog_trips, o.realtime ? "" : " (lockstep)");

@@ -51,4 +51,12 @@ typedef struct sc_can_port {
 /** Round a payload length up to the next valid CAN FD length (max 64). Cannot fail. */
 uint8_t sc_can_fd_len(uint8_t len);
 
+/**
+ * Non-zero when a port may send `f`: an 11-bit ID, not an error frame, a
+ * valid CAN FD length (sc_can_fd_len(len) == len), and a classic frame
+ * (no SC_CAN_FLAG_FD) at most 8 bytes long without SC_CAN_FLAG_BRS. Every
+ * port's send() refuses other frames with SC_ERR_BAD_FRAME. Cost: O(1).
+ */
+int sc_can_frame_is_valid(const sc_can_frame *f);
+
 #endif /* SEAMCTL_PORT_H */

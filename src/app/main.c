@@ -14,45 +14,17 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "app.h"
 #include "seamctl/controller.h"
 #include "seamctl/kvconf.h"
+#include "seamctl/proc.h"
 #include "seamctl/port_socketcan.h"
 
 #define PROG "seamctl-controller"
-
-static volatile sig_atomic_t stop_requested;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_requested = 1;
-}
-
-static uint64_t clock_ns(clockid_t id)
-{
-    struct timespec ts;
-    (void)clock_gettime(id, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
-}
-
-static uint64_t mono_ns(void *ctx)
-{
-    (void)ctx;
-    return clock_ns(CLOCK_MONOTONIC);
-}
-
-static uint64_t real_ns(void *ctx)
-{
-    (void)ctx;
-    return clock_ns(CLOCK_REALTIME);
-}
 
 static void usage(FILE *out)
 {
@@ -103,7 +75,6 @@ int main(int argc, char **argv)
     sc_socketcan_config scfg;
     sc_app app;
     FILE *log = NULL;
-    struct sigaction sa;
     sc_status st;
 
     for (i = 1; i < argc; ++i) {
@@ -184,14 +155,10 @@ int main(int argc, char **argv)
         }
     }
 
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal; /* no SA_RESTART: a signal ends the receive wait at once */
-    sigemptyset(&sa.sa_mask);
-    (void)sigaction(SIGTERM, &sa, NULL);
-    (void)sigaction(SIGINT, &sa, NULL);
+    sc_proc_catch_stop(); /* a signal ends the receive wait at once */
 
-    sc_app_init(&app, &ctrl, &port, mono_ns, NULL, timeout_us);
-    app.log_now_ns = real_ns;
+    sc_app_init(&app, &ctrl, &port, sc_proc_mono_ns, NULL, timeout_us);
+    app.log_now_ns = sc_proc_real_ns;
     app.log = log;
     app.ifname = ifname;
     app.err = quiet ? NULL : stderr;
@@ -199,7 +166,7 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": %s, %s (tool %s), period %u us, IDLE\n", ifname, config, tool_path,
                 (unsigned)params.period_us);
     }
-    while (!stop_requested) {
+    while (!sc_proc_stop_requested()) {
         st = sc_app_iterate(&app);
         if (st != SC_OK) {
             fprintf(stderr, PROG ": %s: receive failed: %s (%s)\n", ifname,

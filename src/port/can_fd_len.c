@@ -1,4 +1,5 @@
-/* sc_can_fd_len(): the valid CAN FD payload lengths (ISO 11898-1 DLC 0..15). */
+/* sc_can_fd_len(): the valid CAN FD payload lengths (ISO 11898-1 DLC 0..15);
+ * sc_can_frame_is_valid(): what every port's send() accepts. */
 #include <stdint.h>
 #include "seamctl/port.h"
 
@@ -15,4 +16,18 @@ uint8_t sc_can_fd_len(uint8_t len)
         }
     }
     return (uint8_t)SC_CAN_MAX_LEN;
+}
+
+int sc_can_frame_is_valid(const sc_can_frame *f)
+{
+    if (f->id > 0x7FFu || (f->flags & SC_CAN_FLAG_ERR) != 0u) {
+        return 0;
+    }
+    if (f->len > SC_CAN_MAX_LEN || sc_can_fd_len(f->len) != f->len) {
+        return 0;
+    }
+    if ((f->flags & SC_CAN_FLAG_FD) == 0u && (f->len > 8u || (f->flags & SC_CAN_FLAG_BRS) != 0u)) {
+        return 0;
+    }
+    return 1;
 }

@@ -18,20 +18,6 @@ static sc_loopback_end *end_of(const sc_can_port *port)
     return (sc_loopback_end *)port->ctx;
 }
 
-static int frame_is_valid(const sc_can_frame *f)
-{
-    if (f->id > 0x7FFu || (f->flags & SC_CAN_FLAG_ERR) != 0u) {
-        return 0;
-    }
-    if (f->len > SC_CAN_MAX_LEN || sc_can_fd_len(f->len) != f->len) {
-        return 0;
-    }
-    if ((f->flags & SC_CAN_FLAG_FD) == 0u && (f->len > 8u || (f->flags & SC_CAN_FLAG_BRS) != 0u)) {
-        return 0;
-    }
-    return 1;
-}
-
 static int filter_accepts(const sc_loopback_end *e, uint32_t id)
 {
     uint32_t i;
@@ -63,7 +49,7 @@ static sc_status lb_send(sc_can_port *port, const sc_can_frame *frame)
     if (lb->bus_off) {
         return SC_ERR_BUS_OFF;
     }
-    if (!frame_is_valid(frame)) {
+    if (!sc_can_frame_is_valid(frame)) {
         return SC_ERR_BAD_FRAME;
     }
     peer = &lb->end[1u - e->index];

@@ -207,20 +207,6 @@ static sc_socketcan *state_of(const sc_can_port *port)
     return (port == NULL || port->send != sk_send) ? NULL : (sc_socketcan *)port->ctx;
 }
 
-static int frame_is_valid(const sc_can_frame *f)
-{
-    if (f->id > CAN_SFF_MASK || (f->flags & SC_CAN_FLAG_ERR) != 0u) {
-        return 0;
-    }
-    if (f->len > SC_CAN_MAX_LEN || sc_can_fd_len(f->len) != f->len) {
-        return 0;
-    }
-    if ((f->flags & SC_CAN_FLAG_FD) == 0u && (f->len > 8u || (f->flags & SC_CAN_FLAG_BRS) != 0u)) {
-        return 0;
-    }
-    return 1;
-}
-
 static sc_status sk_send(sc_can_port *port, const sc_can_frame *frame)
 {
     sc_socketcan *s = state_of(port);
@@ -234,7 +220,7 @@ static sc_status sk_send(sc_can_port *port, const sc_can_frame *frame)
     if (s->fd < 0) {
         return fail(s, SC_ERR_IO, EBADF, "send", "port not open");
     }
-    if (!frame_is_valid(frame)) {
+    if (!sc_can_frame_is_valid(frame)) {
         return fail(s, SC_ERR_BAD_FRAME, 0, "send: not a valid CAN FD frame", "");
     }
     if (s->bus_off) {

@@ -6,9 +6,9 @@
 #   $(UTIL_TEST_OBJ)                   sanitized (ASan + UBSan) objects for test binaries
 # Its tests are tests/sim/test_kvconf.c, run by `make test-sim` (sim/module.mk).
 
-UTIL_SRC := src/util/kvconf.c src/util/tool.c
+UTIL_SRC := src/util/kvconf.c src/util/tool.c src/util/proc.c
 UTIL_HDR := include/seamctl/kvconf.h include/seamctl/core.h include/seamctl/tool.h include/seamctl/frame.h \
-            include/seamctl/vec3.h
+            include/seamctl/vec3.h include/seamctl/proc.h
 UTIL_OBJ      := $(patsubst src/util/%.c,$(BUILD)/util/rel/%.o,$(UTIL_SRC))
 UTIL_TEST_OBJ := $(patsubst src/util/%.c,$(BUILD)/util/test/%.o,$(UTIL_SRC))
 UTIL_LIB := $(BUILD)/lib/libseamctl_util.a

@@ -1,0 +1,37 @@
+/**
+ * @file proc.h
+ * @brief Process boilerplate shared by the two Linux programs
+ *        (seamctl-controller, seamctl-sim): stop on SIGTERM/SIGINT, the
+ *        monotonic and real-time clocks in nanoseconds, and sleeping until
+ *        an absolute deadline. POSIX (sigaction, clock_gettime,
+ *        clock_nanosleep); part of libseamctl_util, never of the core.
+ */
+#ifndef SEAMCTL_PROC_H
+#define SEAMCTL_PROC_H
+
+#include <stdint.h>
+
+/**
+ * Catch SIGTERM and SIGINT: each sets the flag sc_proc_stop_requested()
+ * reads. Without SA_RESTART, so a blocking wait (a receive, a sleep) ends
+ * at once with EINTR. Cannot fail (sigaction's result is not checked: both
+ * signals are valid).
+ */
+void sc_proc_catch_stop(void);
+
+/** Non-zero once SIGTERM or SIGINT arrived after sc_proc_catch_stop(). */
+int sc_proc_stop_requested(void);
+
+/** CLOCK_MONOTONIC in ns. `ctx` is unused (the clock-callback signature of sc_app and sim_bus). */
+uint64_t sc_proc_mono_ns(void *ctx);
+
+/** CLOCK_REALTIME in ns (for log timestamps). `ctx` is unused. */
+uint64_t sc_proc_real_ns(void *ctx);
+
+/**
+ * Sleep until CLOCK_MONOTONIC reaches `deadline_ns`, resuming after other
+ * signals, and returning early once a stop is requested.
+ */
+void sc_proc_sleep_until_ns(uint64_t deadline_ns);
+
+#endif /* SEAMCTL_PROC_H */
