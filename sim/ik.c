@@ -4,42 +4,46 @@
 #include <math.h>
 #include <string.h>
 
+#include "seamctl/linalg.h"
 #include "simmath.h"
 
-int sim_spd_solve6(double a[6][6], double b[6], double x[6])
+/* Damped least squares at the body point p (base frame): dq = J^T (J J^T +
+ * damping2 I)^-1 b, with J the Jacobian of [w; velocity of p] at q, solved by
+ * the core's Cholesky. Returns -1 (dq unwritten) when J J^T + damping2 I is
+ * not positive definite. */
+static int dls_at_point(const sc_arm *arm, const double q[6], const double p[3], double damping2, const double b[6],
+                        double dq[6])
 {
-    int i, j, k;
-    for (j = 0; j < 6; ++j) {
-        double d = a[j][j];
-        for (k = 0; k < j; ++k) {
-            d -= a[j][k] * a[j][k];
-        }
-        if (!(d > 0.0)) {
-            return -1;
-        }
-        d = sqrt(d);
-        a[j][j] = d;
-        for (i = j + 1; i < 6; ++i) {
-            double s = a[i][j];
-            for (k = 0; k < j; ++k) {
-                s -= a[i][k] * a[j][k];
+    sc_basis jac;
+    double jj[6][6], l[6][6], y[6];
+    unsigned i, j, k;
+    (void)sc_kin_jacobian(arm, q, &jac);
+    for (i = 0; i < 6u; ++i) { /* velocity of the point: v + w x p */
+        double wxp[3];
+        sc_v3_cross(jac.col[i], p, wxp);
+        jac.col[i][3] += wxp[0];
+        jac.col[i][4] += wxp[1];
+        jac.col[i][5] += wxp[2];
+    }
+    for (i = 0; i < 6u; ++i) {
+        for (j = 0; j < 6u; ++j) {
+            double s = 0.0;
+            for (k = 0; k < 6u; ++k) {
+                s += jac.col[k][i] * jac.col[k][j];
             }
-            a[i][j] = s / d;
+            jj[i][j] = s + (i == j ? damping2 : 0.0);
         }
     }
-    for (i = 0; i < 6; ++i) { /* L y = b */
-        double s = b[i];
-        for (k = 0; k < i; ++k) {
-            s -= a[i][k] * b[k];
-        }
-        b[i] = s / a[i][i];
+    if (sc_chol_factor6((const double(*)[6])jj, l) != SC_OK) {
+        return -1;
     }
-    for (i = 5; i >= 0; --i) { /* L^T x = y */
-        double s = b[i];
-        for (k = i + 1; k < 6; ++k) {
-            s -= a[k][i] * x[k];
+    sc_chol_subst6((const double(*)[6])l, b, y);
+    for (k = 0; k < 6u; ++k) {
+        double s = 0.0;
+        for (i = 0; i < 6u; ++i) {
+            s += jac.col[k][i] * y[i];
         }
-        x[i] = s / a[i][i];
+        dq[k] = s;
     }
     return 0;
 }
@@ -74,7 +78,7 @@ sc_status sim_ik_solve(const sc_arm *arm, const sc_frame *target, const double s
                        double q_out[SC_ARM_JOINTS], sim_ik_report *report)
 {
     double q[6], e[6], pe = 0.0, re = 0.0, err, lambda = 1e-4;
-    unsigned it = 0, i, j, k;
+    unsigned it = 0, k;
     if (arm == NULL || target == NULL || seed == NULL || q_out == NULL) {
         return SC_ERR_NULL_ARG;
     }
@@ -82,41 +86,16 @@ sc_status sim_ik_solve(const sc_arm *arm, const sc_frame *target, const double s
     err = pose_error(arm, q, target, e, &pe, &re);
     while (it < max_iter && !(pe <= SIM_IK_TOL_M && re <= SIM_IK_TOL_RAD)) {
         sc_frame f;
-        sc_basis jac;
-        double jj[6][6], y[6], dq[6], qn[6], en[6], pen, ren, errn, big = 0.0, b[6];
+        double dq[6], qn[6], en[6], pen, ren, errn, big = 0.0;
         ++it;
         (void)sc_kin_fk(arm, q, &f, NULL);
-        (void)sc_kin_jacobian(arm, q, &jac);
-        /* velocity of the flange point: v + w x p */
-        for (i = 0; i < 6u; ++i) {
-            double wxp[3];
-            sc_v3_cross(jac.col[i], f.origin, wxp);
-            jac.col[i][3] += wxp[0];
-            jac.col[i][4] += wxp[1];
-            jac.col[i][5] += wxp[2];
-        }
-        for (i = 0; i < 6u; ++i) {
-            for (j = 0; j < 6u; ++j) {
-                double s = 0.0;
-                for (k = 0; k < 6u; ++k) {
-                    s += jac.col[k][i] * jac.col[k][j];
-                }
-                jj[i][j] = s + (i == j ? lambda * lambda : 0.0);
-            }
-            b[i] = e[i];
-        }
-        if (sim_spd_solve6(jj, b, y) != 0) {
+        if (dls_at_point(arm, q, f.origin, lambda * lambda, e, dq) != 0) {
             lambda *= 10.0;
             continue;
         }
         for (k = 0; k < 6u; ++k) {
-            double s = 0.0;
-            for (i = 0; i < 6u; ++i) {
-                s += jac.col[k][i] * y[i];
-            }
-            dq[k] = s;
-            if (fabs(s) > big) {
-                big = fabs(s);
+            if (fabs(dq[k]) > big) {
+                big = fabs(dq[k]);
             }
         }
         for (k = 0; k < 6u; ++k) {
@@ -160,43 +139,17 @@ int sim_ik_rates(const sc_arm *arm, const double q[SC_ARM_JOINTS], const double 
                  const double v_base[3], double qd[SC_ARM_JOINTS])
 {
     sc_frame f;
-    sc_basis jac;
-    double p[3], jj[6][6], b[6], y[6];
-    unsigned i, j, k;
+    double p[3], b[6];
+    unsigned i;
     (void)sc_kin_fk(arm, q, &f, NULL);
-    sc_m3_mul_v(SM_C(f.rot), point_flange, p);
-    sc_v3_axpy(p, 1.0, f.origin, p);
-    (void)sc_kin_jacobian(arm, q, &jac);
-    for (i = 0; i < 6u; ++i) {
-        double wxp[3];
-        sc_v3_cross(jac.col[i], p, wxp);
-        jac.col[i][3] += wxp[0];
-        jac.col[i][4] += wxp[1];
-        jac.col[i][5] += wxp[2];
-    }
-    for (i = 0; i < 6u; ++i) {
-        for (j = 0; j < 6u; ++j) {
-            double s = 0.0;
-            for (k = 0; k < 6u; ++k) {
-                s += jac.col[k][i] * jac.col[k][j];
-            }
-            jj[i][j] = s + (i == j ? 1e-8 : 0.0);
-        }
-    }
+    sc_frame_point(&f, point_flange, p);
     for (i = 0; i < 3u; ++i) {
         b[i] = w_base[i];
         b[i + 3u] = v_base[i];
     }
-    if (sim_spd_solve6(jj, b, y) != 0) {
+    if (dls_at_point(arm, q, p, 1e-8, b, qd) != 0) {
         memset(qd, 0, SC_ARM_JOINTS * sizeof qd[0]);
         return -1;
-    }
-    for (k = 0; k < 6u; ++k) {
-        double s = 0.0;
-        for (i = 0; i < 6u; ++i) {
-            s += jac.col[k][i] * y[i];
-        }
-        qd[k] = s;
     }
     return 0;
 }

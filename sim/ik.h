@@ -45,10 +45,4 @@ sc_status sim_ik_solve(const sc_arm *arm, const sc_frame *target, const double s
 int sim_ik_rates(const sc_arm *arm, const double q[SC_ARM_JOINTS], const double point_flange[3], const double w_base[3],
                  const double v_base[3], double qd[SC_ARM_JOINTS]);
 
-/**
- * Solve the 6x6 symmetric positive definite system `a x = b` (Cholesky);
- * returns 0, or -1 when a is not positive definite. a and b are overwritten.
- */
-int sim_spd_solve6(double a[6][6], double b[6], double x[6]);
-
 #endif /* SEAMCTL_SIM_IK_H */

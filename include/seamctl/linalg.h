@@ -80,51 +80,26 @@ sc_status sc_qr_lsq(const sc_qr *qr, const sc_real b[6], sc_real x[], sc_real *r
 void sc_qr_solve_transposed(const sc_qr *qr, const sc_real y[], sc_real x[6], sc_real *residual);
 
 /**
- * Solve `A x = b` for a symmetric positive definite n x n matrix A (n <= 6,
- * row-major a[r][c], only the lower triangle is read) by Cholesky
- * factorisation, in exactly n steps.
- * @retval SC_ERR_BAD_COUNT n not 1..6
- * @retval SC_ERR_SINGULAR  a pivot is not positive (A not positive definite)
- * On failure x is zeroed. Cost: n^3/6 + 2 n^2 flops, n square roots.
- */
-sc_status sc_chol_solve(unsigned n, sc_real a[6][6], const sc_real b[6], sc_real x[6]);
-
-/**
- * The factorisation of sc_chol_solve() alone: the lower triangular `l` with
- * `A = l l^T` for a symmetric positive definite n x n matrix A (n <= 6,
- * row-major, only the lower triangle of `a` is read; entries of `l` above
- * the diagonal and beyond n are left untouched).
- * @retval SC_ERR_BAD_COUNT n not 1..6
- * @retval SC_ERR_SINGULAR  a pivot is not positive (A not positive definite)
- * Cost: n^3/6 flops, n square roots.
- */
-sc_status sc_chol_factor(unsigned n, const sc_real a[6][6], sc_real l[6][6]);
-
-/**
- * Solve `l l^T x = b` with the factor of sc_chol_factor() by forward and back
- * substitution (x has 6 entries; those beyond n are zeroed). The result is
- * the same, bit for bit, as sc_chol_solve() on the matrix that was factored.
- * Cost: 2 n^2 flops. Cannot fail on a factor that sc_chol_factor() accepted
- * (n is taken as 6 when it is not 1..6).
- */
-void sc_chol_subst(unsigned n, const sc_real l[6][6], const sc_real b[6], sc_real x[6]);
-
-/**
- * sc_chol_factor() for n = 6 without a loop, for the per-cycle damped least
- * squares: the same operations in the same order, so the same factor bit for
- * bit (tests/unit/test_kinematics.c checks it), ~2.5 times fewer
- * instructions. Only the lower triangle of `a` is read and only the lower
- * triangle of `l` is written (on failure none of it).
+ * Cholesky factor of a symmetric positive definite 6 x 6 matrix: the lower
+ * triangular `l` with `A = l l^T` (row-major a[r][c]; only the lower
+ * triangle of `a` is read and only the lower triangle of `l` is written, on
+ * failure none of it). Straight-line, in the textbook order (column by
+ * column, each sum from k = 0 up), so a loop written that way gives the
+ * same factor bit for bit (tests/unit/test_kinematics.c checks it). The
+ * core's one Cholesky (the damped least squares of sc_kin_dls_factor(),
+ * the simulator's IK). A smaller system: pad it with an identity block;
+ * its factor is then the leading block, bit for bit.
  * @retval SC_ERR_SINGULAR a pivot is not positive (A not positive definite)
- * Cost: 70 flops (15 divisions), 6 square roots; ~90 instructions on a
- * Cortex-M4F (float).
+ * Cost: 70 flops (15 divisions), 6 square roots.
  */
 sc_status sc_chol_factor6(const sc_real a[6][6], sc_real l[6][6]);
 
 /**
- * sc_chol_subst() for n = 6 without a loop: the same result bit for bit.
- * Cost: 60 flops (12 divisions); ~120 instructions on a Cortex-M4F (float).
- * Cannot fail on a factor that sc_chol_factor6() accepted.
+ * Solve `l l^T x = b` with a factor of sc_chol_factor6() by forward and back
+ * substitution (straight-line, textbook order as above; with an
+ * identity-padded system and b padded with zeros, x's padding is zero).
+ * Cost: 60 flops (12 divisions). Cannot fail on a factor that
+ * sc_chol_factor6() accepted.
  */
 void sc_chol_subst6(const sc_real l[6][6], const sc_real b[6], sc_real x[6]);
 

@@ -296,7 +296,7 @@ sc_status sc_kin_dls_factor(const sc_basis *jac, const sc_metric *metric, sc_rea
     oy = metric->origin[1];
     oz = metric->origin[2];
     /* A = Js Js^T + lambda^2 I as the sum of the six rank-one terms
-     * js_i js_i^T, lower triangle only (sc_chol_factor reads no more): 21
+     * js_i js_i^T, lower triangle only (sc_chol_factor6 reads no more): 21
      * accumulators held in registers, 126 multiply-adds */
     lambda2 = damping * damping;
     a00 = a11 = a22 = a33 = a44 = a55 = lambda2;

@@ -215,7 +215,7 @@ void sc_qr_solve_transposed(const sc_qr *qr, const sc_real y[], sc_real x[6], sc
 
 /* Straight-line: the 21 entries of the lower triangle stay in registers
  * (no loop, no index arithmetic); row by row, each entry from the rows above
- * with the general loop's operations in its order. */
+ * in the textbook loop's order (column by column, sums from k = 0 up). */
 sc_status sc_chol_factor6(const sc_real a[6][6], sc_real l[6][6])
 {
     sc_real l00, l10, l11, l20, l21, l22, l30, l31, l32, l33, l40, l41, l42, l43, l44, l50, l51, l52, l53, l54,
@@ -288,34 +288,8 @@ sc_status sc_chol_factor6(const sc_real a[6][6], sc_real l[6][6])
     return SC_OK;
 }
 
-sc_status sc_chol_factor(unsigned n, const sc_real a[6][6], sc_real l[6][6])
-{
-    unsigned i, j, k;
-    if (n < 1u || n > 6u) {
-        return SC_ERR_BAD_COUNT;
-    }
-    for (j = 0; j < n; ++j) {
-        sc_real d = a[j][j];
-        for (k = 0; k < j; ++k) {
-            d -= l[j][k] * l[j][k];
-        }
-        if (!(d > SC_ZERO)) {
-            return SC_ERR_SINGULAR;
-        }
-        l[j][j] = SC_SQRT(d);
-        for (i = j + 1u; i < n; ++i) {
-            sc_real s = a[i][j];
-            for (k = 0; k < j; ++k) {
-                s -= l[i][k] * l[j][k];
-            }
-            l[i][j] = s / l[j][j];
-        }
-    }
-    return SC_OK;
-}
-
 /* Straight-line: forward substitution y = l^-1 b, then back substitution
- * x = l^-T y, with the general loop's operations in its order. */
+ * x = l^-T y, in the textbook loops' order. */
 void sc_chol_subst6(const sc_real l[6][6], const sc_real b[6], sc_real x[6])
 {
     const sc_real y0 = b[0] / l[0][0];
@@ -335,46 +309,4 @@ void sc_chol_subst6(const sc_real l[6][6], const sc_real b[6], sc_real x[6])
     x[3] = x3;
     x[4] = x4;
     x[5] = x5;
-}
-
-void sc_chol_subst(unsigned n, const sc_real l[6][6], const sc_real b[6], sc_real x[6])
-{
-    sc_real y[6];
-    unsigned i, k;
-    if (n < 1u || n > 6u) {
-        n = 6u;
-    }
-    for (i = 0; i < 6u; ++i) {
-        x[i] = SC_ZERO;
-    }
-    for (i = 0; i < n; ++i) {
-        sc_real s = b[i];
-        for (k = 0; k < i; ++k) {
-            s -= l[i][k] * y[k];
-        }
-        y[i] = s / l[i][i];
-    }
-    for (i = n; i-- > 0u;) {
-        sc_real s = y[i];
-        for (k = i + 1u; k < n; ++k) {
-            s -= l[k][i] * x[k];
-        }
-        x[i] = s / l[i][i];
-    }
-}
-
-sc_status sc_chol_solve(unsigned n, sc_real a[6][6], const sc_real b[6], sc_real x[6])
-{
-    sc_real l[6][6];
-    sc_status st;
-    unsigned i;
-    for (i = 0; i < 6u; ++i) {
-        x[i] = SC_ZERO;
-    }
-    st = sc_chol_factor(n, (const sc_real(*)[6])a, l);
-    if (st != SC_OK) {
-        return st;
-    }
-    sc_chol_subst(n, (const sc_real(*)[6])l, b, x);
-    return SC_OK;
 }

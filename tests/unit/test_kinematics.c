@@ -236,6 +236,54 @@ static void test_dls_factor_refuses(void **state)
     assert_int_equal(sc_kin_dls_factor(&jac, &m, TU_R(0.01), &fac), SC_OK);
 }
 
+/* Textbook Cholesky of the leading n x n block (column by column, sums from
+ * k = 0 up) and its substitutions: the oracle of the straight-line core. */
+static int ref_chol(unsigned n, const sc_real a[6][6], sc_real l[6][6])
+{
+    unsigned i, j, k;
+    for (j = 0; j < n; ++j) {
+        sc_real d = a[j][j];
+        for (k = 0; k < j; ++k) {
+            d -= l[j][k] * l[j][k];
+        }
+        if (!(d > TU_R(0))) {
+            return -1;
+        }
+        l[j][j] = tu_sqrt(d);
+        for (i = j + 1u; i < n; ++i) {
+            sc_real s = a[i][j];
+            for (k = 0; k < j; ++k) {
+                s -= l[i][k] * l[j][k];
+            }
+            l[i][j] = s / l[j][j];
+        }
+    }
+    return 0;
+}
+
+static void ref_subst(unsigned n, const sc_real l[6][6], const sc_real b[6], sc_real x[6])
+{
+    sc_real y[6];
+    unsigned i, k;
+    for (i = 0; i < n; ++i) {
+        sc_real s = b[i];
+        for (k = 0; k < i; ++k) {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s / l[i][i];
+    }
+    for (i = n; i-- > 0u;) {
+        sc_real s = y[i];
+        for (k = i + 1u; k < n; ++k) {
+            s -= l[k][i] * x[k];
+        }
+        x[i] = s / l[i][i];
+    }
+}
+
+/* sc_chol_factor6/subst6 on systems of size 1..6 (identity-padded): the
+ * textbook loops' factor and solution bit for bit, zero padding in x, and
+ * the solution solves A x = b; non-positive-definite matrices are refused */
 static void test_chol_split(void **state)
 {
     tu_rng rng;
@@ -243,7 +291,7 @@ static void test_chol_split(void **state)
     (void)state;
     tu_rng_seed(&rng, 0x4B494E34u);
     for (n = 0; n < TU_CASES; ++n) {
-        sc_real b[6][6], a[6][6], l[6][6], rhs[6], x1[6], x2[6];
+        sc_real b[6][6], a[6][6], l[6][6], lref[6][6], rhs[6], x1[6], x2[6];
         sz = 1u + n % 6u;
         tu_rand_vec(&rng, -TU_R(1), TU_R(1), &b[0][0], 36u);
         for (i = 0; i < 6u; ++i) {
@@ -252,39 +300,51 @@ static void test_chol_split(void **state)
                 for (k = 0; k < 6u; ++k) {
                     s += b[i][k] * b[j][k];
                 }
-                a[i][j] = s;
+                /* the size-sz system, padded with an identity block */
+                a[i][j] = (i < sz && j < sz) ? s : ((i == j) ? TU_R(1) : TU_R(0));
             }
         }
         tu_rand_vec(&rng, -TU_R(1), TU_R(1), rhs, 6u);
-        assert_int_equal(sc_chol_solve(sz, a, rhs, x1), SC_OK);
-        assert_int_equal(sc_chol_factor(sz, (const sc_real(*)[6])a, l), SC_OK);
-        sc_chol_subst(sz, (const sc_real(*)[6])l, rhs, x2);
-        TU_TRUE(memcmp(x1, x2, sizeof x1) == 0);
         for (i = sz; i < 6u; ++i) {
-            TU_TRUE(x2[i] == TU_R(0));
+            rhs[i] = TU_R(0);
         }
-        /* the straight-line n = 6 versions: the general loops' results, bit for bit */
-        if (sz == 6u) {
-            sc_real l6[6][6];
-            memcpy(l6, l, sizeof l6);
-            for (i = 0; i < 6u; ++i) {
-                for (j = 0; j <= i; ++j) {
-                    l6[i][j] = TU_R(-7);
-                }
+        for (i = 0; i < 6u; ++i) {
+            for (j = 0; j < 6u; ++j) {
+                l[i][j] = TU_R(-7);
             }
-            assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l6), SC_OK);
-            TU_TRUE(memcmp(l6, l, sizeof l6) == 0);
-            sc_chol_subst6((const sc_real(*)[6])l, rhs, x1);
-            TU_TRUE(memcmp(x1, x2, sizeof x1) == 0);
+        }
+        memcpy(lref, l, sizeof lref);
+        assert_int_equal(ref_chol(sz, (const sc_real(*)[6])a, lref), 0);
+        assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l), SC_OK);
+        for (i = 0; i < sz; ++i) {
+            TU_TRUE(memcmp(l[i], lref[i], (i + 1u) * sizeof l[i][0]) == 0);
+        }
+        for (i = 0; i < 6u; ++i) {
+            for (j = i + 1u; j < 6u; ++j) {
+                TU_TRUE(l[i][j] == TU_R(-7)); /* the upper triangle is not written */
+            }
+        }
+        ref_subst(sz, (const sc_real(*)[6])lref, rhs, x2);
+        sc_chol_subst6((const sc_real(*)[6])l, rhs, x1);
+        TU_TRUE(memcmp(x1, x2, sz * sizeof x1[0]) == 0);
+        for (i = sz; i < 6u; ++i) {
+            TU_TRUE(x1[i] == TU_R(0));
+        }
+        for (i = 0; i < sz; ++i) {
+            sc_real r = -rhs[i];
+            for (j = 0; j < sz; ++j) {
+                r += ((j <= i) ? a[i][j] : a[j][i]) * x1[j];
+            }
+            TU_NEAR(r, TU_R(0), TU_TOL);
         }
     }
     {
         sc_real a[6][6], l[6][6];
         memset(a, 0, sizeof a);
-        assert_int_equal(sc_chol_factor(0u, (const sc_real(*)[6])a, l), SC_ERR_BAD_COUNT);
-        assert_int_equal(sc_chol_factor(3u, (const sc_real(*)[6])a, l), SC_ERR_SINGULAR);
         assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l), SC_ERR_SINGULAR);
-        a[0][0] = a[1][1] = a[2][2] = a[3][3] = a[4][4] = TU_R(1);
+        a[0][0] = a[1][1] = a[2][2] = TU_R(1); /* a 3 x 3 block that is fine, then a zero pivot */
+        assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l), SC_ERR_SINGULAR);
+        a[3][3] = a[4][4] = TU_R(1);
         assert_int_equal(sc_chol_factor6((const sc_real(*)[6])a, l), SC_ERR_SINGULAR); /* last pivot 0 */
         a[5][5] = TU_R(4);
         a[5][0] = TU_R(1);
