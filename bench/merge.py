@@ -337,7 +337,7 @@ def peers(build: Path, step: dict[str, Any] | None) -> tuple[dict[str, Any] | No
                      "compiled into bench_peers"),
         },
         "kdl_ik": ("ChainIkSolverVel_wdls, task weight diag(1,1,1,L,L,L) on [v; w] at the tool point (our metric), "
-                   "lambda = dls_damping, eps = 1e6 so that every singular value is damped as sc_kin_dls does "
+                   "lambda = dls_damping, eps = 1e6 so that every singular value is damped as sc_kin_dls_solve does "
                    "(KDL's default eps only damps near singularities); CartToJnt then returns "
                    "E_CONVERGE_PINV_SINGULAR (+100) by construction"),
         "method": {

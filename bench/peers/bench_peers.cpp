@@ -8,7 +8,7 @@
 //
 // Variants: ours_pipeline, eigen_pipeline (the whole pipeline), and the
 // kinematics part (FK + Jacobian + DLS for the cycle's commanded twist):
-// ours_kinematics (sc_kin_fk, sc_kin_jacobian, sc_kin_dls, as the controller
+// ours_kinematics (sc_kin_fk, sc_kin_jacobian, sc_kin_dls_factor/solve, as the controller
 // calls them), eigen_kinematics, kdl_kinematics.
 //
 // time: ROUNDS rounds; in each round every variant makes CALLS calls on

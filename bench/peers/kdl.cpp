@@ -12,8 +12,8 @@
 // (default 1e-5: pure pseudo-inverse away from singularities); eps = 1e6,
 // far above every singular value, damps all of them with
 // sqrt(1 - (sigma_min / eps)^2) lambda = lambda (1 - O(1e-12)): the same
-// S / (S^2 + lambda^2) as sc_kin_dls. The Cartesian and joint speed limits
-// are applied around CartToJnt as sc_kin_dls applies them. KDL itself is
+// S / (S^2 + lambda^2) as sc_kin_dls_solve. The Cartesian and joint speed limits
+// are applied around CartToJnt as sc_kin_dls_solve applies them. KDL itself is
 // Debian's liborocos-kdl build (shared library); this file is -O2.
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>

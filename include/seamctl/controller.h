@@ -55,8 +55,8 @@
  *  6. twist = motion part projected on the twist space of the made
  *     contacts + force loop `sum_k k_f (lambda_k - f_des_k) normal_twist_k`
  *     (+ re-approach of a lost contact at the approach speed);
- *  7. joint velocities: sc_kin_dls() (metric at the tool point, damping,
- *     Cartesian and joint speed limits), an acceleration limit, then every
+ *  7. joint velocities: sc_kin_dls_factor() + sc_kin_dls_solve() (metric at the tool point,
+ *     damping, Cartesian and joint speed limits), an acceleration limit, then every
  *     output is checked and rounded to the wire's 1e-4 rad/s with error
  *     feedback;
  *  8. frames: JOINT_CMD every cycle (answering the joint state's step
@@ -187,7 +187,7 @@ typedef struct {
     sc_real distance_gain_per_s;     /**< mode DISTANCES: rate = gain * (target - value) (1/s); default 2 */
     sc_real distance_rate_max_mps;   /**< mode DISTANCES: clamp of each distance rate (m/s); default 0.02 */
     /* inverse kinematics and command limits */
-    sc_real dls_damping;             /**< damping lambda of sc_kin_dls (metric units, m/s); default 0.01 */
+    sc_real dls_damping;             /**< damping lambda of sc_kin_dls_factor (metric units, m/s); default 0.01 */
     sc_real speed_max_mps;           /**< cap of the tool-point speed (m/s); TASK_CONFIG.speed_max may only lower it; default 0.1 */
     sc_real rate_max_radps;          /**< cap of the tool's angular speed (rad/s); default 0.5 */
     sc_real joint_speed_max_radps;   /**< cap of every joint speed command (rad/s), <= the arm's limit and 3.2767; default 1.0 */

@@ -66,14 +66,6 @@ sc_status sc_kin_fk(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_frame 
  */
 sc_status sc_kin_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_basis *jac);
 
-/**
- * sc_kin_fk() and sc_kin_jacobian() from one forward-kinematics pass: the
- * flange pose and the Jacobian, as a controller needs them every cycle.
- * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT, SC_ERR_NONFINITE_RESULT.
- * On failure both outputs are zeroed. Cost: one FK plus ~40 flops.
- */
-sc_status sc_kin_fk_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_frame *flange, sc_basis *jac);
-
 /** Limits of the inverse velocity kinematics. */
 typedef struct {
     sc_real damping;          /**< DLS damping lambda in metric units (m/s), >= 0 */
@@ -81,23 +73,6 @@ typedef struct {
     sc_real rate_max_rad_s;   /**< max angular speed of the tool, > 0 */
     sc_real joint_speed_scale;/**< fraction (0, 1] of arm->qd_max_rad_s allowed */
 } sc_ik_limits;
-
-/**
- * Damped least-squares joint velocities for a desired twist (base frame):
- * the twist is first clamped to the Cartesian limits (scaled as a whole, so
- * its direction is kept), then `qdot = Js^T (Js Js^T + lambda^2 I)^-1 ts` in
- * metric coordinates (metric point and length, e.g. the tool point), then
- * scaled as a whole so that no joint exceeds its speed limit. `scale_out`
- * (may be NULL) receives the overall factor applied (1 = unlimited).
- * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT, SC_ERR_BAD_PARAM (limits or metric)
- * @retval SC_ERR_BAD_COUNT jac->n is not 6
- * @retval SC_ERR_SINGULAR the damped system is not positive definite (only
- *         with damping 0 at a singularity)
- * On failure qdot is zeroed. Cost: a 6x6 Cholesky and ~400 flops.
- */
-sc_status sc_kin_dls(const sc_arm *arm, const sc_basis *jac, const sc_metric *metric,
-                     const sc_ik_limits *limits, const sc_real twist[6], sc_real qdot[SC_ARM_JOINTS],
-                     sc_real *scale_out);
 
 /**
  * An arm prepared for the per-cycle kinematics (sc_kin_prepare()): the DH
@@ -125,10 +100,10 @@ typedef struct {
 sc_status sc_kin_prepare(const sc_arm *arm, sc_kin_arm *out);
 
 /**
- * sc_kin_fk_jacobian() on a prepared arm: the flange pose (frame 6, base
- * frame) and the geometric Jacobian (jac->n = 6, columns `[z_i; o_i x z_i]`,
- * base frame) from one forward-kinematics pass, with the same results as
- * sc_kin_fk_jacobian() on the arm `k` was prepared from. The arm is not
+ * sc_kin_fk() and sc_kin_jacobian() on a prepared arm: the flange pose
+ * (frame 6, base frame) and the geometric Jacobian (jac->n = 6, columns
+ * `[z_i; o_i x z_i]`, base frame) from one forward-kinematics pass, with the
+ * results of those two (to rounding) on the arm `k` was prepared from. The arm is not
  * re-checked (sc_kin_prepare() did that).
  * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT (q),
  *         SC_ERR_NONFINITE_RESULT. On failure both outputs are zeroed.
@@ -154,7 +129,8 @@ typedef struct {
 
 /**
  * Factor the damped normal matrix `Js Js^T + damping^2 I` of `jac` (6
- * columns, base frame) in the metric `metric`, as sc_kin_dls() does.
+ * columns, base frame) in the metric `metric`: Js is the Jacobian in metric
+ * coordinates (metric point and length, e.g. the tool point).
  * @retval SC_ERR_NULL_ARG, SC_ERR_BAD_COUNT (jac->n != 6), SC_ERR_BAD_PARAM
  *         (metric, damping < 0), SC_ERR_NONFINITE_INPUT (jac),
  *         SC_ERR_SINGULAR (not positive definite: damping 0 at a singularity)
@@ -166,11 +142,11 @@ sc_status sc_kin_dls_factor(const sc_basis *jac, const sc_metric *metric, sc_rea
                             sc_kin_dls_factored *out);
 
 /**
- * Solve one twist on a factored system, exactly as sc_kin_dls() does after
- * its factorisation: the twist (base frame) clamped to the Cartesian limits
- * as a whole, `qdot = Js^T (Js Js^T + lambda^2 I)^-1 ts`, then scaled as a
- * whole so that no joint exceeds `limits->joint_speed_scale *
- * qd_max_rad_s[i]`. `limits->damping` is not used (it is in the factor).
+ * Damped least-squares joint velocities for one twist on a factored
+ * system: the twist (base frame) clamped to the Cartesian limits as a whole
+ * (so its direction is kept), `qdot = Js^T (Js Js^T + lambda^2 I)^-1 ts` in
+ * metric coordinates, then scaled as a whole so that no joint exceeds
+ * `limits->joint_speed_scale * qd_max_rad_s[i]`. `limits->damping` is not used (it is in the factor).
  * `scale_out` (may be NULL) receives the overall factor (1 = unlimited).
  * @retval SC_ERR_NULL_ARG, SC_ERR_NONFINITE_INPUT (twist), SC_ERR_BAD_PARAM
  *         (limits), SC_ERR_NONFINITE_RESULT

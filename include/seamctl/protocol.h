@@ -409,6 +409,9 @@ sc_status sc_proto_encode_joint_cmd(const sc_proto_joint_cmd *msg, uint8_t count
  * 1e-4 (the scaled encoder rounds such a value back to qd_raw[i]), without
  * the scaling. Checks the DBC ranges of every raw value, as the encoder
  * (out zeroed on failure). Cost: the pack and the CRC of 20 bytes, constant.
+ * Why a twin: the controller's command path (and the firmware replay's
+ * re-encode) use this one; the scaled encoder serves sc_proto_encode(),
+ * the simulator's script and the controller's STOP frame.
  * @retval SC_OK
  * @retval SC_ERR_NULL_ARG qd_raw or out is NULL
  * @retval SC_ERR_RANGE    a raw value outside the DBC range (mode > 1)
@@ -448,7 +451,9 @@ typedef struct {
  * data as the encoder, timestamp 0) with the CRC bytes zero: seal it with
  * sc_e2e_seal(). Stages 0..N-1 in order, with the same msg and counter,
  * then the seal, give sc_proto_encode_<msg>()'s frame bit for bit (that
- * encoder is exactly this). `out` is written by the last stage only, or
+ * encoder is exactly this: the stages in one call, no second copy of the
+ * codec). Why a twin: the controller's report schedule uses the stages;
+ * sc_proto_encode() and every other sender the whole-message encoder. `out` is written by the last stage only, or
  * zeroed by a failing one.
  * @retval SC_OK
  * @retval SC_ERR_NULL_ARG  msg, work or out is NULL

@@ -44,21 +44,9 @@ typedef struct {
 /**
  * Compute the two-point model of contacts c[0], c[1].
  * Failures are those of sc_seam_compute(); on failure *out is zeroed.
- * Cost: sc_two_point_basis() plus ~100 flops, 1 square root.
+ * Cost: ~300 flops, 4 square roots, 1 atan2 (fixed).
  */
 sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out);
-
-/**
- * The part of sc_two_point_compute() a controller needs each cycle: fills
- * `out->contact`, `out->seam` and `out->twist` (J in the input frame, n = 4,
- * columns 4 and 5 not written) with the same numbers as
- * sc_two_point_compute(), and leaves every other member of *out unwritten
- * (twist_par, wrench_par, wrench, slip, slip_par, slip_coords).
- * sc_two_point_distances() accepts the result.
- * Failures are those of sc_seam_compute(); on failure out->seam is zeroed
- * and out->twist cleared. Cost: ~200 flops, 3 square roots, 1 atan2 (fixed).
- */
-sc_status sc_two_point_basis(const sc_contact c[2], sc_two_point *out);
 
 /**
  * The force-controlled twists of two contacts: column k of `normal_twist`
@@ -78,10 +66,14 @@ sc_status sc_two_point_basis(const sc_contact c[2], sc_two_point *out);
 sc_status sc_two_point_normal_twists(const sc_contact c[2], const sc_metric *metric, sc_basis *normal_twist);
 
 /**
- * sc_two_point_normal_twists() and then sc_two_point_basis() of the same two
- * contacts, with one check of the contacts instead of two (the controller's
- * CONTACT cycle): the same results, bit for bit, and the same status as the
- * two calls in that order (the first failure). A failure of the normal
+ * sc_two_point_normal_twists() and the part of sc_two_point_compute() a
+ * controller needs each cycle, of the same two contacts, with one check of
+ * the contacts instead of two (the controller's CONTACT cycle): the normal
+ * twists bit for bit, and `out->contact`, `out->seam` and `out->twist` (J
+ * in the input frame, n = 4, columns 4 and 5 not written) with the numbers
+ * of sc_two_point_compute(), every other member of *out unwritten
+ * (sc_two_point_distances() accepts the result); the status is the first
+ * failure of the normal twists, then of the seam. A failure of the normal
  * twists (normal_twist->n = 0, columns 0 and 1 zeroed) leaves *out
  * unwritten; a failure of the seam (the geometric statuses of
  * sc_seam_compute(): SC_ERR_COINCIDENT_POINTS, SC_ERR_PARALLEL_PLANES,

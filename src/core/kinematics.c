@@ -125,13 +125,8 @@ sc_status sc_kin_fk(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_frame 
     return SC_OK;
 }
 
-sc_status sc_kin_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_basis *jac)
-{
-    sc_frame flange;
-    return sc_kin_fk_jacobian(arm, q, &flange, jac);
-}
-
-sc_status sc_kin_fk_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_frame *flange, sc_basis *jac)
+/* Flange pose and Jacobian from one forward-kinematics pass (both zeroed on failure). */
+static sc_status fk_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_frame *flange, sc_basis *jac)
 {
     static const sc_frame zero_frame;
     sc_frame links[SC_ARM_JOINTS];
@@ -158,6 +153,12 @@ sc_status sc_kin_fk_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], 
     }
     jac->n = SC_ARM_JOINTS;
     return SC_OK;
+}
+
+sc_status sc_kin_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_basis *jac)
+{
+    sc_frame flange;
+    return fk_jacobian(arm, q, &flange, jac);
 }
 
 sc_status sc_kin_prepare(const sc_arm *arm, sc_kin_arm *out)
@@ -446,45 +447,4 @@ sc_status sc_kin_dls_solve(const sc_kin_dls_factored *f, const sc_real qd_max_ra
         *scale_out = scale;
     }
     return SC_OK;
-}
-
-sc_status sc_kin_dls(const sc_arm *arm, const sc_basis *jac, const sc_metric *metric,
-                     const sc_ik_limits *limits, const sc_real twist[6], sc_real qdot[SC_ARM_JOINTS],
-                     sc_real *scale_out)
-{
-    sc_kin_dls_factored fac;
-    sc_status st;
-    if (scale_out != 0) {
-        *scale_out = SC_ZERO;
-    }
-    if (qdot == 0) {
-        return SC_ERR_NULL_ARG;
-    }
-    sc_zero(qdot, SC_ARM_JOINTS);
-    if (arm == 0 || jac == 0 || metric == 0 || limits == 0 || twist == 0) {
-        return SC_ERR_NULL_ARG;
-    }
-    if (jac->n != SC_ARM_JOINTS) {
-        return SC_ERR_BAD_COUNT;
-    }
-    st = sc_metric_check(metric);
-    if (st == SC_OK) {
-        st = sc_arm_check(arm);
-    }
-    if (st != SC_OK) {
-        return st;
-    }
-    if (!sc_basis_finite(jac) || !sc_all_finite(twist, 6u) || !SC_REAL_STRUCT_FINITE(limits)) {
-        return SC_ERR_NONFINITE_INPUT;
-    }
-    if (!(limits->damping >= SC_ZERO) || !(limits->speed_max_m_s > SC_ZERO) ||
-        !(limits->rate_max_rad_s > SC_ZERO) || !(limits->joint_speed_scale > SC_ZERO) ||
-        !(limits->joint_speed_scale <= SC_ONE)) {
-        return SC_ERR_BAD_PARAM;
-    }
-    st = sc_kin_dls_factor(jac, metric, limits->damping, &fac);
-    if (st != SC_OK) {
-        return st;
-    }
-    return sc_kin_dls_solve(&fac, arm->qd_max_rad_s, limits, twist, qdot, scale_out);
 }

@@ -1,4 +1,5 @@
-/* Status names and shared internal helpers. */
+/* Status names (sc_status_name) and the precision query (sc_real_is_float);
+ * the shared internal helpers are in util.c. */
 #include <stddef.h>
 #include "seamctl/core.h"
 #include "internal.h"

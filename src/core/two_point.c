@@ -35,7 +35,8 @@ static void basis_from_seam(const sc_contact *c1, const sc_seam *seam, sc_basis 
     j->n = 4u;
 }
 
-sc_status sc_two_point_basis(const sc_contact c[2], sc_two_point *out)
+/* contact, seam and J (input frame) of sc_two_point_compute() */
+static sc_status two_point_basis(const sc_contact c[2], sc_two_point *out)
 {
     sc_status st;
     if (out == 0) {
@@ -68,7 +69,7 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
         return SC_ERR_NULL_ARG;
     }
     *out = zero_model;
-    st = sc_two_point_basis(c, out);
+    st = two_point_basis(c, out);
     if (st != SC_OK) {
         return st;
     }

@@ -78,7 +78,8 @@ static void test_prepared_matches_fk(void **state)
         sc_frame f1, f2;
         sc_basis j1, j2;
         rand_q(&rng, q);
-        assert_int_equal(sc_kin_fk_jacobian(&arm, q, &f1, &j1), SC_OK);
+        assert_int_equal(sc_kin_fk(&arm, q, &f1, NULL), SC_OK);
+        assert_int_equal(sc_kin_jacobian(&arm, q, &j1), SC_OK);
         assert_int_equal(sc_kin_prepared_fk_jacobian(&k, q, &f2, &j2), SC_OK);
         assert_int_equal(j2.n, 6u);
         TU_VEC_NEAR(&f1.rot[0][0], &f2.rot[0][0], 9u, KIN_TOL);
@@ -145,8 +146,8 @@ static void test_prepare_refuses(void **state)
     assert_int_equal(sc_kin_prepared_fk_jacobian(NULL, q, &f, &jac), SC_ERR_NULL_ARG);
 }
 
-/* factor + solve is sc_kin_dls, bit for bit; the refinement on the residual
- * shrinks it; the solve satisfies the damped normal equations */
+/* the refinement on the residual (a second solve on the same factor)
+ * shrinks it */
 static void test_dls_factored(void **state)
 {
     sc_arm arm;
@@ -156,7 +157,7 @@ static void test_dls_factored(void **state)
     (void)state;
     ur5e_prepared(0x4B494E33u, &rng, &arm, &k);
     for (n = 0; n < TU_CASES; ++n) {
-        sc_real q[6], t[6], qd1[6], qd2[6], res[6], dq[6], s1, s2;
+        sc_real q[6], t[6], qd1[6], res[6], dq[6], s1;
         sc_frame f;
         sc_basis jac;
         sc_metric m;
@@ -171,11 +172,8 @@ static void test_dls_factored(void **state)
         lim.speed_max_m_s = TU_R(0.1);
         lim.rate_max_rad_s = TU_R(0.5);
         lim.joint_speed_scale = TU_R(0.3);
-        assert_int_equal(sc_kin_dls(&arm, &jac, &m, &lim, t, qd1, &s1), SC_OK);
         assert_int_equal(sc_kin_dls_factor(&jac, &m, lim.damping, &fac), SC_OK);
-        assert_int_equal(sc_kin_dls_solve(&fac, k.qd_max_rad_s, &lim, t, qd2, &s2), SC_OK);
-        TU_TRUE(memcmp(qd1, qd2, sizeof qd1) == 0);
-        TU_TRUE(s1 == s2);
+        assert_int_equal(sc_kin_dls_solve(&fac, k.qd_max_rad_s, &lim, t, qd1, &s1), SC_OK);
         /* unlimited solves: the residual of a refined solution is smaller */
         if (s1 == TU_R(1)) {
             sc_real n1 = TU_R(0), n2 = TU_R(0), ts[6];

@@ -370,12 +370,15 @@ static void test_two_point_degenerate(void **state)
     }
 }
 
-/* sc_two_point_basis: the contact, seam and J of sc_two_point_compute, bit
- * for bit, and the same failures */
+/* sc_two_point_basis_normal_twists (the controller's per-cycle entry): the
+ * contact, seam and J of sc_two_point_compute, bit for bit, and the same
+ * failures */
 static void test_two_point_basis(void **state)
 {
     tu_rng rng;
     unsigned n;
+    sc_metric m = {TU_R(0.1), {TU_R(0), TU_R(0), TU_R(0)}};
+    sc_basis nt;
     (void)state;
     tu_rng_seed(&rng, 402u);
     for (n = 0; n < TU_CASES; ++n) {
@@ -385,7 +388,7 @@ static void test_two_point_basis(void **state)
         tu_ctx("case %u", n);
         TU_STATUS(sc_two_point_compute(c, &full), SC_OK);
         tu_fill_garbage(&part, sizeof part);
-        TU_STATUS(sc_two_point_basis(c, &part), SC_OK);
+        TU_STATUS(sc_two_point_basis_normal_twists(c, &m, &part, &nt), SC_OK);
         TU_TRUE(memcmp(&part.contact, &full.contact, sizeof part.contact) == 0);
         TU_TRUE(memcmp(&part.seam, &full.seam, sizeof part.seam) == 0);
         TU_TRUE(part.twist.n == 4u);
@@ -400,10 +403,10 @@ static void test_two_point_basis(void **state)
         tu_set3(c[1].point, TU_R(0.5), 1, TU_R(0.3));
         tu_set3(c[1].normal, 0, 0, -1);
         tu_fill_garbage(&part, sizeof part);
-        TU_STATUS(sc_two_point_basis(c, &part), SC_ERR_PARALLEL_PLANES);
+        TU_STATUS(sc_two_point_basis_normal_twists(c, &m, &part, &nt), SC_ERR_PARALLEL_PLANES);
         TU_TRUE(part.twist.n == 0u);
-        TU_STATUS(sc_two_point_basis(NULL, &part), SC_ERR_NULL_ARG);
-        TU_STATUS(sc_two_point_basis(c, NULL), SC_ERR_NULL_ARG);
+        TU_STATUS(sc_two_point_basis_normal_twists(NULL, &m, &part, &nt), SC_ERR_NULL_ARG);
+        TU_STATUS(sc_two_point_basis_normal_twists(c, &m, NULL, &nt), SC_ERR_NULL_ARG);
     }
 }
 
@@ -494,7 +497,7 @@ static void test_two_point_basis_normal_twists(void **state)
         memset(&both, 0, sizeof both);
         memset(&ref, 0, sizeof ref);
         st_nt = sc_two_point_normal_twists(c, &m, &nt_ref);
-        st_ref = (st_nt == SC_OK) ? sc_two_point_basis(c, &ref) : st_nt;
+        st_ref = (st_nt == SC_OK) ? sc_two_point_compute(c, &ref) : st_nt;
         TU_STATUS(sc_two_point_basis_normal_twists(c, &m, &both, &nt), st_ref);
         if (n >= TU_CASES) { /* each failure of the list above is met */
             static const sc_status want[4] = {SC_ERR_NONFINITE_INPUT, SC_ERR_PARALLEL_PLANES,
