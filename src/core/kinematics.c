@@ -12,7 +12,6 @@
 #define SC_COS(x) cos(x)
 #endif
 
-#define SC_PI ((sc_real)3.14159265358979323846)
 
 void sc_arm_ur5e(sc_arm *arm)
 {
@@ -126,13 +125,8 @@ sc_status sc_kin_fk(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_frame 
     return SC_OK;
 }
 
-sc_status sc_kin_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_basis *jac)
-{
-    sc_frame flange;
-    return sc_kin_fk_jacobian(arm, q, &flange, jac);
-}
-
-sc_status sc_kin_fk_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_frame *flange, sc_basis *jac)
+/* Flange pose and Jacobian from one forward-kinematics pass (both zeroed on failure). */
+static sc_status fk_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_frame *flange, sc_basis *jac)
 {
     static const sc_frame zero_frame;
     sc_frame links[SC_ARM_JOINTS];
@@ -155,10 +149,16 @@ sc_status sc_kin_fk_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], 
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
         const sc_frame *fi = (i == 0u) ? &identity_frame : &links[i - 1u];
         const sc_real z[3] = {fi->rot[0][2], fi->rot[1][2], fi->rot[2][2]};
-        screw_line(fi->origin, z, jac->col[i]);
+        sc_screw_line(fi->origin, z, jac->col[i]);
     }
     jac->n = SC_ARM_JOINTS;
     return SC_OK;
+}
+
+sc_status sc_kin_jacobian(const sc_arm *arm, const sc_real q[SC_ARM_JOINTS], sc_basis *jac)
+{
+    sc_frame flange;
+    return fk_jacobian(arm, q, &flange, jac);
 }
 
 sc_status sc_kin_prepare(const sc_arm *arm, sc_kin_arm *out)
@@ -297,7 +297,7 @@ sc_status sc_kin_dls_factor(const sc_basis *jac, const sc_metric *metric, sc_rea
     oy = metric->origin[1];
     oz = metric->origin[2];
     /* A = Js Js^T + lambda^2 I as the sum of the six rank-one terms
-     * js_i js_i^T, lower triangle only (sc_chol_factor reads no more): 21
+     * js_i js_i^T, lower triangle only (sc_chol_factor6 reads no more): 21
      * accumulators held in registers, 126 multiply-adds */
     lambda2 = damping * damping;
     a00 = a11 = a22 = a33 = a44 = a55 = lambda2;
@@ -447,45 +447,4 @@ sc_status sc_kin_dls_solve(const sc_kin_dls_factored *f, const sc_real qd_max_ra
         *scale_out = scale;
     }
     return SC_OK;
-}
-
-sc_status sc_kin_dls(const sc_arm *arm, const sc_basis *jac, const sc_metric *metric,
-                     const sc_ik_limits *limits, const sc_real twist[6], sc_real qdot[SC_ARM_JOINTS],
-                     sc_real *scale_out)
-{
-    sc_kin_dls_factored fac;
-    sc_status st;
-    if (scale_out != 0) {
-        *scale_out = SC_ZERO;
-    }
-    if (qdot == 0) {
-        return SC_ERR_NULL_ARG;
-    }
-    sc_zero(qdot, SC_ARM_JOINTS);
-    if (arm == 0 || jac == 0 || metric == 0 || limits == 0 || twist == 0) {
-        return SC_ERR_NULL_ARG;
-    }
-    if (jac->n != SC_ARM_JOINTS) {
-        return SC_ERR_BAD_COUNT;
-    }
-    st = sc_metric_check(metric);
-    if (st == SC_OK) {
-        st = sc_arm_check(arm);
-    }
-    if (st != SC_OK) {
-        return st;
-    }
-    if (!sc_basis_finite(jac) || !sc_all_finite(twist, 6u) || !SC_REAL_STRUCT_FINITE(limits)) {
-        return SC_ERR_NONFINITE_INPUT;
-    }
-    if (!(limits->damping >= SC_ZERO) || !(limits->speed_max_m_s > SC_ZERO) ||
-        !(limits->rate_max_rad_s > SC_ZERO) || !(limits->joint_speed_scale > SC_ZERO) ||
-        !(limits->joint_speed_scale <= SC_ONE)) {
-        return SC_ERR_BAD_PARAM;
-    }
-    st = sc_kin_dls_factor(jac, metric, limits->damping, &fac);
-    if (st != SC_OK) {
-        return st;
-    }
-    return sc_kin_dls_solve(&fac, arm->qd_max_rad_s, limits, twist, qdot, scale_out);
 }

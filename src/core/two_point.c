@@ -35,7 +35,8 @@ static void basis_from_seam(const sc_contact *c1, const sc_seam *seam, sc_basis 
     j->n = 4u;
 }
 
-sc_status sc_two_point_basis(const sc_contact c[2], sc_two_point *out)
+/* contact, seam and J (input frame) of sc_two_point_compute() */
+static sc_status two_point_basis(const sc_contact c[2], sc_two_point *out)
 {
     sc_status st;
     if (out == 0) {
@@ -68,7 +69,7 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
         return SC_ERR_NULL_ARG;
     }
     *out = zero_model;
-    st = sc_two_point_basis(c, out);
+    st = two_point_basis(c, out);
     if (st != SC_OK) {
         return st;
     }
@@ -98,11 +99,11 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
     out->wrench_par.col[0][2] = SC_ONE;
     {
         const sc_real e2p[3] = {SC_ZERO, -s, -cs};
-        screw_line(out->seam.p_par, e2p, out->wrench_par.col[1]);
+        sc_screw_line(out->seam.p_par, e2p, out->wrench_par.col[1]);
     }
     out->wrench.n = 2u;
     for (i = 0; i < 2u; ++i) {
-        screw_line(c[i].point, c[i].normal, out->wrench.col[i]);
+        sc_screw_line(c[i].point, c[i].normal, out->wrench.col[i]);
     }
 
     /* Slip: unit rotation about the line through both contacts */

@@ -141,7 +141,7 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     c->cos_deviation = CM_COS(params->normal_deviation_max_rad);
     {
         /* first-order low-pass, bilinear-free form: alpha = w T / (1 + w T) */
-        const sc_real wt = (sc_real)6.283185307179586 * params->force_filter_hz * c->period_s;
+        const sc_real wt = (sc_real)2 * SC_PI * params->force_filter_hz * c->period_s;
         c->force_alpha = (params->force_filter_hz > CM_ZERO) ? wt / (CM_ONE + wt) : CM_ONE;
     }
     sc_v3_copy(params->tool_point_override ? params->tool_point_flange : tool->tcp_flange.origin, c->tool_point_flange);

@@ -17,7 +17,7 @@ static void one_point_basis(const sc_frame *f, sc_basis *b)
     memset(b, 0, sizeof *b);
     for (a = 0; a < 3u; ++a) {
         const sc_real u[3] = {f->rot[0][a], f->rot[1][a], f->rot[2][a]};
-        cm_line_twist(f->origin, u, b->col[a]);
+        sc_screw_line(f->origin, u, b->col[a]);
     }
     for (a = 0; a < 2u; ++a) {
         for (r = 0; r < 3u; ++r) {
@@ -36,7 +36,7 @@ static void free_basis(const sc_real tp[3], sc_basis *b)
     for (a = 0; a < 3u; ++a) {
         sc_real u[3] = {CM_ZERO, CM_ZERO, CM_ZERO};
         u[a] = CM_ONE;
-        cm_line_twist(tp, u, b->col[a]);
+        sc_screw_line(tp, u, b->col[a]);
         b->col[3u + a][3u + a] = CM_ONE;
     }
     b->n = 6u;

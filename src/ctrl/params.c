@@ -5,7 +5,6 @@
 #include <string.h>
 #include "ctrl_internal.h"
 
-#define PI_R ((sc_real)3.14159265358979323846)
 
 void sc_ctrl_params_default(sc_ctrl_params *p)
 {
@@ -99,7 +98,7 @@ sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
     CTRL_REQUIRE(cm_in_range(p->normal_force_rate_max_nps, CM_ZERO, (sc_real)1e5), "normal_force_rate_max_nps");
     CTRL_REQUIRE(cm_in_range(p->normal_speed_ratio_max, CM_ZERO, CM_ONE), "normal_speed_ratio_max");
     CTRL_REQUIRE(cm_in_range(p->contact_stiffness_n_m, CM_ZERO, (sc_real)1e9), "contact_stiffness_n_m");
-    CTRL_REQUIRE(cm_in_range(p->normal_deviation_max_rad, (sc_real)0.001, PI_R), "normal_deviation_max_rad");
+    CTRL_REQUIRE(cm_in_range(p->normal_deviation_max_rad, (sc_real)0.001, SC_PI), "normal_deviation_max_rad");
     CTRL_REQUIRE(cm_in_range(p->friction_coefficient, CM_ZERO, (sc_real)2), "friction_coefficient");
     CTRL_REQUIRE(cm_in_range(p->friction_damping_n_s_m, CM_ONE, (sc_real)1e9), "friction_damping_n_s_m");
     CTRL_REQUIRE(cm_in_range(p->distance_gain_per_s, CM_ZERO, (sc_real)1e4) && p->distance_gain_per_s * t <= CM_ONE,

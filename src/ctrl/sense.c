@@ -17,10 +17,10 @@ CTRL_STAGE sc_status ctrl_sense_read(sc_ctrl *c, ctrl_sense *s)
     if (st != SC_OK) {
         return st;
     }
-    cm_compose(&s->flange, &c->tool.sensor_flange, &s->sensor);
-    cm_point_to_parent(&s->flange, c->tool_point_flange, s->tool_point);
+    sc_frame_compose(&s->flange, &c->tool.sensor_flange, &s->sensor);
+    sc_frame_point(&s->flange, c->tool_point_flange, s->tool_point);
     for (k = 0; k < c->n_slots; ++k) {
-        cm_point_to_parent(&s->flange, c->tool.vertex_flange[c->slot_vertex[k]], s->vertex[k]);
+        sc_frame_point(&s->flange, c->tool.vertex_flange[c->slot_vertex[k]], s->vertex[k]);
     }
     cm_zero(s->twist_meas, 6u);
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
@@ -32,10 +32,10 @@ CTRL_STAGE sc_status ctrl_sense_read(sc_ctrl *c, ctrl_sense *s)
     f_base[0] = CM_ZERO;
     f_base[1] = CM_ZERO;
     f_base[2] = -c->tool.mass_kg * c->params.gravity_mps2;
-    cm_point_to_parent(&s->flange, c->tool.com_flange, com_base);
+    sc_frame_point(&s->flange, c->tool.com_flange, com_base);
     sc_v3_sub(com_base, s->sensor.origin, rel);
-    cm_rot_t(&s->sensor, rel, com_s);
-    cm_rot_t(&s->sensor, f_base, s->gravity_sensor);
+    sc_frame_rot_t(&s->sensor, rel, com_s);
+    sc_frame_rot_t(&s->sensor, f_base, s->gravity_sensor);
     sc_v3_cross(com_s, s->gravity_sensor, s->gravity_sensor + 3);
     for (k = 0; k < 6u; ++k) {
         s->reading[k] = (sc_real)c->params.ft_sign * c->ft.wrench_sensor[k];
