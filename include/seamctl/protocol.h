@@ -60,6 +60,10 @@
 #include <stdint.h>
 #include "seamctl/core.h"
 #include "seamctl/port.h"
+/* Wire limits: SC_PROTO_<MSG>_<SIGNAL>_RES, _MIN, _MAX and _SAFE_MAX of every
+ * scaled signal, generated from the DBC by src/protocol/gen_wire.py
+ * (e.g. SC_PROTO_JOINT_CMD_QD_RES, the rad/s of one raw joint-velocity step). */
+#include "seamctl/protocol_wire.h"
 
 /* ======================================================================== */
 /* Frame identifiers, payload lengths and cycle times (from the DBC; frames.c */
@@ -399,8 +403,6 @@ sc_status sc_e2e_verdict_status(sc_e2e_verdict verdict);
 
 /** Encodes JOINT_CMD (see the encoder contract above). */
 sc_status sc_proto_encode_joint_cmd(const sc_proto_joint_cmd *msg, uint8_t counter, sc_can_frame *out);
-/** Resolution of JOINT_CMD's joint velocities (rad/s per raw step; the DBC's scale). */
-#define SC_PROTO_JOINT_CMD_QD_RES 1e-4
 /**
  * Encodes JOINT_CMD from values already on the wire's grid: qd_raw[i] in
  * steps of SC_PROTO_JOINT_CMD_QD_RES rad/s (the DBC's raw signal). For a
