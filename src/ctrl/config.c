@@ -24,54 +24,46 @@ typedef struct {
     long min, max;
 } uint_key;
 
-#define RK(name, lo, hi) {#name, offsetof(sc_ctrl_params, name), (lo), (hi)}
-#define UK(name, lo, hi) {#name, offsetof(sc_ctrl_params, name), (lo), (hi)}
+#define RK(name, lo, hi) {#name, offsetof(sc_ctrl_params, name), (double)(lo), (double)(hi)}
+#define UK(name, lo, hi) {#name, offsetof(sc_ctrl_params, name), (long)(lo), (long)(hi)}
 
-/* Ranges here are the per-key ranges of docs/controller.md; cross-checks
- * (e.g. contact_off_n < contact_on_n, gain * period <= 1) are in
- * sc_ctrl_params_check(). */
+/* The keys and their ranges: the rows of seamctl/ctrl_params.def. Checks
+ * of one key against another (e.g. contact_off_n < contact_on_n, gain *
+ * period <= 1) are sc_ctrl_params_check()'s. */
 static const real_key real_keys[] = {
-    RK(metric_length_m, 0.001, 10.0),
-    RK(gravity_mps2, 0.0, 20.0),
-    RK(force_gain_mps_per_n, 0.0, 0.1),
-    RK(force_speed_max_mps, 1e-6, 1.0),
-    RK(force_setpoint_n, 0.0, 327.67),
-    RK(force_filter_hz, 0.0, 1e4),
-    RK(contact_on_n, 0.01, 300.0),
-    RK(contact_off_n, 0.0, 300.0),
-    RK(reapproach_travel_m, 1e-4, 1.0),
-    RK(normal_gain_vel_per_s, 0.0, 1e4),
-    RK(normal_gain_force_per_s, 0.0, 1e4),
-    RK(normal_gain_multi_per_s, 0.0, 1e4),
-    RK(normal_speed_min_mps, 0.0, 1.0),
-    RK(normal_force_rate_max_nps, 0.0, 1e5),
-    RK(normal_speed_ratio_max, 0.0, 1.0),
-    RK(contact_stiffness_n_m, 0.0, 1e9),
-    RK(normal_deviation_max_rad, 0.001, 3.14159),
-    RK(friction_coefficient, 0.0, 2.0),
-    RK(friction_damping_n_s_m, 1.0, 1e9),
-    RK(distance_gain_per_s, 0.0, 1e4),
-    RK(distance_rate_max_mps, 1e-6, 1.0),
-    RK(dls_damping, 0.0, 1.0),
-    RK(speed_max_mps, 1e-4, 2.0),
-    RK(rate_max_radps, 1e-4, 5.0),
-    RK(joint_speed_max_radps, 1e-4, 3.2767),
-    RK(joint_margin_rad, 0.0, 1.0),
-    RK(joint_accel_max_radps2, 0.01, 1000.0),
-    RK(force_max_n, 0.1, 655.35),
-    RK(travel_max_m, 1e-4, 6.5535),
-    RK(speed_fault_factor, 1.0, 10.0),
-    RK(tare_speed_max_radps, 1e-5, 1.0),
-    RK(retract_distance_m, 0.0, 1.0),
-    RK(retract_speed_mps, 1e-5, 2.0),
-    RK(tracking_error_max_radps, 1e-4, 10.0),
+#define SC_PARAM_REAL(name, unit, def, min, max, doc) RK(name, min, max),
+#include "seamctl/ctrl_params.def"
 };
 
 static const uint_key uint_keys[] = {
-    UK(period_us, 100, 100000),          UK(late_us, 1, 1000000),       UK(contact_lost_cycles, 1, 100000),
-    UK(contact_on_cycles, 1, 100000),
-    UK(stale_cycles, 0, 1000),           UK(crc_errors_max, 0, 65535),  UK(counter_errors_max, 0, 65535),
-    UK(tare_cycles, 1, 100000),          UK(tracking_cycles, 0, 100000),
+#define SC_PARAM_U32(name, unit, def, min, max, doc) UK(name, min, max),
+#include "seamctl/ctrl_params.def"
+};
+
+/* The int-valued keys: a sign (+1 or -1) or a boolean (0 or 1). */
+typedef struct {
+    const char *key;
+    size_t offset;
+    int is_sign;
+} int_key;
+
+static const int_key int_keys[] = {
+#define SC_PARAM_SIGN(name, def, doc) {#name, offsetof(sc_ctrl_params, name), 1},
+#define SC_PARAM_BOOL(name, def, doc) {#name, offsetof(sc_ctrl_params, name), 0},
+#include "seamctl/ctrl_params.def"
+};
+
+/* A point key: three coordinates within +-norm_max, and the flag it sets. */
+typedef struct {
+    const char *key;
+    size_t offset, flag_offset;
+    double norm_max;
+} point_key;
+
+static const point_key point_keys[] = {
+#define SC_PARAM_POINT(name, flag, key, unit, norm_max, doc) \
+    {#key, offsetof(sc_ctrl_params, name), offsetof(sc_ctrl_params, flag), (double)(norm_max)},
+#include "seamctl/ctrl_params.def"
 };
 
 static sc_status cross_check(sc_kv *kv, const sc_ctrl_params *p)
@@ -124,40 +116,48 @@ sc_status sc_ctrl_config_from_kv(sc_kv *kv, sc_ctrl_params *p, char tool_path[SC
         }
         *field = (uint32_t)l;
     }
-    st = sc_kv_int_opt(kv, "ft_sign", &l, (long)p->ft_sign, -1, 1);
-    if (st != SC_OK) {
-        return st;
-    }
-    if (l == 0) {
-        (void)snprintf(kv->message, sizeof kv->message, "%s:%u: ft_sign must be 1 or -1", kv->name,
-                       sc_kv_line(kv, "ft_sign"));
-        return SC_ERR_BAD_CONFIG;
-    }
-    p->ft_sign = (int)l;
-    st = sc_kv_bool_opt(kv, "lockstep", &b, p->lockstep);
-    if (st != SC_OK) {
-        return st;
-    }
-    p->lockstep = b ? 1 : 0;
-    st = sc_kv_bool_opt(kv, "task_counter_strict", &b, p->task_counter_strict);
-    if (st != SC_OK) {
-        return st;
-    }
-    p->task_counter_strict = b ? 1 : 0;
-    if (sc_kv_has(kv, "tool_point_m")) {
-        st = sc_kv_vec(kv, "tool_point_m", tp, 3u, -2.0, 2.0);
+    for (i = 0; i < sizeof int_keys / sizeof int_keys[0]; ++i) {
+        const int_key *k = &int_keys[i];
+        int *field = (int *)(void *)((char *)p + k->offset);
+        if (k->is_sign) {
+            st = sc_kv_int_opt(kv, k->key, &l, (long)*field, -1, 1);
+            if (st == SC_OK && l == 0) {
+                (void)snprintf(kv->message, sizeof kv->message, "%s:%u: %s must be 1 or -1", kv->name,
+                               sc_kv_line(kv, k->key), k->key);
+                st = SC_ERR_BAD_CONFIG;
+            }
+            b = (int)l;
+        } else {
+            st = sc_kv_bool_opt(kv, k->key, &b, *field);
+            b = b ? 1 : 0;
+        }
         if (st != SC_OK) {
             return st;
         }
-        for (i = 0; i < 3u; ++i) {
-            p->tool_point_flange[i] = (sc_real)tp[i];
+        *field = b;
+    }
+    for (i = 0; i < sizeof point_keys / sizeof point_keys[0]; ++i) {
+        const point_key *k = &point_keys[i];
+        if (sc_kv_has(kv, k->key)) {
+            sc_real *point = (sc_real *)(void *)((char *)p + k->offset);
+            unsigned j;
+            st = sc_kv_vec(kv, k->key, tp, 3u, -k->norm_max, k->norm_max);
+            if (st != SC_OK) {
+                return st;
+            }
+            for (j = 0; j < 3u; ++j) {
+                point[j] = (sc_real)tp[j];
+            }
+            *(int *)(void *)((char *)p + k->flag_offset) = 1;
         }
-        p->tool_point_override = 1;
     }
-    st = sc_kv_path(kv, "tool", tool_path, SC_CTRL_PATH_MAX);
-    if (st != SC_OK) {
-        return st;
+/* the one PATH row: the tool file, returned in tool_path */
+#define SC_PARAM_PATH(key, doc)                               \
+    st = sc_kv_path(kv, #key, tool_path, SC_CTRL_PATH_MAX);   \
+    if (st != SC_OK) {                                        \
+        return st;                                            \
     }
+#include "seamctl/ctrl_params.def"
     st = cross_check(kv, p);
     if (st != SC_OK) {
         return st;

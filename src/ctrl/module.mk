@@ -17,8 +17,8 @@
 # (fragments are sorted), so their objects are named here by path, not
 # through their variables (which are still empty at this point).
 
-CTRL_SRC := src/ctrl/controller.c src/ctrl/config.c
-CTRL_HDR := include/seamctl/controller.h src/ctrl/ctrl_math.h $(CORE_HDR)
+CTRL_SRC := src/ctrl/controller.c src/ctrl/params.c src/ctrl/config.c
+CTRL_HDR := include/seamctl/controller.h include/seamctl/ctrl_params.def src/ctrl/ctrl_math.h $(CORE_HDR)
 CTRL_OBJ_d    := $(patsubst src/ctrl/%.c,$(BUILD)/ctrl/d/%.o,$(CTRL_SRC))
 CTRL_OBJ_f    := $(patsubst src/ctrl/%.c,$(BUILD)/ctrl/f/%.o,$(CTRL_SRC))
 CTRL_OBJ_test := $(patsubst src/ctrl/%.c,$(BUILD)/ctrl/test/%.o,$(CTRL_SRC))
@@ -54,8 +54,8 @@ $(CTRL_LIB_F): $(CTRL_OBJ_f)
 # ---- tests ------------------------------------------------------------------
 # Both precisions, like the core: build/tests/ctrl/NAME (double) and
 # build/tests/ctrl/f/NAME (float, -DSC_REAL_FLOAT: what the firmware runs).
-CTRL_TEST_NAMES   := test_controller test_faults test_config test_app
-CTRL_TEST_NAMES_F := test_controller test_faults test_config
+CTRL_TEST_NAMES   := test_controller test_faults test_config test_params test_app
+CTRL_TEST_NAMES_F := test_controller test_faults test_config test_params
 CTRL_TEST_COMMON := tests/ctrl/harness.c tests/ctrl/scenes.c
 CTRL_TEST_HDR := tests/ctrl/harness.h tests/ctrl/scenes.h
 CTRL_TEST_CFLAGS := $(CSTD) $(WARN) -Wno-missing-prototypes -O1 -g $(SAN) $(INC) -Itests/ctrl -Isrc/app \
@@ -96,21 +96,29 @@ $(CTRL_CLOSED_LOOP): tests/ctrl/test_closed_loop.c $(CTRL_SIM_OBJ) $(CTRL_TEST_L
 CTRL_TESTS += $(CTRL_CLOSED_LOOP)
 endif
 
-# controller.o may use the core, the protocol, math.h and memset/memcpy only
+# controller.o and params.o may use the core, the protocol, math.h, memset/memcpy
+# and (controller.o) params.o's sc_ctrl_params_* only
 CTRL_ALLOWED := memset memcpy sqrt sqrtf cos cosf fabs fabsf round roundf floor floorf
-.PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs fuzz fuzz-ctrl-smoke bench-ctrl
-check-ctrl-symbols: $(BUILD)/ctrl/d/controller.o $(BUILD)/ctrl/f/controller.o
+.PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs check-ctrl-params fuzz fuzz-ctrl-smoke bench-ctrl
+check-ctrl-symbols: $(BUILD)/ctrl/d/controller.o $(BUILD)/ctrl/f/controller.o $(BUILD)/ctrl/d/params.o \
+                    $(BUILD)/ctrl/f/params.o
 	@set -e; bad=0; for o in $^; do \
 	  syms=$$(nm -u --format=just-symbols $$o | sort -u); \
 	  for s in $$syms; do case " $(CTRL_ALLOWED) " in *" $$s "*) continue;; esac; \
 	    case $$s in sc_proto_*|sc_e2e_*|sc_kin_*|sc_arm_*|sc_force_*|sc_general_*|sc_motion_*|sc_two_point_*|\
-	      sc_three_point_*|sc_contact_*|sc_twist_*|sc_wrench_*|sc_qr_*) ;; \
+	      sc_three_point_*|sc_contact_*|sc_twist_*|sc_wrench_*|sc_qr_*|sc_ctrl_params_*) ;; \
 	      *) echo "check-ctrl-symbols: $$o uses '$$s'" >&2; bad=1;; esac; done; \
 	  echo "check-ctrl-symbols: $$o: $$(echo $$syms)"; done; exit $$bad
 
 # every shipped configuration loads (with its tool file) and initialises a controller
 check-ctrl-configs: $(BUILD)/tests/ctrl/test_config
 	@set -e; for c in config/*.conf; do $(BUILD)/tests/ctrl/test_config --check $$c; done
+
+# the parameter table (include/seamctl/ctrl_params.def) and what follows from
+# it: the fields in controller.h, the key table of docs/controller.md and
+# config/vgroove.conf (python3 scripts/gen_params.py rewrites them)
+check-ctrl-params:
+	$(PYTHON) scripts/gen_params.py --check
 
 # ---- fuzzing (clang + libFuzzer) --------------------------------------------
 # Everything the target needs is compiled from source with clang, so the
@@ -121,7 +129,7 @@ FUZZ_SMOKE_TIME ?= 30
 FUZZ_DIR  := $(BUILD)/fuzz
 FUZZ_BIN  := $(FUZZ_DIR)/fuzz_ctrl
 FUZZ_SEED := $(FUZZ_DIR)/seed
-FUZZ_SRC  := tests/ctrl/fuzz_ctrl.c src/ctrl/controller.c $(CORE_SRC) src/protocol/e2e.c src/protocol/frames.c \
+FUZZ_SRC  := tests/ctrl/fuzz_ctrl.c src/ctrl/controller.c src/ctrl/params.c $(CORE_SRC) src/protocol/e2e.c src/protocol/frames.c \
              $(BUILD)/gen/seamctl_dbc.c
 $(FUZZ_BIN): $(FUZZ_SRC) tests/ctrl/fuzz_ctrl.h $(CTRL_HDR) include/seamctl/protocol.h
 	@command -v $(FUZZ_CC) >/dev/null || { echo "fuzz: $(FUZZ_CC) not found (apt-get install clang)" >&2; exit 1; }
@@ -154,7 +162,7 @@ $(CTRL_BENCH): tests/ctrl/bench_ctrl.c $(CTRL_TEST_COMMON) $(CTRL_TEST_HDR) $(CT
 bench-ctrl: $(CTRL_BENCH)
 	$(CTRL_BENCH) $(BUILD)/bench/ctrl.json
 
-test-ctrl: $(BUILD)/.setup-system $(CTRL_TESTS) check-ctrl-symbols check-ctrl-configs $(CTRL_LIB_F)
+test-ctrl: $(BUILD)/.setup-system $(CTRL_TESTS) check-ctrl-symbols check-ctrl-configs check-ctrl-params $(CTRL_LIB_F)
 	@set -e; for t in $(CTRL_TESTS); do echo "== $$t"; $$t; done
 	$(MAKE) fuzz-ctrl-smoke
 

@@ -46,12 +46,12 @@ TGT_LIBS  := -lm -lc -lgcc
 
 TGT_OWN_SRC := src/target/startup.c src/target/semihost.c src/target/counter.c src/target/replay.c src/target/main.c
 TGT_OWN_HDR := src/target/semihost.h src/target/target.h src/target/replay.h
-TGT_CTRL_SRC := src/ctrl/controller.c src/protocol/e2e.c src/protocol/frames.c
+TGT_CTRL_SRC := src/ctrl/controller.c src/ctrl/params.c src/protocol/e2e.c src/protocol/frames.c
 TGT_SRC   := $(CORE_SRC) $(TGT_CTRL_SRC) $(TGT_OWN_SRC)
 TGT_OBJ   := $(addprefix $(TGT_DIR)/obj/,$(notdir $(TGT_SRC:.c=.o))) $(TGT_DIR)/obj/seamctl_dbc.o
 TGT_ELF   := $(TGT_DIR)/seamctl.elf
 TGT_FIELDS := $(TGT_DIR)/gen/replay_fields.h
-TGT_HDR   := $(CORE_HDR) $(TGT_OWN_HDR) src/ctrl/ctrl_math.h src/core/internal.h $(PROTO_GEN)/seamctl_dbc.h \
+TGT_HDR   := $(CORE_HDR) $(TGT_OWN_HDR) include/seamctl/ctrl_params.def src/ctrl/ctrl_math.h src/core/internal.h $(PROTO_GEN)/seamctl_dbc.h \
              $(PROTO_GEN)/seamctl_scale.h src/protocol/scale.h $(TGT_FIELDS)
 
 # the replay's config tables, generated from the struct definitions
@@ -129,7 +129,7 @@ TGT_HOST_CFLAGS := $(CSTD) $(WARN) -Wno-missing-prototypes -O1 -g $(SAN) $(INC) 
                    -Itests/ctrl -Isrc/app
 TGT_HOST_REPLAY := $(TGT_DIR)/host/host_replay
 TGT_GEN_CTRL    := $(TGT_DIR)/host/gen_ctrl_trace
-TGT_HOST_LINK   := $(BUILD)/ctrl/test/controller.o $(CTRL_PROTO_TEST) $(CTRL_CORE_TEST)
+TGT_HOST_LINK   := $(BUILD)/ctrl/test/controller.o $(BUILD)/ctrl/test/params.o $(CTRL_PROTO_TEST) $(CTRL_CORE_TEST)
 
 $(TGT_HOST_REPLAY): tests/target/host_replay.c src/target/replay.c $(TGT_OWN_HDR) $(TGT_FIELDS) $(TGT_HOST_LINK) $(CTRL_HDR)
 	@mkdir -p $(@D)
