@@ -2,26 +2,59 @@
  * The controller's parameters: the defaults and the checks of
  * include/seamctl/ctrl_params.def (one row per key), plus the checks of one
  * key against another, which the table cannot express. Portable like the
- * step: no OS, no heap, <string.h> (memset) only. The table's units and doc
+ * step: no OS, no heap, <string.h> (memcpy) only. The table's units and doc
  * strings are not expanded here, so they do not reach the firmware image.
  */
+#include <stddef.h>
 #include <string.h>
 #include "seamctl/controller.h"
 #include "ctrl_math.h"
 
+/* The defaults, as one constant (padding and the POINT rows zero, the key not given). */
+static const sc_ctrl_params defaults = {
+#define SC_PARAM_U32(name, unit, def, min, max, doc) .name = (uint32_t)(def),
+#define SC_PARAM_REAL(name, unit, def, min, max, doc) .name = (sc_real)(def),
+#define SC_PARAM_SIGN(name, def, doc) .name = (def),
+#define SC_PARAM_BOOL(name, def, doc) .name = (def),
+#include "seamctl/ctrl_params.def"
+};
+
 void sc_ctrl_params_default(sc_ctrl_params *p)
 {
-    if (p == NULL) {
-        return;
+    if (p != NULL) {
+        memcpy(p, &defaults, sizeof *p);
     }
-    memset(p, 0, sizeof *p);
-#define SC_PARAM_U32(name, unit, def, min, max, doc) p->name = (uint32_t)(def);
-#define SC_PARAM_REAL(name, unit, def, min, max, doc) p->name = (sc_real)(def);
-#define SC_PARAM_SIGN(name, def, doc) p->name = (def);
-#define SC_PARAM_BOOL(name, def, doc) p->name = (def);
-#include "seamctl/ctrl_params.def"
-    /* POINT rows: zero and not given (memset) */
 }
+
+/* The per-key ranges, one row per key in the table's order: data rather
+ * than code, which is what keeps the check small in flash. */
+enum { R_U32, R_REAL, R_SIGN, R_BOOL, R_POINT };
+
+typedef union {
+    uint32_t u;
+    sc_real r;
+} bound;
+
+typedef struct {
+    const char *name;       /* the key */
+    uint16_t offset, flag;  /* of the field in sc_ctrl_params; flag: R_POINT's int */
+    uint8_t kind;           /* R_* */
+    bound min, max;         /* R_U32: .u; R_REAL: .r; R_POINT: max.r bounds the norm */
+} range_row;
+
+#define OFF(name) ((uint16_t)offsetof(sc_ctrl_params, name))
+static const range_row ranges[] = {
+#define SC_PARAM_U32(name, unit, def, min, max, doc) \
+    {#name, OFF(name), 0u, R_U32, {.u = (uint32_t)(min)}, {.u = (uint32_t)(max)}},
+#define SC_PARAM_REAL(name, unit, def, min, max, doc) \
+    {#name, OFF(name), 0u, R_REAL, {.r = (sc_real)(min)}, {.r = (sc_real)(max)}},
+#define SC_PARAM_SIGN(name, def, doc) {#name, OFF(name), 0u, R_SIGN, {.u = 0u}, {.u = 0u}},
+#define SC_PARAM_BOOL(name, def, doc) {#name, OFF(name), 0u, R_BOOL, {.u = 0u}, {.u = 0u}},
+#define SC_PARAM_POINT(name, flag, key, unit, norm_max, doc) \
+    {#key, OFF(name), OFF(flag), R_POINT, {.u = 0u}, {.r = (sc_real)(norm_max)}},
+#include "seamctl/ctrl_params.def"
+};
+#undef OFF
 
 /* lo <= x <= hi, false for NaN */
 static int in_range(sc_real x, sc_real lo, sc_real hi)
@@ -29,10 +62,27 @@ static int in_range(sc_real x, sc_real lo, sc_real hi)
     return x >= lo && x <= hi;
 }
 
-/* lo <= x <= hi (a function, so that lo = 0 is no always-true comparison) */
-static int in_range_u32(uint32_t x, uint32_t lo, uint32_t hi)
+/* the row's own range */
+static int row_ok(const sc_ctrl_params *p, const range_row *r)
 {
-    return x >= lo && x <= hi;
+    const char *at = (const char *)p + r->offset;
+    switch (r->kind) {
+    case R_U32: {
+        const uint32_t v = *(const uint32_t *)(const void *)at;
+        return v >= r->min.u && v <= r->max.u;
+    }
+    case R_REAL:
+        return in_range(*(const sc_real *)(const void *)at, r->min.r, r->max.r);
+    case R_SIGN:
+        return *(const int *)(const void *)at == 1 || *(const int *)(const void *)at == -1;
+    case R_BOOL:
+        return *(const int *)(const void *)at == 0 || *(const int *)(const void *)at == 1;
+    default: {
+        const sc_real *v = (const sc_real *)(const void *)at;
+        const int given = *(const int *)(const void *)((const char *)p + r->flag);
+        return (given == 0 || given == 1) && cm_finite(v, 3u) && sc_v3_norm(v) <= r->max.r;
+    }
+    }
 }
 
 #define REQUIRE(cond, name)           \
@@ -48,23 +98,16 @@ static int in_range_u32(uint32_t x, uint32_t lo, uint32_t hi)
 sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
 {
     sc_real t;
+    unsigned i;
     if (field != NULL) {
         *field = NULL;
     }
     if (p == NULL) {
         return SC_ERR_NULL_ARG;
     }
-    /* every key in its own range, in the table's order */
-#define SC_PARAM_U32(name, unit, def, min, max, doc) \
-    REQUIRE(in_range_u32(p->name, (uint32_t)(min), (uint32_t)(max)), #name);
-#define SC_PARAM_REAL(name, unit, def, min, max, doc) \
-    REQUIRE(in_range(p->name, (sc_real)(min), (sc_real)(max)), #name);
-#define SC_PARAM_SIGN(name, def, doc) REQUIRE(p->name == 1 || p->name == -1, #name);
-#define SC_PARAM_BOOL(name, def, doc) REQUIRE(p->name == 0 || p->name == 1, #name);
-#define SC_PARAM_POINT(name, flag, key, unit, norm_max, doc)                                                   \
-    REQUIRE((p->flag == 0 || p->flag == 1) && cm_finite(p->name, 3u) && sc_v3_norm(p->name) <= (sc_real)(norm_max), \
-            #key);
-#include "seamctl/ctrl_params.def"
+    for (i = 0; i < sizeof ranges / sizeof ranges[0]; ++i) {
+        REQUIRE(row_ok(p, &ranges[i]), ranges[i].name);
+    }
 
     /* one key against another (docs/controller.md, section 6) */
     t = (sc_real)p->period_us * (sc_real)1e-6;
