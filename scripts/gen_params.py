@@ -301,6 +301,13 @@ def outputs(rows: List[Row], v: Values) -> List[Tuple[Path, str]]:
             (CONF, replace_after(c, C_MARK, conf_keys(rows, v), CONF.name))]
 
 
+def defaults() -> Dict[str, float]:
+    """The default of every numeric key (U32 and REAL rows), for Python tools."""
+    rows, defines = parse_def(DEF)
+    v = Values(defines, dbc_limits(DBC))
+    return {r.key: v.number(r.a["default"]) for r in rows if r.kind in ("SC_PARAM_U32", "SC_PARAM_REAL")}
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--check", action="store_true", help="do not write: exit 1 when a file differs")

@@ -1,5 +1,5 @@
 # ---- controller (src/ctrl/, include/seamctl/controller.h) --------------------
-# The portable controller step (controller.c: no OS, no heap, no clock) and
+# The portable controller step (controller.c, params.c: no OS, no heap, no clock) and
 # the key = value configuration reader (config.c, through kvconf).
 #   build/lib/libseamctl_ctrl.a     double (host controller, tests)
 #   build/lib/libseamctl_ctrl_f.a   float, -DSC_REAL_FLOAT (what the firmware compiles)
@@ -10,6 +10,8 @@
 #                             symbol check, shipped configs, a 30 s fuzz run
 #   make check-ctrl-symbols   controller.o uses nothing but the core, the
 #                             protocol, math.h and memset/memcpy
+#   make check-ctrl-params    controller.h's fields, docs/controller.md's key table and
+#                             config/vgroove.conf agree with include/seamctl/ctrl_params.def
 #   make fuzz                 the libFuzzer target for FUZZ_TIME seconds (600)
 #   make bench-ctrl           cost of one step -> build/bench/ctrl.json
 #

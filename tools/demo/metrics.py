@@ -34,11 +34,15 @@ ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "tools"))
 
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from gen_params import defaults as _param_defaults  # noqa: E402
 from scenarios import Scenario, read_kv  # noqa: E402
 
-#: Controller defaults of the keys the checks use (docs/controller.md, section 6).
-CTRL_DEFAULTS = {"period_us": 1000.0, "joint_speed_max_radps": 1.0, "joint_accel_max_radps2": 2.0,
-                 "speed_max_mps": 0.1, "rate_max_radps": 0.5, "force_max_n": 50.0}
+#: Controller defaults of the keys the checks use (the parameter table,
+#: include/seamctl/ctrl_params.def).
+CTRL_DEFAULTS = {k: _param_defaults()[k] for k in ("period_us", "joint_speed_max_radps", "joint_accel_max_radps2",
+                                                   "speed_max_mps", "rate_max_radps", "force_max_n")}
 #: One step of JOINT_CMD.qd on the wire (rad/s).
 QD_STEP = 1e-4
 #: The first part of a contact that the force error leaves out (s).
