@@ -4,9 +4,11 @@
  * (the same bits), the default lies in the row's range, sc_ctrl_params_check()
  * accepts each row's minimum and maximum and refuses the next value outside
  * (naming the key), and the configuration reader does the same for the text
- * of a file. The wire limits the table names are what the frames carry.
- * (scripts/gen_params.py --check covers the generated text: the fields in
- * controller.h, docs/controller.md and config/vgroove.conf.)
+ * of a file. The wire limits the table names are what the frames carry,
+ * and docs/controller.md's key table gives the C code's numbers
+ * (scripts/gen_params.py --check compares the generated text with the
+ * table: the fields in controller.h, docs/controller.md, config/vgroove.conf;
+ * test_config.c reads config/vgroove.conf back as the C defaults).
  */
 #include <float.h>
 #include <math.h>
@@ -14,6 +16,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -323,6 +326,66 @@ static void test_wire_limits_are_the_frames(void **state)
     assert_int_equal(sc_proto_encode_task_force(&tf, 0u, &f), SC_ERR_RANGE);
 }
 
+/* docs/controller.md's key table (written by scripts/gen_params.py) says
+ * what the C code does: each numeric key's default and range, as numbers. */
+static double doc_number(const char *text, size_t len, const char *key)
+{
+    char buf[64], *end = NULL;
+    double v;
+    if (len == 2u && strncmp(text, "pi", 2u) == 0) {
+        return acos(-1.0);
+    }
+    assert_true(len > 0u && len < sizeof buf);
+    memcpy(buf, text, len);
+    buf[len] = '\0';
+    v = strtod(buf, &end);
+    if (end != buf + len) {
+        fail_msg("docs/controller.md: %s: '%s' is no number", key, buf);
+    }
+    return v;
+}
+
+static void test_docs_table_is_the_c_code(void **state)
+{
+    static char doc[65536];
+    FILE *f = fopen("docs/controller.md", "r");
+    size_t n;
+    unsigned i;
+    (void)state;
+    assert_non_null(f);
+    n = fread(doc, 1u, sizeof doc - 1u, f);
+    fclose(f);
+    doc[n] = '\0';
+    for (i = 0; i < N_ROWS; ++i) {
+        const row *r = &rows[i];
+        char head[96];
+        const char *line, *cell[5];
+        unsigned c;
+        if (r->kind != K_REAL && r->kind != K_U32) {
+            continue;
+        }
+        (void)snprintf(head, sizeof head, "\n| `%s` | ", r->name);
+        line = strstr(doc, head);
+        if (line == NULL) {
+            fail_msg("docs/controller.md has no row for %s", r->name);
+        }
+        /* cells: key, unit, default, range, meaning */
+        cell[0] = line + 3;
+        for (c = 1; c < 5u; ++c) {
+            cell[c] = strstr(cell[c - 1], " | ");
+            assert_non_null(cell[c]);
+            cell[c] += 3;
+        }
+        {
+            const char *dots = strstr(cell[3], "..");
+            assert_true(dots != NULL && dots < cell[4]);
+            assert_true(doc_number(cell[2], (size_t)(cell[3] - 3 - cell[2]), r->name) == r->def_d);
+            assert_true(doc_number(cell[3], (size_t)(dots - cell[3]), r->name) == r->min_d);
+            assert_true(doc_number(dots + 2, (size_t)(cell[4] - 3 - (dots + 2)), r->name) == r->max_d);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -331,6 +394,7 @@ int main(void)
         cmocka_unit_test(test_point_key),
         cmocka_unit_test(test_reader_accepts_the_range_and_refuses_outside),
         cmocka_unit_test(test_wire_limits_are_the_frames),
+        cmocka_unit_test(test_docs_table_is_the_c_code),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
