@@ -13,7 +13,7 @@ rest from the same rows:
 * config/vgroove.conf below its marker line: every key with its default,
   its unit, range and doc as a comment (the part above is the scene's own).
 
-A limit written as a wire constant SC_PROTO_<MSG>_<SIGNAL>_MAX/_MIN is read
+A limit written as a wire constant SC_PROTO_<MSG>_<SIGNAL>_MIN/_MAX/_SAFE_MAX is read
 from the DBC (src/protocol/seamctl.dbc) as protocol.h's generated constants
 are; one defined in the table itself (#define SC_PARAM_PI ...) is shown by
 its name (pi).
@@ -143,7 +143,7 @@ def parse_def(path: Path) -> Tuple[List[Row], Dict[str, str]]:
 
 
 def dbc_limits(path: Path) -> Dict[str, Decimal]:
-    """SC_PROTO_<MSG>_<SIGNAL>_MIN/_MAX of every scaled signal (siblings qd1..qd6 share one name)."""
+    """SC_PROTO_<MSG>_<SIGNAL>_MIN/_MAX/_SAFE_MAX of every scaled signal (siblings qd1..qd6 share one name)."""
     sg = re.compile(r"^\s*SG_\s+(\w+)\s*:\s*\d+\|\d+@[01][+-]\s*\(([^,]+),([^)]+)\)\s*\[([^|]+)\|([^\]]+)\]")
     out: Dict[str, Decimal] = {}
     msg = None
@@ -155,7 +155,8 @@ def dbc_limits(path: Path) -> Dict[str, Decimal]:
         m = sg.match(line)
         if m and msg is not None and Decimal(m.group(2)) != 1:
             base = re.sub(r"\d+[xyz]?$", "", m.group(1)).upper() or m.group(1).upper()
-            for suffix, val in (("MIN", m.group(4)), ("MAX", m.group(5))):
+            safe = Decimal(m.group(5)) - Decimal(m.group(2))  # protocol_wire.h's _SAFE_MAX: max - resolution
+            for suffix, val in (("MIN", m.group(4)), ("MAX", m.group(5)), ("SAFE_MAX", str(safe))):
                 key = f"SC_PROTO_{msg}_{base}_{suffix}"
                 if key in out and out[key] != Decimal(val):
                     raise SystemExit(f"gen_params: {key}: siblings of {msg}.{m.group(1)} disagree")

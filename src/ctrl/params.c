@@ -4,6 +4,7 @@
  * key against another, which the table cannot express. Portable like the
  * step: no OS, no heap, <string.h> (memcpy) only. The table's units and doc
  * strings are not expanded here, so they do not reach the firmware image.
+ * Every name here is param_* / PARAM_* (the step may be built as one unit).
  */
 #include <stddef.h>
 #include <string.h>
@@ -11,7 +12,7 @@
 #include "ctrl_math.h"
 
 /* The defaults, as one constant (padding and the POINT rows zero, the key not given). */
-static const sc_ctrl_params defaults = {
+static const sc_ctrl_params param_defaults = {
 #define SC_PARAM_U32(name, unit, def, min, max, doc) .name = (uint32_t)(def),
 #define SC_PARAM_REAL(name, unit, def, min, max, doc) .name = (sc_real)(def),
 #define SC_PARAM_SIGN(name, def, doc) .name = (def),
@@ -22,60 +23,60 @@ static const sc_ctrl_params defaults = {
 void sc_ctrl_params_default(sc_ctrl_params *p)
 {
     if (p != NULL) {
-        memcpy(p, &defaults, sizeof *p);
+        memcpy(p, &param_defaults, sizeof *p);
     }
 }
 
 /* The per-key ranges, one row per key in the table's order: data rather
  * than code, which is what keeps the check small in flash. */
-enum { R_U32, R_REAL, R_SIGN, R_BOOL, R_POINT };
+enum { PARAM_U32, PARAM_REAL, PARAM_SIGN, PARAM_BOOL, PARAM_POINT };
 
 typedef union {
     uint32_t u;
     sc_real r;
-} bound;
+} param_bound;
 
 typedef struct {
     const char *name;       /* the key */
-    uint16_t offset, flag;  /* of the field in sc_ctrl_params; flag: R_POINT's int */
-    uint8_t kind;           /* R_* */
-    bound min, max;         /* R_U32: .u; R_REAL: .r; R_POINT: max.r bounds the norm */
-} range_row;
+    uint16_t offset, flag;  /* of the field in sc_ctrl_params; flag: PARAM_POINT's int */
+    uint8_t kind;           /* PARAM_* */
+    param_bound min, max;   /* PARAM_U32: .u; PARAM_REAL: .r; PARAM_POINT: max.r bounds the norm */
+} param_row;
 
-#define OFF(name) ((uint16_t)offsetof(sc_ctrl_params, name))
-static const range_row ranges[] = {
+#define PARAM_OFF(name) ((uint16_t)offsetof(sc_ctrl_params, name))
+static const param_row param_rows[] = {
 #define SC_PARAM_U32(name, unit, def, min, max, doc) \
-    {#name, OFF(name), 0u, R_U32, {.u = (uint32_t)(min)}, {.u = (uint32_t)(max)}},
+    {#name, PARAM_OFF(name), 0u, PARAM_U32, {.u = (uint32_t)(min)}, {.u = (uint32_t)(max)}},
 #define SC_PARAM_REAL(name, unit, def, min, max, doc) \
-    {#name, OFF(name), 0u, R_REAL, {.r = (sc_real)(min)}, {.r = (sc_real)(max)}},
-#define SC_PARAM_SIGN(name, def, doc) {#name, OFF(name), 0u, R_SIGN, {.u = 0u}, {.u = 0u}},
-#define SC_PARAM_BOOL(name, def, doc) {#name, OFF(name), 0u, R_BOOL, {.u = 0u}, {.u = 0u}},
+    {#name, PARAM_OFF(name), 0u, PARAM_REAL, {.r = (sc_real)(min)}, {.r = (sc_real)(max)}},
+#define SC_PARAM_SIGN(name, def, doc) {#name, PARAM_OFF(name), 0u, PARAM_SIGN, {.u = 0u}, {.u = 0u}},
+#define SC_PARAM_BOOL(name, def, doc) {#name, PARAM_OFF(name), 0u, PARAM_BOOL, {.u = 0u}, {.u = 0u}},
 #define SC_PARAM_POINT(name, flag, key, unit, norm_max, doc) \
-    {#key, OFF(name), OFF(flag), R_POINT, {.u = 0u}, {.r = (sc_real)(norm_max)}},
+    {#key, PARAM_OFF(name), PARAM_OFF(flag), PARAM_POINT, {.u = 0u}, {.r = (sc_real)(norm_max)}},
 #include "seamctl/ctrl_params.def"
 };
-#undef OFF
+#undef PARAM_OFF
 
 /* lo <= x <= hi, false for NaN */
-static int in_range(sc_real x, sc_real lo, sc_real hi)
+static int param_in_range(sc_real x, sc_real lo, sc_real hi)
 {
     return x >= lo && x <= hi;
 }
 
 /* the row's own range */
-static int row_ok(const sc_ctrl_params *p, const range_row *r)
+static int param_row_ok(const sc_ctrl_params *p, const param_row *r)
 {
     const char *at = (const char *)p + r->offset;
     switch (r->kind) {
-    case R_U32: {
+    case PARAM_U32: {
         const uint32_t v = *(const uint32_t *)(const void *)at;
         return v >= r->min.u && v <= r->max.u;
     }
-    case R_REAL:
-        return in_range(*(const sc_real *)(const void *)at, r->min.r, r->max.r);
-    case R_SIGN:
+    case PARAM_REAL:
+        return param_in_range(*(const sc_real *)(const void *)at, r->min.r, r->max.r);
+    case PARAM_SIGN:
         return *(const int *)(const void *)at == 1 || *(const int *)(const void *)at == -1;
-    case R_BOOL:
+    case PARAM_BOOL:
         return *(const int *)(const void *)at == 0 || *(const int *)(const void *)at == 1;
     default: {
         const sc_real *v = (const sc_real *)(const void *)at;
@@ -85,7 +86,7 @@ static int row_ok(const sc_ctrl_params *p, const range_row *r)
     }
 }
 
-#define REQUIRE(cond, name)           \
+#define PARAM_REQUIRE(cond, name)     \
     do {                              \
         if (!(cond)) {                \
             if (field != NULL) {      \
@@ -105,18 +106,19 @@ sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
     if (p == NULL) {
         return SC_ERR_NULL_ARG;
     }
-    for (i = 0; i < sizeof ranges / sizeof ranges[0]; ++i) {
-        REQUIRE(row_ok(p, &ranges[i]), ranges[i].name);
+    for (i = 0; i < sizeof param_rows / sizeof param_rows[0]; ++i) {
+        PARAM_REQUIRE(param_row_ok(p, &param_rows[i]), param_rows[i].name);
     }
 
     /* one key against another (docs/controller.md, section 6) */
     t = (sc_real)p->period_us * (sc_real)1e-6;
-    REQUIRE(p->contact_off_n < p->contact_on_n, "contact_off_n");
-    REQUIRE(p->normal_gain_vel_per_s * t <= CM_ONE, "normal_gain_vel_per_s");
-    REQUIRE(p->normal_gain_force_per_s * t <= CM_ONE, "normal_gain_force_per_s");
-    REQUIRE(p->normal_gain_multi_per_s * t <= CM_ONE, "normal_gain_multi_per_s");
-    REQUIRE(p->distance_gain_per_s * t <= CM_ONE, "distance_gain_per_s");
-    REQUIRE(p->force_setpoint_n <= p->force_max_n, "force_setpoint_n");
-    REQUIRE(p->retract_speed_mps <= p->speed_max_mps, "retract_speed_mps");
+    PARAM_REQUIRE(p->contact_off_n < p->contact_on_n, "contact_off_n");
+    PARAM_REQUIRE(p->normal_gain_vel_per_s * t <= CM_ONE, "normal_gain_vel_per_s");
+    PARAM_REQUIRE(p->normal_gain_force_per_s * t <= CM_ONE, "normal_gain_force_per_s");
+    PARAM_REQUIRE(p->normal_gain_multi_per_s * t <= CM_ONE, "normal_gain_multi_per_s");
+    PARAM_REQUIRE(p->distance_gain_per_s * t <= CM_ONE, "distance_gain_per_s");
+    PARAM_REQUIRE(p->force_setpoint_n <= p->force_max_n, "force_setpoint_n");
+    PARAM_REQUIRE(p->retract_speed_mps <= p->speed_max_mps, "retract_speed_mps");
     return SC_OK;
 }
+#undef PARAM_REQUIRE
