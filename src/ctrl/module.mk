@@ -10,6 +10,8 @@
 #                             symbol check, shipped configs, a 30 s fuzz run
 #   make check-ctrl-symbols   the step uses nothing but the core, the
 #                             protocol, math.h and memset/memcpy
+#   make check-ctrl-params    controller.h's fields, docs/controller.md's key table and
+#                             config/vgroove.conf agree with include/seamctl/ctrl_params.def
 #   make fuzz                 the libFuzzer target for FUZZ_TIME seconds (600)
 #   make bench-ctrl           cost of one step -> build/bench/ctrl.json
 #
@@ -19,7 +21,7 @@
 
 CTRL_STEP_SRC := $(filter-out src/ctrl/config.c,$(sort $(wildcard src/ctrl/*.c)))
 CTRL_SRC := $(CTRL_STEP_SRC) src/ctrl/config.c
-CTRL_HDR := include/seamctl/controller.h $(wildcard src/ctrl/*.h) $(CORE_HDR)
+CTRL_HDR := include/seamctl/controller.h include/seamctl/ctrl_params.def $(wildcard src/ctrl/*.h) $(CORE_HDR)
 # The builds that ship (these libraries, the firmware) compile the step as
 # one translation unit, CTRL_UNIT, which includes every file of the step
 # (src/ctrl/ctrl_internal.h, CTRL_STAGE): the stages inline into the cycle
@@ -71,8 +73,8 @@ $(CTRL_LIB_F): $(CTRL_OBJ_f)
 # ---- tests ------------------------------------------------------------------
 # Both precisions, like the core: build/tests/ctrl/NAME (double) and
 # build/tests/ctrl/f/NAME (float, -DSC_REAL_FLOAT: what the firmware runs).
-CTRL_TEST_NAMES   := test_controller test_faults test_config test_state test_app
-CTRL_TEST_NAMES_F := test_controller test_faults test_config
+CTRL_TEST_NAMES   := test_controller test_faults test_config test_state test_params test_app
+CTRL_TEST_NAMES_F := test_controller test_faults test_config test_params
 CTRL_TEST_COMMON := tests/ctrl/harness.c tests/ctrl/scenes.c
 CTRL_TEST_HDR := tests/ctrl/harness.h tests/ctrl/scenes.h
 CTRL_TEST_CFLAGS := $(CSTD) $(WARN) -Wno-missing-prototypes -O1 -g $(SAN) $(INC) -Itests/ctrl -Isrc/app \
@@ -115,19 +117,25 @@ endif
 
 # the step may use the core, the protocol, math.h and memset/memcpy only
 CTRL_ALLOWED := memset memcpy sqrt sqrtf cos cosf fabs fabsf round roundf floor floorf
-.PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs fuzz fuzz-ctrl-smoke bench-ctrl
+.PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs check-ctrl-params fuzz fuzz-ctrl-smoke bench-ctrl
 check-ctrl-symbols: $(BUILD)/ctrl/d/ctrl_step.o $(BUILD)/ctrl/f/ctrl_step.o
 	@set -e; bad=0; for o in $^; do \
 	  syms=$$(nm -u --format=just-symbols $$o | sort -u); \
 	  for s in $$syms; do case " $(CTRL_ALLOWED) " in *" $$s "*) continue;; esac; \
 	    case $$s in sc_proto_*|sc_e2e_*|sc_kin_*|sc_arm_*|sc_force_*|sc_general_*|sc_motion_*|sc_two_point_*|\
-	      sc_three_point_*|sc_contact_*|sc_twist_*|sc_wrench_*|sc_qr_*) ;; \
+	      sc_three_point_*|sc_contact_*|sc_twist_*|sc_wrench_*|sc_qr_*|sc_ctrl_params_*) ;; \
 	      *) echo "check-ctrl-symbols: $$o uses '$$s'" >&2; bad=1;; esac; done; \
 	  echo "check-ctrl-symbols: $$o: $$(echo $$syms)"; done; exit $$bad
 
 # every shipped configuration loads (with its tool file) and initialises a controller
 check-ctrl-configs: $(BUILD)/tests/ctrl/test_config
 	@set -e; for c in config/*.conf; do $(BUILD)/tests/ctrl/test_config --check $$c; done
+
+# the parameter table (include/seamctl/ctrl_params.def) and what follows from
+# it: the fields in controller.h, the key table of docs/controller.md and
+# config/vgroove.conf (python3 scripts/gen_params.py rewrites them)
+check-ctrl-params:
+	$(PYTHON) scripts/gen_params.py --check
 
 # ---- fuzzing (clang + libFuzzer) --------------------------------------------
 # Everything the target needs is compiled from source with clang, so the
@@ -171,7 +179,7 @@ $(CTRL_BENCH): tests/ctrl/bench_ctrl.c $(CTRL_TEST_COMMON) $(CTRL_TEST_HDR) $(CT
 bench-ctrl: $(CTRL_BENCH)
 	$(CTRL_BENCH) $(BUILD)/bench/ctrl.json
 
-test-ctrl: $(BUILD)/.setup-system $(CTRL_TESTS) check-ctrl-symbols check-ctrl-configs $(CTRL_LIB_F)
+test-ctrl: $(BUILD)/.setup-system $(CTRL_TESTS) check-ctrl-symbols check-ctrl-configs check-ctrl-params $(CTRL_LIB_F)
 	@set -e; for t in $(CTRL_TESTS); do echo "== $$t"; $$t; done
 	$(MAKE) fuzz-ctrl-smoke
 

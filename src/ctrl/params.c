@@ -1,129 +1,107 @@
 /*
- * The controller's parameters: defaults and range checks (see
- * docs/controller.md, "Configuration keys").
+ * The controller's parameters: the defaults and the checks of
+ * include/seamctl/ctrl_params.def (one row per key), plus the checks of one
+ * key against another, which the table cannot express. Portable like the
+ * step: no OS, no heap, <string.h> (memcpy) only. The table's units and doc
+ * strings are not expanded here, so they do not reach the firmware image.
+ * Every name here is param_* / PARAM_* (the step may be built as one unit).
  */
+#include <stddef.h>
 #include <string.h>
 #include "ctrl_internal.h"
+#include "ctrl_math.h"
 
+/* The defaults, as one constant (padding and the POINT rows zero, the key not given). */
+static const sc_ctrl_params param_defaults = {
+#define SC_PARAM_U32(name, unit, def, min, max, doc) .name = (uint32_t)(def),
+#define SC_PARAM_REAL(name, unit, def, min, max, doc) .name = (sc_real)(def),
+#define SC_PARAM_SIGN(name, def, doc) .name = (def),
+#define SC_PARAM_BOOL(name, def, doc) .name = (def),
+#include "seamctl/ctrl_params.def"
+};
 
 void sc_ctrl_params_default(sc_ctrl_params *p)
 {
-    if (p == NULL) {
-        return;
+    if (p != NULL) {
+        memcpy(p, &param_defaults, sizeof *p);
     }
-    memset(p, 0, sizeof *p);
-    p->period_us = 1000u;
-    p->late_us = 500u;
-    p->metric_length_m = (sc_real)0.1;
-    p->gravity_mps2 = (sc_real)9.81;
-    p->ft_sign = 1;
-    p->force_gain_mps_per_n = (sc_real)0.0002;
-    p->force_speed_max_mps = (sc_real)0.02;
-    p->force_setpoint_n = (sc_real)5;
-    p->contact_on_n = (sc_real)2;
-    p->contact_off_n = (sc_real)0.5;
-    p->contact_lost_cycles = 20u;
-    p->contact_on_cycles = 5u;
-    p->reapproach_travel_m = (sc_real)0.01;
-    p->normal_gain_vel_per_s = (sc_real)5;
-    p->normal_gain_force_per_s = (sc_real)2;
-    p->normal_gain_multi_per_s = (sc_real)0;
-    p->normal_speed_min_mps = (sc_real)0.002;
-    p->normal_force_rate_max_nps = (sc_real)50;
-    p->contact_stiffness_n_m = (sc_real)2e4;
-    p->force_filter_hz = (sc_real)10;
-    p->normal_speed_ratio_max = (sc_real)0.2;
-    p->normal_deviation_max_rad = (sc_real)0.5;
-    p->friction_coefficient = (sc_real)0.15;
-    p->friction_damping_n_s_m = (sc_real)1e4;
-    p->distance_gain_per_s = (sc_real)2;
-    p->distance_rate_max_mps = (sc_real)0.02;
-    p->dls_damping = (sc_real)0.01;
-    p->speed_max_mps = (sc_real)0.1;
-    p->rate_max_radps = (sc_real)0.5;
-    p->joint_speed_max_radps = (sc_real)1.0;
-    p->joint_margin_rad = (sc_real)0.05;
-    p->joint_accel_max_radps2 = (sc_real)2;
-    p->force_max_n = (sc_real)50;
-    p->travel_max_m = (sc_real)0.2;
-    p->speed_fault_factor = (sc_real)1.5;
-    p->stale_cycles = 5u;
-    p->crc_errors_max = 0u;
-    p->counter_errors_max = 0u;
-    p->task_counter_strict = 0;
-    p->lockstep = 1;
-    p->tare_cycles = 200u;
-    p->tare_speed_max_radps = (sc_real)0.01;
-    p->retract_distance_m = (sc_real)0.02;
-    p->retract_speed_mps = (sc_real)0.01;
-    p->tracking_error_max_radps = (sc_real)0.3;
-    p->tracking_cycles = 100u;
 }
 
+/* The per-key ranges, one row per key in the table's order: data rather
+ * than code, which is what keeps the check small in flash. */
+enum { PARAM_U32, PARAM_REAL, PARAM_SIGN, PARAM_BOOL, PARAM_POINT };
+
+typedef union {
+    uint32_t u;
+    sc_real r;
+} param_bound;
+
+typedef struct {
+    const char *name;       /* the key */
+    uint16_t offset, flag;  /* of the field in sc_ctrl_params; flag: PARAM_POINT's int */
+    uint8_t kind;           /* PARAM_* */
+    param_bound min, max;   /* PARAM_U32: .u; PARAM_REAL: .r; PARAM_POINT: max.r bounds the norm */
+} param_row;
+
+#define PARAM_OFF(name) ((uint16_t)offsetof(sc_ctrl_params, name))
+static const param_row param_rows[] = {
+#define SC_PARAM_U32(name, unit, def, min, max, doc) \
+    {#name, PARAM_OFF(name), 0u, PARAM_U32, {.u = (uint32_t)(min)}, {.u = (uint32_t)(max)}},
+#define SC_PARAM_REAL(name, unit, def, min, max, doc) \
+    {#name, PARAM_OFF(name), 0u, PARAM_REAL, {.r = (sc_real)(min)}, {.r = (sc_real)(max)}},
+#define SC_PARAM_SIGN(name, def, doc) {#name, PARAM_OFF(name), 0u, PARAM_SIGN, {.u = 0u}, {.u = 0u}},
+#define SC_PARAM_BOOL(name, def, doc) {#name, PARAM_OFF(name), 0u, PARAM_BOOL, {.u = 0u}, {.u = 0u}},
+#define SC_PARAM_POINT(name, flag, key, unit, norm_max, doc) \
+    {#key, PARAM_OFF(name), PARAM_OFF(flag), PARAM_POINT, {.u = 0u}, {.r = (sc_real)(norm_max)}},
+#include "seamctl/ctrl_params.def"
+};
+#undef PARAM_OFF
+
+/* the row's own range */
+static int param_row_ok(const sc_ctrl_params *p, const param_row *r)
+{
+    const char *at = (const char *)p + r->offset;
+    switch (r->kind) {
+    case PARAM_U32: {
+        const uint32_t v = *(const uint32_t *)(const void *)at;
+        return v >= r->min.u && v <= r->max.u;
+    }
+    case PARAM_REAL:
+        return cm_in_range(*(const sc_real *)(const void *)at, r->min.r, r->max.r);
+    case PARAM_SIGN:
+        return *(const int *)(const void *)at == 1 || *(const int *)(const void *)at == -1;
+    case PARAM_BOOL:
+        return *(const int *)(const void *)at == 0 || *(const int *)(const void *)at == 1;
+    default: {
+        const sc_real *v = (const sc_real *)(const void *)at;
+        const int given = *(const int *)(const void *)((const char *)p + r->flag);
+        return (given == 0 || given == 1) && cm_finite(v, 3u) && sc_v3_norm(v) <= r->max.r;
+    }
+    }
+}
 
 sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
 {
     sc_real t;
+    unsigned i;
     if (field != NULL) {
         *field = NULL;
     }
     if (p == NULL) {
         return SC_ERR_NULL_ARG;
     }
-    CTRL_REQUIRE(p->period_us >= 100u && p->period_us <= 100000u, "period_us");
+    for (i = 0; i < sizeof param_rows / sizeof param_rows[0]; ++i) {
+        CTRL_REQUIRE(param_row_ok(p, &param_rows[i]), param_rows[i].name);
+    }
+
+    /* one key against another (docs/controller.md, section 6) */
     t = (sc_real)p->period_us * (sc_real)1e-6;
-    CTRL_REQUIRE(p->late_us >= 1u && p->late_us <= 1000000u, "late_us");
-    CTRL_REQUIRE(p->tool_point_override == 0 || p->tool_point_override == 1, "tool_point_m");
-    CTRL_REQUIRE(cm_finite(p->tool_point_flange, 3u) && sc_v3_norm(p->tool_point_flange) <= (sc_real)2, "tool_point_m");
-    CTRL_REQUIRE(cm_in_range(p->metric_length_m, (sc_real)0.001, (sc_real)10), "metric_length_m");
-    CTRL_REQUIRE(cm_in_range(p->gravity_mps2, CM_ZERO, (sc_real)20), "gravity_mps2");
-    CTRL_REQUIRE(p->ft_sign == 1 || p->ft_sign == -1, "ft_sign");
-    CTRL_REQUIRE(cm_in_range(p->force_gain_mps_per_n, CM_ZERO, (sc_real)0.1), "force_gain_mps_per_n");
-    CTRL_REQUIRE(cm_in_range(p->force_speed_max_mps, (sc_real)1e-6, CM_ONE), "force_speed_max_mps");
-    CTRL_REQUIRE(cm_in_range(p->force_setpoint_n, CM_ZERO, (sc_real)327.67), "force_setpoint_n");
-    CTRL_REQUIRE(cm_in_range(p->force_filter_hz, CM_ZERO, (sc_real)1e4), "force_filter_hz");
-    CTRL_REQUIRE(cm_in_range(p->contact_on_n, (sc_real)0.01, (sc_real)300), "contact_on_n");
-    CTRL_REQUIRE(cm_in_range(p->contact_off_n, CM_ZERO, (sc_real)300) && p->contact_off_n < p->contact_on_n,
-            "contact_off_n");
-    CTRL_REQUIRE(p->contact_lost_cycles >= 1u && p->contact_lost_cycles <= 100000u, "contact_lost_cycles");
-    CTRL_REQUIRE(p->contact_on_cycles >= 1u && p->contact_on_cycles <= 100000u, "contact_on_cycles");
-    CTRL_REQUIRE(cm_in_range(p->reapproach_travel_m, (sc_real)1e-4, CM_ONE), "reapproach_travel_m");
-    CTRL_REQUIRE(cm_in_range(p->normal_gain_vel_per_s, CM_ZERO, (sc_real)1e4) && p->normal_gain_vel_per_s * t <= CM_ONE,
-            "normal_gain_vel_per_s");
-    CTRL_REQUIRE(cm_in_range(p->normal_gain_force_per_s, CM_ZERO, (sc_real)1e4) && p->normal_gain_force_per_s * t <= CM_ONE,
-            "normal_gain_force_per_s");
-    CTRL_REQUIRE(cm_in_range(p->normal_gain_multi_per_s, CM_ZERO, (sc_real)1e4) && p->normal_gain_multi_per_s * t <= CM_ONE,
-            "normal_gain_multi_per_s");
-    CTRL_REQUIRE(cm_in_range(p->normal_speed_min_mps, CM_ZERO, CM_ONE), "normal_speed_min_mps");
-    CTRL_REQUIRE(cm_in_range(p->normal_force_rate_max_nps, CM_ZERO, (sc_real)1e5), "normal_force_rate_max_nps");
-    CTRL_REQUIRE(cm_in_range(p->normal_speed_ratio_max, CM_ZERO, CM_ONE), "normal_speed_ratio_max");
-    CTRL_REQUIRE(cm_in_range(p->contact_stiffness_n_m, CM_ZERO, (sc_real)1e9), "contact_stiffness_n_m");
-    CTRL_REQUIRE(cm_in_range(p->normal_deviation_max_rad, (sc_real)0.001, SC_PI), "normal_deviation_max_rad");
-    CTRL_REQUIRE(cm_in_range(p->friction_coefficient, CM_ZERO, (sc_real)2), "friction_coefficient");
-    CTRL_REQUIRE(cm_in_range(p->friction_damping_n_s_m, CM_ONE, (sc_real)1e9), "friction_damping_n_s_m");
-    CTRL_REQUIRE(cm_in_range(p->distance_gain_per_s, CM_ZERO, (sc_real)1e4) && p->distance_gain_per_s * t <= CM_ONE,
-            "distance_gain_per_s");
-    CTRL_REQUIRE(cm_in_range(p->distance_rate_max_mps, (sc_real)1e-6, CM_ONE), "distance_rate_max_mps");
-    CTRL_REQUIRE(cm_in_range(p->dls_damping, CM_ZERO, CM_ONE), "dls_damping");
-    CTRL_REQUIRE(cm_in_range(p->speed_max_mps, (sc_real)1e-4, (sc_real)2), "speed_max_mps");
-    CTRL_REQUIRE(cm_in_range(p->rate_max_radps, (sc_real)1e-4, (sc_real)5), "rate_max_radps");
-    CTRL_REQUIRE(cm_in_range(p->joint_speed_max_radps, (sc_real)1e-4, (sc_real)SC_PROTO_JOINT_CMD_QD_SAFE_MAX), "joint_speed_max_radps");
-    CTRL_REQUIRE(cm_in_range(p->joint_margin_rad, CM_ZERO, CM_ONE), "joint_margin_rad");
-    CTRL_REQUIRE(cm_in_range(p->joint_accel_max_radps2, (sc_real)0.01, (sc_real)1000), "joint_accel_max_radps2");
-    CTRL_REQUIRE(cm_in_range(p->force_max_n, (sc_real)0.1, (sc_real)655.35), "force_max_n");
+    CTRL_REQUIRE(p->contact_off_n < p->contact_on_n, "contact_off_n");
+    CTRL_REQUIRE(p->normal_gain_vel_per_s * t <= CM_ONE, "normal_gain_vel_per_s");
+    CTRL_REQUIRE(p->normal_gain_force_per_s * t <= CM_ONE, "normal_gain_force_per_s");
+    CTRL_REQUIRE(p->normal_gain_multi_per_s * t <= CM_ONE, "normal_gain_multi_per_s");
+    CTRL_REQUIRE(p->distance_gain_per_s * t <= CM_ONE, "distance_gain_per_s");
     CTRL_REQUIRE(p->force_setpoint_n <= p->force_max_n, "force_setpoint_n");
-    CTRL_REQUIRE(cm_in_range(p->travel_max_m, (sc_real)1e-4, (sc_real)6.5535), "travel_max_m");
-    CTRL_REQUIRE(cm_in_range(p->speed_fault_factor, CM_ONE, (sc_real)10), "speed_fault_factor");
-    CTRL_REQUIRE(p->stale_cycles <= 1000u, "stale_cycles");
-    CTRL_REQUIRE(p->crc_errors_max <= 65535u, "crc_errors_max");
-    CTRL_REQUIRE(p->counter_errors_max <= 65535u, "counter_errors_max");
-    CTRL_REQUIRE(p->task_counter_strict == 0 || p->task_counter_strict == 1, "task_counter_strict");
-    CTRL_REQUIRE(p->lockstep == 0 || p->lockstep == 1, "lockstep");
-    CTRL_REQUIRE(p->tare_cycles >= 1u && p->tare_cycles <= 100000u, "tare_cycles");
-    CTRL_REQUIRE(cm_in_range(p->tare_speed_max_radps, (sc_real)1e-5, CM_ONE), "tare_speed_max_radps");
-    CTRL_REQUIRE(cm_in_range(p->retract_distance_m, CM_ZERO, CM_ONE), "retract_distance_m");
-    CTRL_REQUIRE(cm_in_range(p->retract_speed_mps, (sc_real)1e-5, p->speed_max_mps), "retract_speed_mps");
-    CTRL_REQUIRE(cm_in_range(p->tracking_error_max_radps, (sc_real)1e-4, (sc_real)10), "tracking_error_max_radps");
-    CTRL_REQUIRE(p->tracking_cycles <= 100000u, "tracking_cycles");
+    CTRL_REQUIRE(p->retract_speed_mps <= p->speed_max_mps, "retract_speed_mps");
     return SC_OK;
 }

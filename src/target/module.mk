@@ -51,7 +51,7 @@ TGT_SRC   := $(CORE_SRC) $(TGT_CTRL_SRC) $(TGT_OWN_SRC)
 TGT_OBJ   := $(addprefix $(TGT_DIR)/obj/,$(notdir $(TGT_SRC:.c=.o))) $(TGT_DIR)/obj/seamctl_dbc.o
 TGT_ELF   := $(TGT_DIR)/seamctl.elf
 TGT_FIELDS := $(TGT_DIR)/gen/replay_fields.h
-TGT_HDR   := $(CORE_HDR) $(TGT_OWN_HDR) $(wildcard src/ctrl/*.h) src/core/internal.h $(PROTO_GEN)/seamctl_dbc.h \
+TGT_HDR   := $(CORE_HDR) $(TGT_OWN_HDR) include/seamctl/ctrl_params.def $(wildcard src/ctrl/*.h) src/core/internal.h $(PROTO_GEN)/seamctl_dbc.h \
              $(PROTO_GEN)/seamctl_scale.h src/protocol/scale.h $(TGT_FIELDS)
 
 # the replay's config tables, generated from the struct definitions
