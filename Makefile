@@ -1,5 +1,25 @@
-# seamctl top-level build. `make help` lists the targets.
-# The README explains the layout; every target below is reachable from it.
+# seamctl top-level build. `make help` lists every target.
+#
+# One Makefile and one fragment per component (src/*/module.mk, sim/module.mk,
+# bench/module.mk), included below in dependency order: a fragment may use the
+# variables of every fragment included before it (CTRL_LIB, PROTO_TEST_OBJ_d,
+# UTIL_TEST_OBJ, SIM_TEST_OBJ, ...) and never names another component's object
+# paths. Every object is compiled with -MMD -MP: it depends on the headers it
+# really includes (the .d files next to the objects, included at the end).
+#
+# The core (src/core) is compiled five ways, each for a product or a check
+# that needs exactly those flags:
+#   build/obj/pic     -O2 -fPIC, double: libseamctl.a and libseamctl.so (one
+#                     set of objects; -fno-semantic-interposition keeps the
+#                     inlining of the non-PIC build)
+#   build/obj/f       -O2, float (-DSC_REAL_FLOAT): libseamctl_f.a, the
+#                     firmware's arithmetic on the host
+#   build/test-d/core, build/test-f/core
+#                     -O1 -g, ASan + UBSan, double and float: every C test
+#   build/target/obj  arm-none-eabi-gcc, Cortex-M4F (src/target/module.mk)
+# and once more from source by clang for the fuzzer (libFuzzer needs its own
+# instrumentation; src/ctrl/module.mk). The other components follow the same
+# scheme (release, sanitized test; float where the firmware uses them).
 
 CC      ?= gcc
 PYTHON  ?= python3
@@ -13,6 +33,16 @@ WARN    := -Wall -Wextra -Werror -Wconversion -Wsign-conversion -Wdouble-promoti
 INC     := -Iinclude
 OPT     := -O2
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+DEPFLAGS := -MMD -MP
+# the sanitized build of every test object and program
+TEST_CFLAGS := $(CSTD) $(WARN) -O1 -g $(SAN) $(INC)
+# the four builds of a component: release and sanitized test, double and float
+VARIANT_CFLAGS_rel-d  := $(CSTD) $(WARN) $(OPT) $(INC)
+VARIANT_CFLAGS_rel-f  := $(CSTD) $(WARN) $(OPT) $(INC) -DSC_REAL_FLOAT
+VARIANT_CFLAGS_test-d := $(TEST_CFLAGS)
+VARIANT_CFLAGS_test-f := $(TEST_CFLAGS) -DSC_REAL_FLOAT
+# test programs: their own functions need no prototypes
+TEST_PROG_CFLAGS := $(TEST_CFLAGS) -Wno-missing-prototypes
 # `make V=1` prints every command; by default one short line per file.
 ifeq ($(V),1)
 Q :=
@@ -20,65 +50,100 @@ else
 Q := @
 endif
 
+# $(call compile_rule,OBJ_DIR,SRC_DIR,FLAGS): OBJ_DIR/NAME.o from SRC_DIR/NAME.c
+define compile_rule
+$(1)/%.o: $(2)/%.c
+	@mkdir -p $$(@D)
+	@echo "  CC      $$@"
+	$$(Q)$$(CC) $(3) $$(DEPFLAGS) -c $$< -o $$@
+endef
+
+# $(call run_all,NAME,COMMANDS,PREFIX): runs PREFIX COMMAND for every command,
+# even after a failure, then names every one that failed and fails.
+define run_all
+fail=; n=0; for t in $(2); do n=$$((n + 1)); echo "== $$t"; $(3) $$t || fail="$$fail $$t"; done; \
+  if [ -n "$$fail" ]; then echo "$(1): FAILED:$$fail" >&2; exit 1; fi; \
+  echo "$(1): all $$n passed"
+endef
+
+# $(call archive,LIB,OBJS)
+define archive
+$(1): $(2)
+	@mkdir -p $$(@D)
+	rm -f $$@ && ar rcs $$@ $$^
+endef
+
 CORE_SRC := $(sort $(wildcard src/core/*.c))
-CORE_HDR := $(sort $(wildcard include/seamctl/*.h))
 UNIT_SRC := $(sort $(wildcard tests/unit/test_*.c))
 UNIT_COMMON := $(filter-out $(UNIT_SRC),$(wildcard tests/unit/*.c))
-UNIT_HDR := $(wildcard tests/unit/*.h)
+
+## all                   (plain `make`) the libraries, programs and the Python tools (.venv)
+## help                  this list
+## setup                 install missing system packages and the .venv only
+## test                  every suite below, then one line naming each one that failed
+## test-c                C unit tests of the core, double and float, ASan + UBSan
+## check-core-symbols    the core links to nothing but math.h and memset/memcpy
+## test-py               pytest + hypothesis through the Python binding, CLI tests
+## check-help            `make help` names every phony target (scripts/check-help.sh)
+## bench                 benchmarks -> build/bench/results.json (docs/performance.md)
+## demo                  the closed-loop demo on vcan0 (docs/demo.md)
+## test-integration      acceptance scenarios on vcan0, about 5 minutes
+## vbus-check            which bus path tools/vbus takes
+## vbus-image            build the microVM image of tools/vbus
+## test-vbus             the tests of tools/vbus
+## vbus-bench            boot time of the microVM
+## test-tools            the Python tools over python-can's virtual bus
+## test-tools-vcan       the same over vcan0, with the simulator and the controller
+## python                the .venv and libseamctl.so for the binding
+## compile_commands.json for clangd / clang-tidy
+## clean                 remove build/
+## distclean             remove build/, .venv and compile_commands.json
+.PHONY: all help setup test test-c test-py check-core-symbols check-help bench demo clean distclean \
+        compile_commands.json python
 
 # ---- core libraries ---------------------------------------------------------
-# libseamctl.a / .so: double precision; libseamctl_f.a: float (firmware scalar).
-LIB_D_OBJ := $(patsubst src/core/%.c,$(BUILD)/obj/d/%.o,$(CORE_SRC))
-LIB_F_OBJ := $(patsubst src/core/%.c,$(BUILD)/obj/f/%.o,$(CORE_SRC))
-LIB_S_OBJ := $(patsubst src/core/%.c,$(BUILD)/obj/pic/%.o,$(CORE_SRC))
+CORE_OBJ   := $(patsubst src/core/%.c,$(BUILD)/obj/pic/%.o,$(CORE_SRC))
+CORE_OBJ_F := $(patsubst src/core/%.c,$(BUILD)/obj/f/%.o,$(CORE_SRC))
+CORE_LIB   := $(BUILD)/lib/libseamctl.a
+CORE_LIB_F := $(BUILD)/lib/libseamctl_f.a
+CORE_SO    := $(BUILD)/lib/libseamctl.so
+# the sanitized objects of the tests, per precision (d, f)
+CORE_TEST_OBJ_d := $(patsubst src/core/%.c,$(BUILD)/test-d/core/%.o,$(CORE_SRC))
+CORE_TEST_OBJ_f := $(patsubst src/core/%.c,$(BUILD)/test-f/core/%.o,$(CORE_SRC))
 
-.PHONY: all help setup test test-c test-py check-core-symbols bench demo clean distclean compile_commands.json
+$(eval $(call compile_rule,$(BUILD)/obj/pic,src/core,$(CSTD) $(WARN) $(OPT) $(INC) -fPIC -fno-semantic-interposition))
+$(eval $(call compile_rule,$(BUILD)/obj/f,src/core,$(VARIANT_CFLAGS_rel-f)))
+$(eval $(call compile_rule,$(BUILD)/test-d/core,src/core,$(VARIANT_CFLAGS_test-d)))
+$(eval $(call compile_rule,$(BUILD)/test-f/core,src/core,$(VARIANT_CFLAGS_test-f)))
+$(eval $(call archive,$(CORE_LIB),$(CORE_OBJ)))
+$(eval $(call archive,$(CORE_LIB_F),$(CORE_OBJ_F)))
+$(CORE_SO): $(CORE_OBJ)
+	@mkdir -p $(@D)
+	$(CC) -shared -o $@ $^ -lm
 
-# Components outside the core add themselves through a fragment of their own
-# (src/*/module.mk, sim/module.mk), appending to these lists:
+# Components add themselves to these lists:
 #   ALL_TARGETS    files built by `make`
 #   TEST_TARGETS   phony targets that `make test` runs after the core's tests
 #   BENCH_TARGETS  phony targets that `make bench` runs after the core's
 ALL_TARGETS :=
 TEST_TARGETS :=
 BENCH_TARGETS :=
-include $(sort $(wildcard src/*/module.mk)) $(wildcard sim/module.mk bench/module.mk)
+# in dependency order (see the top of this file)
+MODULES := src/util/module.mk src/port/module.mk src/protocol/module.mk sim/module.mk src/ctrl/module.mk \
+           src/app/module.mk src/target/module.mk bench/module.mk
+include $(MODULES)
 
-all: $(BUILD)/lib/libseamctl.a $(BUILD)/lib/libseamctl_f.a $(BUILD)/lib/libseamctl.so python $(ALL_TARGETS)
+all: $(CORE_LIB) $(CORE_LIB_F) $(CORE_SO) python $(ALL_TARGETS)
 
 help:
-	@echo "make            build the core libraries and install the Python tools into $(VENV)"
-	@echo "make test       set up, then run every test (C unit tests at both precisions"
-	@echo "                under sanitizers, core symbol check, pytest + hypothesis)"
-	@echo "make bench      benchmarks -> $(BUILD)/bench/results.json"
-	@echo "make demo       the main job (the closed loop; see README)"
-	@echo "make setup      install system packages and the .venv only"
-	@echo "make clean      remove $(BUILD)/"
+	@sed -n 's/^## //p' $(firstword $(MAKEFILE_LIST)) $(MODULES)
 
-$(BUILD)/obj/d/%.o: src/core/%.c $(CORE_HDR)
-	@mkdir -p $(@D)
-	@echo "  CC      $@"
-	$(Q)$(CC) $(CSTD) $(WARN) $(OPT) $(INC) -c $< -o $@
-$(BUILD)/obj/f/%.o: src/core/%.c $(CORE_HDR)
-	@mkdir -p $(@D)
-	@echo "  CC      $@"
-	$(Q)$(CC) $(CSTD) $(WARN) $(OPT) $(INC) -DSC_REAL_FLOAT -c $< -o $@
-$(BUILD)/obj/pic/%.o: src/core/%.c $(CORE_HDR)
-	@mkdir -p $(@D)
-	@echo "  CC      $@"
-	$(Q)$(CC) $(CSTD) $(WARN) $(OPT) $(INC) -fPIC -c $< -o $@
-
-$(BUILD)/lib/libseamctl.a: $(LIB_D_OBJ)
-	@mkdir -p $(@D)
-	rm -f $@ && ar rcs $@ $^
-$(BUILD)/lib/libseamctl_f.a: $(LIB_F_OBJ)
-	@mkdir -p $(@D)
-	rm -f $@ && ar rcs $@ $^
-$(BUILD)/lib/libseamctl.so: $(LIB_S_OBJ)
-	@mkdir -p $(@D)
-	$(CC) -shared -o $@ $^ -lm
+check-help:
+	bash scripts/check-help.sh $(MAKE)
 
 # ---- set-up: system packages and the Python virtual environment -------------
+# scripts/setup-system.sh holds every package list; `make setup` installs all
+# groups, the firmware and the peers benchmark ask for theirs alone.
 $(BUILD)/.setup-system: scripts/setup-system.sh
 	@mkdir -p $(@D)
 	bash scripts/setup-system.sh
@@ -92,49 +157,47 @@ $(VENV)/.installed: tools/pyproject.toml $(BUILD)/.setup-system
 
 setup: $(BUILD)/.setup-system $(VENV)/.installed
 
-.PHONY: python
-python: $(VENV)/.installed $(BUILD)/lib/libseamctl.so
+python: $(VENV)/.installed $(CORE_SO)
 
 # ---- tests -----------------------------------------------------------------
 # Each precision gets its own sanitized build of the core and of every test.
+$(eval $(call compile_rule,$(BUILD)/tests/unit/obj-d,tests/unit,$(TEST_PROG_CFLAGS) -Itests/unit))
+$(eval $(call compile_rule,$(BUILD)/tests/unit/obj-f,tests/unit,$(TEST_PROG_CFLAGS) -Itests/unit -DSC_REAL_FLOAT))
 define unit_rules
-$(BUILD)/test-$(1)/core/%.o: src/core/%.c $(CORE_HDR)
-	@mkdir -p $$(@D)
-	@echo "  CC      $$@"
-	$(Q)$(CC) $(CSTD) $(WARN) -O1 -g $(SAN) $(INC) $(2) -c $$< -o $$@
-$(BUILD)/test-$(1)/%: tests/unit/%.c $(UNIT_COMMON) $(UNIT_HDR) $(patsubst src/core/%.c,$(BUILD)/test-$(1)/core/%.o,$(CORE_SRC))
+$(BUILD)/test-$(1)/%: $(BUILD)/tests/unit/obj-$(1)/%.o $(patsubst tests/unit/%.c,$(BUILD)/tests/unit/obj-$(1)/%.o,$(UNIT_COMMON)) \
+                      $(CORE_TEST_OBJ_$(1))
 	@mkdir -p $$(@D)
 	@echo "  LD      $$@"
-	$(Q)$(CC) $(CSTD) $(WARN) -Wno-missing-prototypes -O1 -g $(SAN) $(INC) -Itests/unit $(2) \
-	  $$< $(UNIT_COMMON) $(patsubst src/core/%.c,$(BUILD)/test-$(1)/core/%.o,$(CORE_SRC)) -lcmocka -lm -o $$@
+	$(Q)$(CC) $(SAN) $$^ -lcmocka -lm -o $$@
 endef
-$(eval $(call unit_rules,d,))
-$(eval $(call unit_rules,f,-DSC_REAL_FLOAT))
+$(eval $(call unit_rules,d))
+$(eval $(call unit_rules,f))
 
 UNIT_D := $(patsubst tests/unit/%.c,$(BUILD)/test-d/%,$(UNIT_SRC))
 UNIT_F := $(patsubst tests/unit/%.c,$(BUILD)/test-f/%,$(UNIT_SRC))
 
-# Runs every binary, then fails if any failed (so one failure hides no other).
 test-c: $(BUILD)/.setup-system $(UNIT_D) $(UNIT_F)
-	@fail=0; for t in $(UNIT_D) $(UNIT_F); do echo "== $$t"; $$t || fail=1; done; exit $$fail
+	@$(call run_all,test-c,$(UNIT_D) $(UNIT_F))
 
-# keep the sanitized core objects between runs
+# keep the sanitized objects between runs
 .SECONDARY:
 
-check-core-symbols: $(BUILD)/lib/libseamctl.a $(BUILD)/lib/libseamctl_f.a
-	bash scripts/check-core-symbols.sh $^
+# $(call check_symbols,NAME,ALLOWED,FILES): scripts/check-symbols.sh
+check_symbols = bash scripts/check-symbols.sh $(1) '$(2)' $(3)
+check-core-symbols: $(CORE_LIB) $(CORE_LIB_F)
+	$(call check_symbols,check-core-symbols,sqrtf? fabsf? atan2f? sinf? cosf? sincosf? memset memcpy,$^)
 
 test-py: python
 	$(VENV)/bin/python -m pytest -q tests/py
 
+# Every suite runs, even after a failure; the last line names the failed ones.
+# (`make -n test` lists every suite's commands.)
+TEST_SUITES = test-c check-core-symbols test-py check-help $(TEST_TARGETS)
 test: setup
-	$(MAKE) test-c
-	$(MAKE) check-core-symbols
-	$(MAKE) test-py
-	@set -e; for t in $(TEST_TARGETS); do $(MAKE) $$t; done
+	@$(call run_all,make test,$(TEST_SUITES),$(MAKE) --no-print-directory)
 
 # ---- benchmarks ------------------------------------------------------------
-bench: setup $(BUILD)/lib/libseamctl.a
+bench: setup $(CORE_LIB)
 	bash bench/run.sh
 	@set -e; for t in $(BENCH_TARGETS); do $(MAKE) $$t; done
 
@@ -181,3 +244,6 @@ clean:
 
 distclean: clean
 	rm -rf $(VENV) compile_commands.json
+
+# the header dependencies written by -MMD (none before the first build)
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -47,26 +47,12 @@
 #include <string.h>
 #include <time.h>
 
-#ifdef BENCH_NO_CALLGRIND
-/* valgrind's headers are missing: `count` then only runs the calls */
-#define CALLGRIND_ZERO_STATS ((void)0)
-#define CALLGRIND_DUMP_STATS_AT(label) ((void)(label))
-#else
-#include <valgrind/callgrind.h>
-#endif
+#include "bench_util.h"
 
 #include "seamctl/seamctl.h"
 
 /* ---- configuration ------------------------------------------------------- */
 
-#ifndef BENCH_PAD
-#define BENCH_PAD 0
-#endif
-#if BENCH_PAD > 0
-#define BENCH_STR2(x) #x
-#define BENCH_STR(x) BENCH_STR2(x)
-__asm__(".text\n\t.skip " BENCH_STR(BENCH_PAD) ", 0x90\n\t.previous");
-#endif
 
 /** Distinct contact situations per model (a power of two). */
 #define N_INPUTS 512u
@@ -751,34 +737,6 @@ static unsigned bench_same_span_count(void)
     return n;
 }
 
-static double bench_now_ns(void)
-{
-    struct timespec t;
-    (void)clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* Median cost of one clock_gettime() call (ns), for the record. */
-static double bench_clock_overhead_ns(void)
-{
-    double d[1001];
-    unsigned i;
-    for (i = 0; i < 1001u; ++i) {
-        struct timespec a, b;
-        (void)clock_gettime(CLOCK_MONOTONIC, &a);
-        (void)clock_gettime(CLOCK_MONOTONIC, &b);
-        d[i] = (double)(b.tv_sec - a.tv_sec) * 1e9 + (double)(b.tv_nsec - a.tv_nsec);
-    }
-    qsort(d, 1001u, sizeof d[0], cmp_double);
-    return d[500];
-}
-
 static unsigned parse_count(const char *s, const char *what)
 {
     char *end = 0;
@@ -812,12 +770,12 @@ static unsigned bench_batch_calls(const bench_routine *rt)
     double best = 1e300, calls;
     unsigned p;
     for (p = 0; p < 3u; ++p) {
-        const double t0 = bench_now_ns();
+        const uint64_t t0 = bench_now_ns();
         const double acc = rt->batch(0u, N_INPUTS);
-        const double t1 = bench_now_ns();
+        const uint64_t t1 = bench_now_ns();
         g_sink = g_sink + acc;
-        if (t1 - t0 < best) {
-            best = t1 - t0;
+        if ((double)(t1 - t0) < best) {
+            best = (double)(t1 - t0);
         }
     }
     calls = BATCH_TARGET_NS / (best / (double)N_INPUTS);
@@ -853,12 +811,13 @@ static int bench_time(unsigned rounds, unsigned batches, const char *path)
             g_sink = g_sink + rt->batch(0u, N_INPUTS) + rt->batch(0u, N_INPUTS); /* warm-up */
             for (b = 0; b < batches; ++b) {
                 const unsigned start = ((r * batches + b) * 131u) & INPUT_MASK;
-                double t0, t1, acc;
+                uint64_t t0, t1;
+                double acc;
                 t0 = bench_now_ns();
                 acc = rt->batch(start, calls[k]);
                 t1 = bench_now_ns();
                 g_sink = g_sink + acc;
-                ns[b] = (t1 - t0) / (double)calls[k];
+                ns[b] = (double)(t1 - t0) / (double)calls[k];
             }
             for (b = 0; b < batches; ++b) {
                 fprintf(f, "%s\t%u\t%u\t%.3f\n", rt->name, r, calls[k], ns[b]);

@@ -33,8 +33,7 @@
  * n the number of frames the step returned;
  * one warm-up dump per task first ("... -1 warm"), as bench_core does.
  *
- * -DBENCH_PAD=N appends N bytes of padding to this file's code, which moves
- * the libraries' code (linked after it), as in bench_core.c.
+ * -DBENCH_PAD=N: the code-layout padding of bench_util.h.
  */
 #define _POSIX_C_SOURCE 199309L
 
@@ -44,25 +43,10 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_util.h"
 #include "recording.h"
 #include "seamctl/controller.h"
 #include "seamctl/kvconf.h"
-
-#ifdef BENCH_NO_CALLGRIND
-#define CALLGRIND_ZERO_STATS ((void)0)
-#define CALLGRIND_DUMP_STATS_AT(label) ((void)(label))
-#else
-#include <valgrind/callgrind.h>
-#endif
-
-#ifndef BENCH_PAD
-#define BENCH_PAD 0
-#endif
-#if BENCH_PAD > 0
-#define BENCH_STR2(x) #x
-#define BENCH_STR(x) BENCH_STR2(x)
-__asm__(".text\n\t.skip " BENCH_STR(BENCH_PAD) ", 0x90\n\t.previous");
-#endif
 
 #define DEFAULT_STEPS 100000u
 #define DEFAULT_COUNT_STEPS 300u
@@ -161,33 +145,7 @@ static void bench_prefix(const bench_rec *r)
     g_snapshot = g_ctrl;
 }
 
-static uint64_t bench_now_ns(void)
-{
-    struct timespec ts;
-    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
-}
-
 /* ---- time ------------------------------------------------------------------ */
-
-static int bench_cmp_u32(const void *a, const void *b)
-{
-    const uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-    return (x > y) - (x < y);
-}
-
-static double bench_clock_overhead_ns(void)
-{
-    static uint32_t d[1001];
-    unsigned i;
-    for (i = 0; i < 1001u; ++i) {
-        const uint64_t t0 = bench_now_ns();
-        const uint64_t t1 = bench_now_ns();
-        d[i] = (uint32_t)(t1 - t0);
-    }
-    qsort(d, 1001u, sizeof d[0], bench_cmp_u32);
-    return (double)d[500];
-}
 
 static void bench_time(const bench_rec *r, unsigned steps, const char *prefix, double clock_ns)
 {

@@ -14,15 +14,20 @@
 #                               bus load from the DBC
 #   make bench-merge            everything -> build/bench/results.json, and a table
 #   make test-bench             pytest tests/bench: the peers agree with ours
-# The peers need g++, libeigen3-dev and liborocos-kdl-dev: bench/peers/setup.sh
-# installs whichever is missing (once; root or sudo). Where that is impossible,
+# The peers need g++, libeigen3-dev and liborocos-kdl-dev: `scripts/setup-system.sh
+# peers` installs whichever is missing (root or sudo). Where that is impossible,
 # bench-peers records why instead of failing `make bench`.
 # Knobs: BX_LAYOUTS (code layouts of the step benchmark), BX_ROUNDS (rounds
 # over them), BX_STEPS (timed steps per task and process), BX_COUNT_STEPS
 # (steps per task counted under callgrind).
 #
-# This fragment is included last, so the variables of src/*/module.mk and
-# sim/module.mk (CTRL_LIB, SIM_REL_OBJ, ...) are defined here.
+# Included last: uses CORE_LIB, PROTO_LIB, UTIL_LIB, CTRL_LIB, SIM_REL_OBJ, ...
+## bench-controller-step sc_ctrl_step fed with recorded closed-loop inputs, timed and counted
+## bench-peers           the two-point pipeline in Eigen and the kinematics in KDL against ours
+## bench-peers-run       bench-peers once the packages are there (bench-peers calls it)
+## bench-limits          the CPU's scalar floating-point peak and the bus load
+## bench-merge           everything -> build/bench/results.json, and a table
+## test-bench            pytest tests/bench: the peers agree with ours
 
 BX_OUT   := $(BUILD)/bench
 BX_BIN   := $(BX_OUT)/bin
@@ -31,7 +36,8 @@ BX_STEP_DIR := $(BX_OUT)/controller_step
 BX_PEER_DIR := $(BX_OUT)/peers
 BX_TASKS := one_point two_point three_point
 BX_CFLAGS := $(CSTD) $(WARN) $(OPT) $(INC)
-BX_CTRL_LIBS := $(CTRL_LIB) $(CTRL_PROTO_LIB) $(CTRL_UTIL_LIB) $(BUILD)/lib/libseamctl.a
+BX_CTRL_LIBS := $(CTRL_LIB) $(PROTO_LIB) $(UTIL_LIB) $(CORE_LIB)
+BX_OBJ := $(BX_OUT)/obj
 BX_LAYOUTS ?= 0 32 64 96
 BX_ROUNDS ?= 2
 BX_STEPS ?= 100000
@@ -47,11 +53,15 @@ BX_PY = $(shell if [ -x $(VENV)/bin/python ] && $(VENV)/bin/python -c 'import sy
 .PHONY: bench-controller-step bench-peers bench-peers-run bench-limits bench-merge test-bench
 
 # ---- recordings: the controller against the simulator, in one process ------
+# the closed loop of tests/support/ (the one tests/ctrl/test_closed_loop runs), -O2
 BX_RECORDER := $(BX_BIN)/record_loop
-$(BX_RECORDER): bench/record_loop.c bench/recording.h $(SIM_REL_OBJ) $(SIM_DEP_LIBS) $(CTRL_LIB) $(SIM_HDR) $(CTRL_HDR)
+BX_CL_CFLAGS := $(BX_CFLAGS) $(ODE_CFLAGS) $(SIM_POSIX) -Isim -Itests/support
+$(eval $(call compile_rule,$(BX_OBJ)/rec,bench,$(BX_CL_CFLAGS)))
+$(eval $(call compile_rule,$(BX_OBJ)/rec,tests/support,$(BX_CL_CFLAGS)))
+BX_CL_OBJ := $(patsubst tests/support/%.c,$(BX_OBJ)/rec/%.o,$(wildcard tests/support/*.c))
+$(BX_RECORDER): $(BX_OBJ)/rec/record_loop.o $(BX_CL_OBJ) $(SIM_REL_OBJ) $(CTRL_LIB) $(SIM_DEP_LIBS)
 	@mkdir -p $(@D)
-	$(CC) $(BX_CFLAGS) $(ODE_CFLAGS) $(SIM_POSIX) -Isim -Ibench $< $(SIM_REL_OBJ) $(CTRL_LIB) $(SIM_DEP_LIBS) \
-	  $(ODE_LIBS) -lm -o $@
+	$(CC) $^ $(ODE_LIBS) -lm -o $@
 
 $(BX_REC)/%.rec: $(BX_RECORDER) $(wildcard config/*.conf) $(wildcard sim/scenes/*.scene) $(wildcard sim/tools/*.tool)
 	@mkdir -p $(@D)
@@ -61,15 +71,18 @@ BX_RECORDINGS := $(patsubst %,$(BX_REC)/%.rec,$(BX_TASKS))
 # ---- the controller step, replayed ------------------------------------------
 # One build per code layout (BENCH_PAD bytes of padding before the libraries,
 # as bench/run.sh does for the core); every layout is timed.
-BX_STEP_SRC := bench/controller_step.c bench/recording.h
 BX_STEP_BINS := $(patsubst %,$(BX_BIN)/controller_step-pad%,$(BX_LAYOUTS))
 BX_STEP := $(BX_BIN)/controller_step
-$(BX_BIN)/controller_step-pad%: $(BX_STEP_SRC) $(BX_CTRL_LIBS) $(CTRL_HDR)
+$(BX_OBJ)/step-pad%/controller_step.o: bench/controller_step.c
 	@mkdir -p $(@D)
-	$(CC) $(BX_CFLAGS) $(BX_NO_CG) -Ibench -DBENCH_PAD=$* $< $(BX_CTRL_LIBS) -lm -o $@
-$(BX_STEP): $(BX_STEP_SRC) $(BX_CTRL_LIBS) $(CTRL_HDR)
+	$(CC) $(BX_CFLAGS) $(BX_NO_CG) -DBENCH_PAD=$* $(DEPFLAGS) -c $< -o $@
+$(eval $(call compile_rule,$(BX_OBJ)/step,bench,$(BX_CFLAGS) $(BX_NO_CG)))
+$(BX_BIN)/controller_step-pad%: $(BX_OBJ)/step-pad%/controller_step.o $(BX_CTRL_LIBS)
 	@mkdir -p $(@D)
-	$(CC) $(BX_CFLAGS) $(BX_NO_CG) -Ibench $< $(BX_CTRL_LIBS) -lm -o $@
+	$(CC) $^ -lm -o $@
+$(BX_STEP): $(BX_OBJ)/step/controller_step.o $(BX_CTRL_LIBS)
+	@mkdir -p $(@D)
+	$(CC) $^ -lm -o $@
 
 # the inputs of the peers: the two-point window, as the controller saw it
 BX_INPUTS := $(BX_REC)/two_point.inputs
@@ -97,28 +110,25 @@ bench-controller-step: $(BX_STEP_BINS) $(BX_STEP) $(BX_RECORDINGS) $(BX_INPUTS)
 # x86-64, like the core); KDL itself is Debian's shared library.
 BX_CXX      ?= g++
 BX_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Werror -isystem /usr/include/eigen3 -Ibench/peers
-BX_PEERS_HDR := bench/peers/pipeline.h
 BX_PEERS_OBJ := $(BX_OUT)/peers-obj/ours.o $(BX_OUT)/peers-obj/inputs.o $(BX_OUT)/peers-obj/eigen.o \
                 $(BX_OUT)/peers-obj/kdl.o $(BX_OUT)/peers-obj/bench_peers.o
-$(BX_OUT)/peers-obj/%.o: bench/peers/%.c $(BX_PEERS_HDR) $(CORE_HDR)
+$(eval $(call compile_rule,$(BX_OUT)/peers-obj,bench/peers,$(BX_CFLAGS) -Ibench/peers))
+$(BX_OUT)/peers-obj/%.o: bench/peers/%.cpp
 	@mkdir -p $(@D)
-	$(CC) $(BX_CFLAGS) -Ibench/peers -c $< -o $@
-$(BX_OUT)/peers-obj/%.o: bench/peers/%.cpp $(BX_PEERS_HDR)
-	@mkdir -p $(@D)
-	@bash bench/peers/setup.sh
-	$(BX_CXX) $(BX_CXXFLAGS) $(BX_NO_CG) -c $< -o $@
+	@bash scripts/setup-system.sh peers
+	$(BX_CXX) $(BX_CXXFLAGS) $(BX_NO_CG) $(DEPFLAGS) -c $< -o $@
 BX_PEERS := $(BX_BIN)/bench_peers
-$(BX_PEERS): $(BX_PEERS_OBJ) $(BUILD)/lib/libseamctl.a
+$(BX_PEERS): $(BX_PEERS_OBJ) $(CORE_LIB)
 	@mkdir -p $(@D)
-	$(BX_CXX) $(OPT) $(BX_PEERS_OBJ) $(BUILD)/lib/libseamctl.a -lorocos-kdl -lm -o $@
+	$(BX_CXX) $(OPT) $^ -lorocos-kdl -lm -o $@
 
 # Without the packages (and no way to install them) the peers are skipped
 # and the reason recorded; a disagreement is recorded too (check.json,
 # "pass": false) and fails `make test-bench`, not `make bench`.
 bench-peers: $(BX_INPUTS)
 	@rm -rf $(BX_PEER_DIR) && mkdir -p $(BX_PEER_DIR)
-	@if bash bench/peers/setup.sh; then $(MAKE) --no-print-directory bench-peers-run; else \
-	  echo '{"error": "g++, libeigen3-dev or liborocos-kdl-dev missing and not installable (bench/peers/setup.sh)"}' \
+	@if bash scripts/setup-system.sh peers; then $(MAKE) --no-print-directory bench-peers-run; else \
+	  echo '{"error": "g++, libeigen3-dev or liborocos-kdl-dev missing and not installable (scripts/setup-system.sh peers)"}' \
 	    > $(BX_PEER_DIR)/error.json; echo "bench-peers: skipped, see $(BX_PEER_DIR)/error.json" >&2; fi
 bench-peers-run: $(BX_PEERS) $(BX_INPUTS)
 	@mkdir -p $(BX_PEER_DIR)
@@ -157,7 +167,7 @@ BENCH_TARGETS += bench-controller-step bench-peers bench-limits bench-merge
 
 # ---- tests of the peers' agreement ------------------------------------------------
 test-bench: $(VENV)/.installed $(BX_INPUTS) $(BX_RECORDINGS) $(BX_STEP)
-	@bash bench/peers/setup.sh
+	@bash scripts/setup-system.sh peers
 	$(MAKE) --no-print-directory $(BX_PEERS)
 	BENCH_PEERS=$(BX_PEERS) BENCH_INPUTS=$(BX_INPUTS) BENCH_STEP=$(BX_STEP) BENCH_RECORDINGS=$(BX_REC) \
 	  $(VENV)/bin/python -m pytest -q tests/bench

@@ -2,62 +2,50 @@
 # ODE (libode-dev, double precision) linked dynamically, no drawstuff.
 #   build/sim/seamctl-sim         the simulator process (see docs/scenes.md)
 #   build/sim/seamctl-sim-bench   lockstep speed per scene (make bench-sim)
-#   make test-sim                 tests/sim/ (cmocka, ASan + UBSan; ODE itself
-#                                 is not instrumented but runs inside the
-#                                 sanitized binaries) and the CLI checks
-#   make smoke-sim                seamctl-sim on a live vcan0 (tools/vbus); part of make test
-#
-# This fragment is included before src/*/module.mk (sorted), so it names the
-# protocol, port and kvconf objects by path rather than by their variables.
+# Uses the protocol, port, kvconf and core variables (fragments included before).
+# Exports:
+#   SIM_REL_OBJ, SIM_TEST_OBJ     the simulator without main (release, sanitized)
+#   SIM_DEP_LIBS                  the release libraries it links with
+#   SIM_DEP_TEST_OBJ              their sanitized objects
+#   ODE_CFLAGS, ODE_LIBS, SIM_POSIX
+## test-sim              simulator tests (tests/sim/, ASan + UBSan) and its CLI checks
+## smoke-sim             seamctl-sim on a live vcan0 against a python-can peer (tools/vbus)
+## bench-sim             lockstep speed per scene -> build/bench/sim.json
 
 ODE_CFLAGS := $(patsubst -I%,-isystem %,$(shell pkg-config --cflags ode 2>/dev/null))
 ODE_LIBS   := $(or $(shell pkg-config --libs ode 2>/dev/null),-lode)
 
-SIM_LIB_SRC := sim/prng.c sim/surface.c sim/tool.c sim/scene.c sim/sensor.c sim/ik.c sim/world.c \
-               sim/fault.c sim/bus.c sim/truth.c sim/script.c
-SIM_HDR := $(wildcard sim/*.h) include/seamctl/kvconf.h include/seamctl/protocol.h include/seamctl/port.h \
-           include/seamctl/port_loopback.h include/seamctl/port_socketcan.h include/seamctl/kinematics.h \
-           include/seamctl/core.h
+SIM_LIB_SRC := $(filter-out sim/main.c sim/bench.c,$(sort $(wildcard sim/*.c)))
 SIM_CFLAGS := $(CSTD) $(WARN) $(INC) $(ODE_CFLAGS)
 # main.c and bench.c use POSIX (clock_nanosleep, sigaction)
 SIM_POSIX := -D_POSIX_C_SOURCE=200809L
 
 SIM_REL_OBJ  := $(patsubst sim/%.c,$(BUILD)/sim/rel/%.o,$(SIM_LIB_SRC))
 SIM_TEST_OBJ := $(patsubst sim/%.c,$(BUILD)/sim/test/%.o,$(SIM_LIB_SRC))
+SIM_DEP_LIBS := $(PROTO_LIB) $(PORT_LIB) $(UTIL_LIB) $(CORE_LIB)
+SIM_DEP_TEST_OBJ := $(PROTO_TEST_OBJ_d) $(PORT_TEST_OBJ) $(UTIL_TEST_OBJ) $(CORE_TEST_OBJ_d)
 
-# release libraries of the other components (their own fragments build them)
-SIM_DEP_LIBS := $(BUILD)/lib/libseamctl_proto.a $(BUILD)/lib/libseamctl_port.a $(BUILD)/lib/libseamctl_util.a \
-                $(BUILD)/lib/libseamctl.a
-# their sanitized objects, for the test binaries
-SIM_DEP_TEST_OBJ := $(BUILD)/proto/test-d/e2e.o $(BUILD)/proto/test-d/frames.o $(BUILD)/proto/test-d/seamctl_dbc.o \
-                    $(BUILD)/port/test/can_fd_len.o $(BUILD)/port/test/loopback.o $(BUILD)/port/test/socketcan.o \
-                    $(BUILD)/util/test/kvconf.o \
-                    $(patsubst src/core/%.c,$(BUILD)/test-d/core/%.o,$(CORE_SRC))
-
-$(BUILD)/sim/rel/%.o: sim/%.c $(SIM_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(SIM_CFLAGS) $(OPT) $(SIM_POSIX) -c $< -o $@
-$(BUILD)/sim/test/%.o: sim/%.c $(SIM_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(SIM_CFLAGS) -O1 -g $(SAN) $(SIM_POSIX) -c $< -o $@
+$(eval $(call compile_rule,$(BUILD)/sim/rel,sim,$(SIM_CFLAGS) $(OPT) $(SIM_POSIX)))
+$(eval $(call compile_rule,$(BUILD)/sim/test,sim,$(SIM_CFLAGS) -O1 -g $(SAN) $(SIM_POSIX)))
 
 SIM_BIN   := $(BUILD)/sim/seamctl-sim
 SIM_BENCH := $(BUILD)/sim/seamctl-sim-bench
 $(SIM_BIN): $(BUILD)/sim/rel/main.o $(SIM_REL_OBJ) $(SIM_DEP_LIBS)
 	@mkdir -p $(@D)
-	$(CC) $(OPT) -o $@ $(BUILD)/sim/rel/main.o $(SIM_REL_OBJ) $(SIM_DEP_LIBS) $(ODE_LIBS) -lm
+	$(CC) $(OPT) -o $@ $^ $(ODE_LIBS) -lm
 $(SIM_BENCH): $(BUILD)/sim/rel/bench.o $(SIM_REL_OBJ) $(SIM_DEP_LIBS)
 	@mkdir -p $(@D)
-	$(CC) $(OPT) -o $@ $(BUILD)/sim/rel/bench.o $(SIM_REL_OBJ) $(SIM_DEP_LIBS) $(ODE_LIBS) -lm
+	$(CC) $(OPT) -o $@ $^ $(ODE_LIBS) -lm
 
 # ---- tests -----------------------------------------------------------------
 SIM_TEST_SRC := $(sort $(wildcard tests/sim/test_*.c))
-SIM_TEST_COMMON := $(filter-out $(SIM_TEST_SRC),$(wildcard tests/sim/*.c))
+SIM_TEST_COMMON := $(patsubst tests/sim/%.c,$(BUILD)/tests/sim/obj/%.o,$(filter-out $(SIM_TEST_SRC),$(wildcard tests/sim/*.c)))
 SIM_TESTS := $(patsubst tests/sim/%.c,$(BUILD)/tests/sim/%,$(SIM_TEST_SRC))
-$(BUILD)/tests/sim/%: tests/sim/%.c $(SIM_TEST_COMMON) $(wildcard tests/sim/*.h) $(SIM_TEST_OBJ) $(SIM_DEP_TEST_OBJ)
+$(eval $(call compile_rule,$(BUILD)/tests/sim/obj,tests/sim,$(SIM_CFLAGS) -Wno-missing-prototypes -O1 -g $(SAN) \
+  $(SIM_POSIX) -Isim -Itests/sim))
+$(BUILD)/tests/sim/%: $(BUILD)/tests/sim/obj/%.o $(SIM_TEST_COMMON) $(SIM_TEST_OBJ) $(SIM_DEP_TEST_OBJ)
 	@mkdir -p $(@D)
-	$(CC) $(SIM_CFLAGS) -Wno-missing-prototypes -O1 -g $(SAN) $(SIM_POSIX) -Isim -Itests/sim \
-	  $< $(SIM_TEST_COMMON) $(SIM_TEST_OBJ) $(SIM_DEP_TEST_OBJ) -lcmocka $(ODE_LIBS) -lm -o $@
+	$(CC) $(SAN) $^ -lcmocka $(ODE_LIBS) -lm -o $@
 
 # a manual smoke run on a real vcan0 (through the microVM runner where the
 # kernel has no SocketCAN): an independent python-can/cantools controller
@@ -67,7 +55,7 @@ smoke-sim: $(SIM_BIN) $(VENV)/.installed
 
 .PHONY: test-sim bench-sim
 test-sim: $(BUILD)/.setup-system $(SIM_TESTS) $(SIM_BIN)
-	@set -e; for t in $(SIM_TESTS); do echo "== $$t"; SEAMCTL_ROOT=$(CURDIR) $$t; done
+	@$(call run_all,test-sim,$(SIM_TESTS),SEAMCTL_ROOT=$(CURDIR))
 	SEAMCTL_SIM=$(SIM_BIN) bash tests/sim/cli_test.sh
 
 bench-sim: $(SIM_BENCH)

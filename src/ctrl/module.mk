@@ -1,114 +1,78 @@
 # ---- controller (src/ctrl/, include/seamctl/controller.h) --------------------
-# The portable controller step (controller.c: no OS, no heap, no clock) and
-# the key = value configuration reader (config.c, through kvconf).
-#   build/lib/libseamctl_ctrl.a     double (host controller, tests)
-#   build/lib/libseamctl_ctrl_f.a   float, -DSC_REAL_FLOAT (what the firmware compiles)
-# Link with the core (libseamctl.a), the protocol (libseamctl_proto.a) and,
-# for config.c, kvconf (libseamctl_util.a); -lm.
-# Targets:
-#   make test-ctrl            cmocka tests under ASan + UBSan (tests/ctrl/),
-#                             symbol check, shipped configs, a 30 s fuzz run
-#   make check-ctrl-symbols   controller.o uses nothing but the core, the
-#                             protocol, math.h and memset/memcpy
-#   make fuzz                 the libFuzzer target for FUZZ_TIME seconds (600)
-#   make bench-ctrl           cost of one step -> build/bench/ctrl.json
-#
-# This fragment is included before src/port, src/protocol and src/util
-# (fragments are sorted), so their objects are named here by path, not
-# through their variables (which are still empty at this point).
+# The portable controller step (every src/ctrl/*.c but config.c: no OS, no
+# heap, no clock) and the key = value configuration reader (config.c, through
+# kvconf). Private headers (src/ctrl/*.h) are found by -MMD.
+# Link with the core, the protocol and, for config.c, kvconf; -lm.
+# Exports:
+#   CTRL_STEP_SRC, CTRL_SRC          the step's sources; the step and config.c
+#   CTRL_LIB, CTRL_LIB_F             build/lib/libseamctl_ctrl{,_f}.a: double (host
+#                                    controller) and float, -DSC_REAL_FLOAT (what
+#                                    the firmware compiles)
+#   CTRL_STEP_TEST_OBJ_d             the step's sanitized double objects
+#   CTRL_TEST_SUPPORT_OBJ_d          tests/ctrl's plant harness and scenes (sanitized)
+#   CTRL_TEST_LINK_d, _f             what a controller test links besides its own object
+#   CTRL_TEST_CFLAGS                 the controller tests' compile flags
+## test-ctrl             controller tests both precisions (ASan + UBSan), closed loop, symbols, configs, 30 s fuzz
+## check-ctrl-symbols    the step uses nothing but the core, the protocol, math.h, memset/memcpy
+## check-ctrl-configs    every shipped configuration loads and initialises a controller
+## fuzz                  the libFuzzer target for FUZZ_TIME seconds (600)
+## fuzz-ctrl-smoke       the same for FUZZ_SMOKE_TIME seconds (30; part of test-ctrl)
 
-CTRL_SRC := src/ctrl/controller.c src/ctrl/config.c
-CTRL_HDR := include/seamctl/controller.h src/ctrl/ctrl_math.h $(CORE_HDR)
-CTRL_OBJ_d    := $(patsubst src/ctrl/%.c,$(BUILD)/ctrl/d/%.o,$(CTRL_SRC))
-CTRL_OBJ_f    := $(patsubst src/ctrl/%.c,$(BUILD)/ctrl/f/%.o,$(CTRL_SRC))
-CTRL_OBJ_test := $(patsubst src/ctrl/%.c,$(BUILD)/ctrl/test/%.o,$(CTRL_SRC))
+CTRL_STEP_SRC := $(filter-out src/ctrl/config.c,$(sort $(wildcard src/ctrl/*.c)))
+CTRL_SRC      := $(CTRL_STEP_SRC) src/ctrl/config.c
+$(foreach v,rel-d rel-f test-d test-f,\
+  $(eval $(call compile_rule,$(BUILD)/ctrl/$(v),src/ctrl,$(VARIANT_CFLAGS_$(v)) -I$(PROTO_GEN)))\
+  $(eval CTRL_OBJ_$(v) := $(patsubst src/ctrl/%.c,$(BUILD)/ctrl/$(v)/%.o,$(CTRL_SRC))))
+$(CTRL_OBJ_rel-d) $(CTRL_OBJ_rel-f) $(CTRL_OBJ_test-d) $(CTRL_OBJ_test-f): | $(PROTO_GEN_HDR)
+CTRL_STEP_OBJ_rel-d := $(filter-out %/config.o,$(CTRL_OBJ_rel-d))
+CTRL_STEP_OBJ_rel-f := $(filter-out %/config.o,$(CTRL_OBJ_rel-f))
+CTRL_STEP_TEST_OBJ_d := $(filter-out %/config.o,$(CTRL_OBJ_test-d))
+
 CTRL_LIB   := $(BUILD)/lib/libseamctl_ctrl.a
 CTRL_LIB_F := $(BUILD)/lib/libseamctl_ctrl_f.a
-
-# other components' artefacts, by path (see above)
-CTRL_PROTO_LIB   := $(BUILD)/lib/libseamctl_proto.a
-CTRL_UTIL_LIB    := $(BUILD)/lib/libseamctl_util.a
-CTRL_PORT_LIB    := $(BUILD)/lib/libseamctl_port.a
-CTRL_PROTO_TEST  := $(BUILD)/proto/test-d/e2e.o $(BUILD)/proto/test-d/frames.o $(BUILD)/proto/test-d/seamctl_dbc.o
-CTRL_PORT_TEST   := $(BUILD)/port/test/can_fd_len.o $(BUILD)/port/test/loopback.o
-CTRL_UTIL_TEST   := $(BUILD)/util/test/kvconf.o
-CTRL_CORE_TEST   := $(patsubst src/core/%.c,$(BUILD)/test-d/core/%.o,$(CORE_SRC))
-
-$(BUILD)/ctrl/d/%.o: src/ctrl/%.c $(CTRL_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CSTD) $(WARN) $(OPT) $(INC) -c $< -o $@
-$(BUILD)/ctrl/f/%.o: src/ctrl/%.c $(CTRL_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CSTD) $(WARN) $(OPT) $(INC) -DSC_REAL_FLOAT -c $< -o $@
-$(BUILD)/ctrl/test/%.o: src/ctrl/%.c $(CTRL_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CSTD) $(WARN) -O1 -g $(SAN) $(INC) -c $< -o $@
-
-$(CTRL_LIB): $(CTRL_OBJ_d)
-	@mkdir -p $(@D)
-	rm -f $@ && ar rcs $@ $^
-$(CTRL_LIB_F): $(CTRL_OBJ_f)
-	@mkdir -p $(@D)
-	rm -f $@ && ar rcs $@ $^
+$(eval $(call archive,$(CTRL_LIB),$(CTRL_OBJ_rel-d)))
+$(eval $(call archive,$(CTRL_LIB_F),$(CTRL_OBJ_rel-f)))
 
 # ---- tests ------------------------------------------------------------------
 # Both precisions, like the core: build/tests/ctrl/NAME (double) and
 # build/tests/ctrl/f/NAME (float, -DSC_REAL_FLOAT: what the firmware runs).
-CTRL_TEST_NAMES   := test_controller test_faults test_config test_app
-CTRL_TEST_NAMES_F := test_controller test_faults test_config
-CTRL_TEST_COMMON := tests/ctrl/harness.c tests/ctrl/scenes.c
-CTRL_TEST_HDR := tests/ctrl/harness.h tests/ctrl/scenes.h
-CTRL_TEST_CFLAGS := $(CSTD) $(WARN) -Wno-missing-prototypes -O1 -g $(SAN) $(INC) -Itests/ctrl -Isrc/app \
-                    -D_POSIX_C_SOURCE=200809L
-CTRL_OBJ_testf := $(patsubst src/ctrl/%.c,$(BUILD)/ctrl/test-f/%.o,$(CTRL_SRC))
-CTRL_TEST_LINK   := $(CTRL_OBJ_test) $(CTRL_PROTO_TEST) $(CTRL_PORT_TEST) $(CTRL_UTIL_TEST) $(CTRL_CORE_TEST)
-CTRL_TEST_LINK_F := $(CTRL_OBJ_testf) $(subst /test-d/,/test-f/,$(CTRL_PROTO_TEST)) $(CTRL_PORT_TEST) \
-                    $(CTRL_UTIL_TEST) $(patsubst src/core/%.c,$(BUILD)/test-f/core/%.o,$(CORE_SRC))
-CTRL_TESTS := $(addprefix $(BUILD)/tests/ctrl/,$(CTRL_TEST_NAMES)) \
-              $(addprefix $(BUILD)/tests/ctrl/f/,$(CTRL_TEST_NAMES_F))
+CTRL_TEST_NAMES := test_controller test_faults test_config
+CTRL_TEST_CFLAGS := $(TEST_PROG_CFLAGS) -Itests/ctrl -D_POSIX_C_SOURCE=200809L
+$(eval $(call compile_rule,$(BUILD)/tests/ctrl/obj-d,tests/ctrl,$(CTRL_TEST_CFLAGS)))
+$(eval $(call compile_rule,$(BUILD)/tests/ctrl/obj-f,tests/ctrl,$(CTRL_TEST_CFLAGS) -DSC_REAL_FLOAT))
+CTRL_TEST_SUPPORT_OBJ_d := $(BUILD)/tests/ctrl/obj-d/harness.o $(BUILD)/tests/ctrl/obj-d/scenes.o
+CTRL_TEST_SUPPORT_OBJ_f := $(BUILD)/tests/ctrl/obj-f/harness.o $(BUILD)/tests/ctrl/obj-f/scenes.o
+CTRL_TEST_LINK_d := $(CTRL_OBJ_test-d) $(PROTO_TEST_OBJ_d) $(PORT_TEST_OBJ) $(UTIL_TEST_OBJ) $(CORE_TEST_OBJ_d)
+CTRL_TEST_LINK_f := $(CTRL_OBJ_test-f) $(PROTO_TEST_OBJ_f) $(PORT_TEST_OBJ) $(UTIL_TEST_OBJ) $(CORE_TEST_OBJ_f)
+define ctrl_test_rules
+$(BUILD)/tests/ctrl/$(2)%: $(BUILD)/tests/ctrl/obj-$(1)/%.o $(CTRL_TEST_SUPPORT_OBJ_$(1)) $(CTRL_TEST_LINK_$(1))
+	@mkdir -p $$(@D)
+	$(CC) $(SAN) $$^ -lcmocka -lm -o $$@
+endef
+$(eval $(call ctrl_test_rules,f,f/))
+$(eval $(call ctrl_test_rules,d,))
+CTRL_TESTS := $(addprefix $(BUILD)/tests/ctrl/,$(CTRL_TEST_NAMES)) $(addprefix $(BUILD)/tests/ctrl/f/,$(CTRL_TEST_NAMES))
 
-$(BUILD)/ctrl/test-f/%.o: src/ctrl/%.c $(CTRL_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CSTD) $(WARN) -O1 -g $(SAN) $(INC) -DSC_REAL_FLOAT -c $< -o $@
-
-$(BUILD)/tests/ctrl/test_app: tests/ctrl/test_app.c $(BUILD)/app/test/app.o
-$(BUILD)/tests/ctrl/test_app: CTRL_EXTRA := $(BUILD)/app/test/app.o
-$(BUILD)/tests/ctrl/f/%: tests/ctrl/%.c $(CTRL_TEST_COMMON) $(CTRL_TEST_HDR) $(CTRL_TEST_LINK_F) $(CTRL_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CTRL_TEST_CFLAGS) -DSC_REAL_FLOAT $< $(CTRL_TEST_COMMON) $(CTRL_TEST_LINK_F) -lcmocka -lm -o $@
-$(BUILD)/tests/ctrl/%: tests/ctrl/%.c $(CTRL_TEST_COMMON) $(CTRL_TEST_HDR) $(CTRL_TEST_LINK) $(CTRL_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CTRL_TEST_CFLAGS) $< $(CTRL_TEST_COMMON) $(CTRL_EXTRA) $(CTRL_TEST_LINK) -lcmocka -lm -o $@
-
-# closed loop with the simulator (ODE) in one process over the loopback port.
-# sim/module.mk is included after this fragment: its sanitized objects
-# (build/sim/test/NAME.o, built by its pattern rule) are named by path.
-ifneq ($(wildcard sim/module.mk),)
-CTRL_SIM_OBJ := $(patsubst sim/%.c,$(BUILD)/sim/test/%.o,$(filter-out sim/main.c sim/bench.c,$(wildcard sim/*.c)))
-CTRL_ODE_CFLAGS := $(patsubst -I%,-isystem %,$(shell pkg-config --cflags ode 2>/dev/null))
-CTRL_ODE_LIBS   := $(or $(shell pkg-config --libs ode 2>/dev/null),-lode)
+# closed loop with the simulator (ODE) in one process over the loopback port,
+# through the driver the benchmark's recorder uses too (tests/support/)
+CL_CFLAGS := $(ODE_CFLAGS) -Isim -Itests/support
+$(eval $(call compile_rule,$(BUILD)/tests/ctrl/cl,tests/ctrl,$(CTRL_TEST_CFLAGS) $(CL_CFLAGS)))
+$(eval $(call compile_rule,$(BUILD)/tests/support/test-d,tests/support,$(CTRL_TEST_CFLAGS) $(CL_CFLAGS)))
+CL_TEST_OBJ := $(patsubst tests/support/%.c,$(BUILD)/tests/support/test-d/%.o,$(wildcard tests/support/*.c))
 CTRL_CLOSED_LOOP := $(BUILD)/tests/ctrl/test_closed_loop
-$(CTRL_CLOSED_LOOP): tests/ctrl/test_closed_loop.c $(CTRL_SIM_OBJ) $(CTRL_TEST_LINK) $(CTRL_HDR) $(wildcard sim/*.h) \
-                     $(wildcard config/*.conf)
+$(CTRL_CLOSED_LOOP): $(BUILD)/tests/ctrl/cl/test_closed_loop.o $(CL_TEST_OBJ) $(SIM_TEST_OBJ) $(CTRL_TEST_LINK_d)
 	@mkdir -p $(@D)
-	$(CC) $(CTRL_TEST_CFLAGS) $(CTRL_ODE_CFLAGS) -Isim $< $(CTRL_SIM_OBJ) $(CTRL_TEST_LINK) \
-	  -lcmocka $(CTRL_ODE_LIBS) -lm -o $@
+	$(CC) $(SAN) $^ -lcmocka $(ODE_LIBS) -lm -o $@
 CTRL_TESTS += $(CTRL_CLOSED_LOOP)
-endif
 
-# controller.o may use the core, the protocol, math.h and memset/memcpy only
-CTRL_ALLOWED := memset memcpy sqrt sqrtf cos cosf fabs fabsf round roundf floor floorf
-.PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs fuzz fuzz-ctrl-smoke bench-ctrl
-check-ctrl-symbols: $(BUILD)/ctrl/d/controller.o $(BUILD)/ctrl/f/controller.o
-	@set -e; bad=0; for o in $^; do \
-	  syms=$$(nm -u --format=just-symbols $$o | sort -u); \
-	  for s in $$syms; do case " $(CTRL_ALLOWED) " in *" $$s "*) continue;; esac; \
-	    case $$s in sc_proto_*|sc_e2e_*|sc_kin_*|sc_arm_*|sc_force_*|sc_general_*|sc_motion_*|sc_two_point_*|\
-	      sc_three_point_*|sc_contact_*|sc_twist_*|sc_wrench_*|sc_qr_*) ;; \
-	      *) echo "check-ctrl-symbols: $$o uses '$$s'" >&2; bad=1;; esac; done; \
-	  echo "check-ctrl-symbols: $$o: $$(echo $$syms)"; done; exit $$bad
+# the step objects may use the core, the protocol, math.h and memset/memcpy only
+CTRL_ALLOWED := memset memcpy sqrtf? cosf? fabsf? roundf? floorf? \
+                sc_(proto|e2e|kin|arm|force|general|motion|two_point|three_point|contact|twist|wrench|qr)_.*
+.PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs fuzz fuzz-ctrl-smoke
+check-ctrl-symbols: $(CTRL_STEP_OBJ_rel-d) $(CTRL_STEP_OBJ_rel-f)
+	$(call check_symbols,check-ctrl-symbols,$(CTRL_ALLOWED),$(CTRL_STEP_OBJ_rel-d))
+	$(call check_symbols,check-ctrl-symbols,$(CTRL_ALLOWED),$(CTRL_STEP_OBJ_rel-f))
 
-# every shipped configuration loads (with its tool file) and initialises a controller
 check-ctrl-configs: $(BUILD)/tests/ctrl/test_config
 	@set -e; for c in config/*.conf; do $(BUILD)/tests/ctrl/test_config --check $$c; done
 
@@ -121,13 +85,15 @@ FUZZ_SMOKE_TIME ?= 30
 FUZZ_DIR  := $(BUILD)/fuzz
 FUZZ_BIN  := $(FUZZ_DIR)/fuzz_ctrl
 FUZZ_SEED := $(FUZZ_DIR)/seed
-FUZZ_SRC  := tests/ctrl/fuzz_ctrl.c src/ctrl/controller.c $(CORE_SRC) src/protocol/e2e.c src/protocol/frames.c \
-             $(BUILD)/gen/seamctl_dbc.c
-$(FUZZ_BIN): $(FUZZ_SRC) tests/ctrl/fuzz_ctrl.h $(CTRL_HDR) include/seamctl/protocol.h
-	@command -v $(FUZZ_CC) >/dev/null || { echo "fuzz: $(FUZZ_CC) not found (apt-get install clang)" >&2; exit 1; }
+FUZZ_SRC  := tests/ctrl/fuzz_ctrl.c $(CTRL_STEP_SRC) $(CORE_SRC) $(PROTO_SRC) $(PROTO_GEN_SRC)
+FUZZ_OBJ  := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_SRC))
+FUZZ_CFLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+$(FUZZ_DIR)/obj/%.o: %.c | $(PROTO_GEN_HDR)
+	@command -v $(FUZZ_CC) >/dev/null || { echo "fuzz: $(FUZZ_CC) not found (scripts/setup-system.sh)" >&2; exit 1; }
 	@mkdir -p $(@D)
-	$(FUZZ_CC) -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-	  $(INC) -Isrc/core -I$(BUILD)/gen $(FUZZ_SRC) -lm -o $@
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(INC) -Isrc/core -Isrc/ctrl -I$(PROTO_GEN) $(DEPFLAGS) -c $< -o $@
+$(FUZZ_BIN): $(FUZZ_OBJ)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $^ -lm -o $@
 $(FUZZ_DIR)/fuzz_seed_gen: tests/ctrl/fuzz_seed_gen.c tests/ctrl/fuzz_ctrl.h
 	@mkdir -p $(@D)
 	$(CC) $(CSTD) $(WARN) -Wno-missing-prototypes -O1 $(INC) -D_POSIX_C_SOURCE=200809L $< -o $@
@@ -143,21 +109,9 @@ fuzz-ctrl-smoke: $(FUZZ_BIN) $(FUZZ_SEED)/.done
 	@mkdir -p $(FUZZ_DIR)/corpus
 	$(FUZZ_BIN) $(FUZZ_ARGS) -max_total_time=$(FUZZ_SMOKE_TIME) $(FUZZ_DIR)/corpus $(FUZZ_SEED)
 
-# ---- benchmark ---------------------------------------------------------------
-CTRL_BENCH := $(BUILD)/bench/bench_ctrl
-$(CTRL_BENCH): tests/ctrl/bench_ctrl.c $(CTRL_TEST_COMMON) $(CTRL_TEST_HDR) $(CTRL_LIB) $(CTRL_PROTO_LIB) \
-              $(CTRL_PORT_LIB) $(CTRL_UTIL_LIB) $(BUILD)/lib/libseamctl.a $(CTRL_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CSTD) $(WARN) -Wno-missing-prototypes $(OPT) $(INC) -Itests/ctrl -D_POSIX_C_SOURCE=200809L $< \
-	  $(CTRL_TEST_COMMON) $(CTRL_LIB) $(CTRL_PROTO_LIB) $(CTRL_PORT_LIB) $(CTRL_UTIL_LIB) $(BUILD)/lib/libseamctl.a \
-	  -lcmocka -lm -o $@
-bench-ctrl: $(CTRL_BENCH)
-	$(CTRL_BENCH) $(BUILD)/bench/ctrl.json
-
 test-ctrl: $(BUILD)/.setup-system $(CTRL_TESTS) check-ctrl-symbols check-ctrl-configs $(CTRL_LIB_F)
-	@set -e; for t in $(CTRL_TESTS); do echo "== $$t"; $$t; done
-	$(MAKE) fuzz-ctrl-smoke
+	@$(call run_all,test-ctrl,$(CTRL_TESTS))
+	$(MAKE) --no-print-directory fuzz-ctrl-smoke
 
 ALL_TARGETS += $(CTRL_LIB) $(CTRL_LIB_F)
 TEST_TARGETS += test-ctrl
-BENCH_TARGETS += bench-ctrl

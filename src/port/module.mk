@@ -1,57 +1,47 @@
 # ---- CAN port layer (src/port/, include/seamctl/port*.h) --------------------
-# build/lib/libseamctl_port.a: sc_can_fd_len, the in-process loopback pair and
-# the Linux SocketCAN port. No sc_real inside, so one build serves both
-# precisions. Tests (tests/protocol/test_{loopback,socketcan,socketcan_fake}.c)
-# run under ASan + UBSan:
-#   make test-port
-# test_socketcan's vcan part is skipped when the kernel has no AF_CAN or
-# there is no interface $(SC_CAN_IF) (default vcan0); test_socketcan_fake
-# replaces the socket system calls (ld --wrap) to reach the paths no vcan can
-# (bus-off, full transmit queue, signals).
-# This fragment is included before src/protocol/module.mk (sorted), which
-# uses PORT_* below.
+# sc_can_fd_len, the in-process loopback pair and the Linux SocketCAN port.
+# No sc_real inside, so one build serves both precisions.
+# Exports:
+#   PORT_LIB        build/lib/libseamctl_port.a, release build
+#   PORT_TEST_OBJ   sanitized objects for test programs
+# Tests (tests/port/test_{loopback,socketcan,socketcan_fake}.c) run under
+# ASan + UBSan. test_socketcan's vcan part is skipped when the kernel has no
+# AF_CAN or there is no interface $(SC_CAN_IF) (default vcan0);
+# test_socketcan_fake replaces the socket system calls (ld --wrap) to reach
+# the paths no vcan can (bus-off, full transmit queue, signals).
+## test-port             port tests: loopback, SocketCAN (vcan0 if any), a fake kernel
 
-PORT_SRC := src/port/can_fd_len.c src/port/loopback.c src/port/socketcan.c
-PORT_HDR := include/seamctl/port.h include/seamctl/port_loopback.h \
-            include/seamctl/port_socketcan.h include/seamctl/core.h
+PORT_SRC := $(sort $(wildcard src/port/*.c))
 PORT_OBJ      := $(patsubst src/port/%.c,$(BUILD)/port/rel/%.o,$(PORT_SRC))
 PORT_TEST_OBJ := $(patsubst src/port/%.c,$(BUILD)/port/test/%.o,$(PORT_SRC))
 PORT_LIB := $(BUILD)/lib/libseamctl_port.a
 
-$(BUILD)/port/rel/%.o: src/port/%.c $(PORT_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CSTD) $(WARN) $(OPT) $(INC) -c $< -o $@
-$(BUILD)/port/test/%.o: src/port/%.c $(PORT_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(CSTD) $(WARN) -O1 -g $(SAN) $(INC) -c $< -o $@
+$(eval $(call compile_rule,$(BUILD)/port/rel,src/port,$(VARIANT_CFLAGS_rel-d)))
+$(eval $(call compile_rule,$(BUILD)/port/test,src/port,$(TEST_CFLAGS)))
+$(eval $(call archive,$(PORT_LIB),$(PORT_OBJ)))
 
-$(PORT_LIB): $(PORT_OBJ)
-	@mkdir -p $(@D)
-	rm -f $@ && ar rcs $@ $^
-
+# ---- tests -----------------------------------------------------------------
 # the core's sanitized status names (sc_status_name) for readable test output
-PORT_TEST_CORE := $(BUILD)/test-d/core/status.o
-PORT_TEST_CFLAGS := $(CSTD) $(WARN) -Wno-missing-prototypes -O1 -g $(SAN) $(INC)
-
+PORT_TEST_CORE := $(filter %/status.o,$(CORE_TEST_OBJ_d))
 PORT_TESTS := $(BUILD)/tests/port/test_loopback $(BUILD)/tests/port/test_socketcan \
               $(BUILD)/tests/port/test_socketcan_fake
+$(eval $(call compile_rule,$(BUILD)/tests/port/obj,tests/port,$(TEST_PROG_CFLAGS) -D_GNU_SOURCE))
 
-$(BUILD)/tests/port/test_loopback: tests/protocol/test_loopback.c $(PORT_TEST_OBJ) $(PORT_TEST_CORE) $(PORT_HDR)
+$(BUILD)/tests/port/test_loopback $(BUILD)/tests/port/test_socketcan: $(BUILD)/tests/port/%: \
+    $(BUILD)/tests/port/obj/%.o $(PORT_TEST_OBJ) $(PORT_TEST_CORE)
 	@mkdir -p $(@D)
-	$(CC) $(PORT_TEST_CFLAGS) $< $(PORT_TEST_OBJ) $(PORT_TEST_CORE) -lcmocka -lm -o $@
-$(BUILD)/tests/port/test_socketcan: tests/protocol/test_socketcan.c $(PORT_TEST_OBJ) $(PORT_TEST_CORE) $(PORT_HDR)
-	@mkdir -p $(@D)
-	$(CC) $(PORT_TEST_CFLAGS) -D_GNU_SOURCE $< $(PORT_TEST_OBJ) $(PORT_TEST_CORE) -lcmocka -lm -o $@
+	$(CC) $(SAN) $^ -lcmocka -lm -o $@
+# the fake kernel: socketcan.o with the system calls below wrapped
 PORT_WRAP := if_nametoindex socket ioctl setsockopt bind send recvmsg ppoll close
-$(BUILD)/tests/port/test_socketcan_fake: tests/protocol/test_socketcan_fake.c $(PORT_TEST_OBJ) $(PORT_TEST_CORE) $(PORT_HDR)
+$(BUILD)/tests/port/test_socketcan_fake: $(BUILD)/tests/port/obj/test_socketcan_fake.o \
+    $(filter %/socketcan.o %/can_fd_len.o,$(PORT_TEST_OBJ)) $(PORT_TEST_CORE)
 	@mkdir -p $(@D)
-	$(CC) $(PORT_TEST_CFLAGS) -D_GNU_SOURCE $< $(BUILD)/port/test/socketcan.o $(BUILD)/port/test/can_fd_len.o \
-	  $(PORT_TEST_CORE) $(foreach f,$(PORT_WRAP),-Wl,--wrap=$(f)) -lcmocka -lm -o $@
+	$(CC) $(SAN) $^ $(foreach f,$(PORT_WRAP),-Wl,--wrap=$(f)) -lcmocka -lm -o $@
 
 SC_CAN_IF ?= vcan0
 .PHONY: test-port
 test-port: $(BUILD)/.setup-system $(PORT_TESTS)
-	@set -e; for t in $(PORT_TESTS); do echo "== $$t"; SC_CAN_IF=$(SC_CAN_IF) $$t; done
+	@$(call run_all,test-port,$(PORT_TESTS),SC_CAN_IF=$(SC_CAN_IF))
 
 ALL_TARGETS += $(PORT_LIB)
 TEST_TARGETS += test-port

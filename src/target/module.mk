@@ -9,15 +9,17 @@
 #                        the no-heap negative link test, build/target/budget.json
 #   make target-setup    install the cross toolchain and QEMU (Debian packages)
 # docs/firmware.md explains everything here.
-# Included after src/ctrl, src/port and src/protocol (fragments are sorted),
-# so their variables (CTRL_*, PROTO_*, PORT_*) are already set.
+# Uses CORE_*, PROTO_*, CTRL_* (fragments included before).
+## target                the Cortex-M4F firmware image, size and stack report
+## target-test           QEMU replay against the host's, no-heap link test, build/target/budget.json
+## target-setup          install the cross toolchain and QEMU (scripts/setup-system.sh target)
+## target-run            run the traces on the emulated Cortex-M4F
+## target-noheap-check   an image that references an allocator must fail to link
 
 TGT_DIR   ?= $(BUILD)/target
 TGT_CC    ?= arm-none-eabi-gcc
 TGT_OBJCOPY ?= arm-none-eabi-objcopy
 TGT_QEMU  ?= qemu-system-arm
-# Debian package names (the lead merges them into scripts/setup-system.sh)
-TGT_PKGS  := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 TGT_ARCH  := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 # -fno-math-errno: sqrtf becomes the vsqrt.f32 instruction (the core never
 # reads errno); -fstack-usage/-fcallgraph-info: the static stack analysis.
@@ -46,13 +48,16 @@ TGT_LIBS  := -lm -lc -lgcc
 
 TGT_OWN_SRC := src/target/startup.c src/target/semihost.c src/target/counter.c src/target/replay.c src/target/main.c
 TGT_OWN_HDR := src/target/semihost.h src/target/target.h src/target/replay.h
-TGT_CTRL_SRC := src/ctrl/controller.c src/protocol/e2e.c src/protocol/frames.c
+TGT_CTRL_SRC := $(CTRL_STEP_SRC) $(PROTO_SRC)
 TGT_SRC   := $(CORE_SRC) $(TGT_CTRL_SRC) $(TGT_OWN_SRC)
+# one flat object folder (report.py reads its .su and .ci files), so the
+# firmware's sources need distinct file names
+ifneq ($(words $(notdir $(TGT_SRC))),$(words $(sort $(notdir $(TGT_SRC)))))
+$(error src/target/module.mk: two firmware sources share a file name: $(sort $(notdir $(TGT_SRC))))
+endif
 TGT_OBJ   := $(addprefix $(TGT_DIR)/obj/,$(notdir $(TGT_SRC:.c=.o))) $(TGT_DIR)/obj/seamctl_dbc.o
 TGT_ELF   := $(TGT_DIR)/seamctl.elf
 TGT_FIELDS := $(TGT_DIR)/gen/replay_fields.h
-TGT_HDR   := $(CORE_HDR) $(TGT_OWN_HDR) src/ctrl/ctrl_math.h src/core/internal.h $(PROTO_GEN)/seamctl_dbc.h \
-             $(PROTO_GEN)/seamctl_scale.h src/protocol/scale.h $(TGT_FIELDS)
 
 # the replay's config tables, generated from the struct definitions
 $(TGT_FIELDS): src/target/gen_fields.py include/seamctl/kinematics.h include/seamctl/controller.h
@@ -61,18 +66,18 @@ $(TGT_FIELDS): src/target/gen_fields.py include/seamctl/kinematics.h include/sea
 
 .PHONY: target target-test target-setup target-noheap-check target-run
 
-$(TGT_DIR)/.setup: src/target/setup.sh
+$(TGT_DIR)/.setup: scripts/setup-system.sh
 	@mkdir -p $(@D)
-	bash src/target/setup.sh $(TGT_PKGS)
+	bash scripts/setup-system.sh target
 	@touch $@
 target-setup: $(TGT_DIR)/.setup
 
 # one pattern rule per source folder (object names are unique across them)
 define tgt_rule
-$(TGT_DIR)/obj/%.o: $(1)/%.c $(TGT_HDR) | $(TGT_DIR)/.setup
+$(TGT_DIR)/obj/%.o: $(1)/%.c | $(TGT_DIR)/.setup $(PROTO_GEN_HDR) $(TGT_FIELDS)
 	@mkdir -p $$(@D)
 	@echo "  TGT-CC  $$@"
-	$(Q)$(TGT_CC) $(TGT_CFLAGS) -c $$< -o $$@
+	$(Q)$(TGT_CC) $(TGT_CFLAGS) $(DEPFLAGS) -c $$< -o $$@
 endef
 $(foreach d,src/core src/ctrl src/protocol src/target $(PROTO_GEN),$(eval $(call tgt_rule,$(d))))
 
@@ -107,9 +112,9 @@ target: $(TGT_ELF) $(TGT_DIR)/seamctl.bin $(TGT_DIR)/seamctl.hex $(TGT_DIR)/size
 	@cat $(TGT_DIR)/size.txt
 
 # ---- no-heap negative test: a reference to any allocator must fail the link --
-$(TGT_DIR)/noheap/probe_%.o: tests/target/noheap_probe.c | $(TGT_DIR)/.setup
+$(TGT_DIR)/noheap/probe_%.o: tests/target/noheap_probe.c | $(TGT_DIR)/.setup $(PROTO_GEN_HDR) $(TGT_FIELDS)
 	@mkdir -p $(@D)
-	$(Q)$(TGT_CC) $(TGT_CFLAGS) -Wno-missing-prototypes -DPROBE=$* -c $< -o $@
+	$(Q)$(TGT_CC) $(TGT_CFLAGS) -Wno-missing-prototypes -DPROBE=$* $(DEPFLAGS) -c $< -o $@
 TGT_PROBES := malloc free calloc realloc
 target-noheap-check: $(TGT_OBJ) $(foreach p,$(TGT_PROBES),$(TGT_DIR)/noheap/probe_$(p).o)
 	@set -e; for p in $(TGT_PROBES); do \
@@ -125,24 +130,25 @@ target-noheap-check: $(TGT_OBJ) $(foreach p,$(TGT_PROBES),$(TGT_DIR)/noheap/prob
 	@echo "target-noheap-check: the image has no allocator symbol"
 
 # ---- host side: traces, double-precision reference replay --------------------
-TGT_HOST_CFLAGS := $(CSTD) $(WARN) -Wno-missing-prototypes -O1 -g $(SAN) $(INC) -Isrc/target -I$(TGT_DIR)/gen \
-                   -Itests/ctrl -Isrc/app
+TGT_HOST_CFLAGS := $(TEST_PROG_CFLAGS) -Isrc/target -I$(TGT_DIR)/gen -Itests/ctrl -D_POSIX_C_SOURCE=200809L
+$(eval $(call compile_rule,$(TGT_DIR)/host/obj,tests/target,$(TGT_HOST_CFLAGS)))
+$(eval $(call compile_rule,$(TGT_DIR)/host/obj,src/target,$(TGT_HOST_CFLAGS)))
+$(TGT_DIR)/host/obj/host_replay.o $(TGT_DIR)/host/obj/gen_ctrl_trace.o $(TGT_DIR)/host/obj/replay.o: | $(TGT_FIELDS)
 TGT_HOST_REPLAY := $(TGT_DIR)/host/host_replay
 TGT_GEN_CTRL    := $(TGT_DIR)/host/gen_ctrl_trace
-TGT_HOST_LINK   := $(BUILD)/ctrl/test/controller.o $(CTRL_PROTO_TEST) $(CTRL_CORE_TEST)
+TGT_HOST_LINK   := $(CTRL_STEP_TEST_OBJ_d) $(PROTO_TEST_OBJ_d) $(CORE_TEST_OBJ_d)
 
-$(TGT_HOST_REPLAY): tests/target/host_replay.c src/target/replay.c $(TGT_OWN_HDR) $(TGT_FIELDS) $(TGT_HOST_LINK) $(CTRL_HDR)
+$(TGT_HOST_REPLAY): $(TGT_DIR)/host/obj/host_replay.o $(TGT_DIR)/host/obj/replay.o $(TGT_HOST_LINK)
 	@mkdir -p $(@D)
-	$(CC) $(TGT_HOST_CFLAGS) tests/target/host_replay.c src/target/replay.c $(TGT_HOST_LINK) -lm -o $@
+	$(CC) $(SAN) $^ -lm -o $@
 # The trace generator runs the (double) controller against the controller
 # tests' plant (tests/ctrl/harness.c) and records every call the harness
 # makes into the controller (ld --wrap), plus the outputs it got.
 TGT_WRAP := sc_ctrl_init sc_ctrl_rx sc_ctrl_step sc_ctrl_report_exec sc_ctrl_bus_error
-$(TGT_GEN_CTRL): tests/target/gen_ctrl_trace.c src/target/replay.c $(TGT_OWN_HDR) $(TGT_FIELDS) $(CTRL_TEST_COMMON) $(CTRL_TEST_HDR) \
-                 $(CTRL_TEST_LINK) $(CTRL_HDR)
+$(TGT_GEN_CTRL): $(TGT_DIR)/host/obj/gen_ctrl_trace.o $(TGT_DIR)/host/obj/replay.o $(CTRL_TEST_SUPPORT_OBJ_d) \
+                 $(CTRL_TEST_LINK_d)
 	@mkdir -p $(@D)
-	$(CC) $(TGT_HOST_CFLAGS) -D_POSIX_C_SOURCE=200809L tests/target/gen_ctrl_trace.c src/target/replay.c \
-	  $(CTRL_TEST_COMMON) $(CTRL_TEST_LINK) $(foreach f,$(TGT_WRAP),-Wl,--wrap=$(f)) -lcmocka -lm -o $@
+	$(CC) $(SAN) $^ $(foreach f,$(TGT_WRAP),-Wl,--wrap=$(f)) -lcmocka -lm -o $@
 
 $(TGT_DIR)/trace_core.bin: tests/target/gen_core_trace.py
 	@mkdir -p $(@D)
@@ -162,7 +168,7 @@ TGT_QEMU_CMD = timeout $(TGT_TIMEOUT) $(TGT_QEMU) -M mps2-an386 -nographic -moni
 # (the package check again: removing qemu-system-common, e.g. with
 # qemu-system-x86, takes qemu-system-arm with it after the stamp was made)
 $(TGT_DIR)/out_core.bin $(TGT_DIR)/out_ctrl.bin &: $(TGT_ELF) $(TGT_TRACES)
-	@command -v $(TGT_QEMU) >/dev/null || bash src/target/setup.sh $(TGT_PKGS)
+	@command -v $(TGT_QEMU) >/dev/null || bash scripts/setup-system.sh target
 	@rc=0; $(TGT_QEMU_CMD) -append "$(TGT_DIR)/trace_core.bin $(TGT_DIR)/out_core.bin \
 	  $(TGT_DIR)/trace_ctrl.bin $(TGT_DIR)/out_ctrl.bin" > $(TGT_DIR)/qemu.log 2>&1 || rc=$$?; \
 	  cat $(TGT_DIR)/qemu.log; \
@@ -176,7 +182,7 @@ $(TGT_DIR)/host_ctrl.bin: $(TGT_HOST_REPLAY) $(TGT_DIR)/trace_ctrl.bin
 
 TGT_RESULTS := $(TGT_DIR)/out_core.bin $(TGT_DIR)/out_ctrl.bin $(TGT_DIR)/host_core.bin $(TGT_DIR)/host_ctrl.bin \
                $(TGT_DIR)/expected_ctrl.bin
-target-test: target target-noheap-check $(TGT_RESULTS) $(VENV)/.installed $(BUILD)/.proto-pydeps
+target-test: target target-noheap-check $(TGT_RESULTS) $(VENV)/.installed
 	SC_TARGET_DIR=$(TGT_DIR) SC_TARGET_ICOUNT=$(TGT_ICOUNT) $(VENV)/bin/python -m pytest -q tests/target
 	$(PYTHON) src/target/report.py budget --dir $(TGT_DIR) --icount $(TGT_ICOUNT) --out $(TGT_DIR)/budget.json
 

@@ -369,11 +369,7 @@ void h_cycle(harness *h)
         (void)sc_ctrl_rx(&h->ctrl, &f);
     }
     sc_loopback_set_bus_off(&h->lb, 0);
-    {
-        const uint64_t t0 = (h->clock_ns != NULL) ? h->clock_ns() : 0u;
-        assert_int_equal(sc_ctrl_step(&h->ctrl, &out), SC_OK);
-        h->step_ns = (h->clock_ns != NULL) ? h->clock_ns() - t0 : 0u;
-    }
+    assert_int_equal(sc_ctrl_step(&h->ctrl, &out), SC_OK);
     sc_ctrl_report_exec(&h->ctrl, 20000u);
     assert_true(out.n_frames >= 1u && out.n_frames <= SC_CTRL_MAX_TX);
     for (i = 0; i < out.n_frames; ++i) {

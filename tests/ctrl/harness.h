@@ -51,8 +51,6 @@ typedef struct {
     uint8_t ft_status;         /* FT_SENSOR.sensor_status to publish */
     uint8_t drive_extra;       /* bits added to JOINT_STATE.drive_status */
     int js_lost;               /* this cycle's JOINT_STATE cannot reach the controller */
-    uint64_t (*clock_ns)(void);  /* optional: time sc_ctrl_step() (benchmark) */
-    uint64_t step_ns;          /* ... the last step's time */
     /* observations */
     sc_proto_ctrl_status status; /* last CTRL_STATUS */
     unsigned n_status;

@@ -16,96 +16,63 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "bus.h"
-#include "scene.h"
-#include "world.h"
-#include "seamctl/controller.h"
-#include "seamctl/kvconf.h"
+#include "closed_loop.h"
 #include "seamctl/motion.h"
-#include "seamctl/port_loopback.h"
 
 typedef struct {
-    sim_scene scene;
-    sim_world *world;
-    sim_bus bus;
-    sc_loopback lb;
-    sc_can_port pa, pc;
-    sc_ctrl ctrl;
-    sc_e2e_tx tx_task[5];
-    unsigned cycles;
+    cl_loop cl;
     int violation;
     double cap;
 } loop_t;
 
 static loop_t L;
 
-static void load_ctrl(loop_t *l, const char *config)
+/* every step's command stays within the joint speed limit */
+static void check_out(void *user, const sc_ctrl_out *out)
 {
-    static sc_kv kv, tkv;
-    static char tool_path[SC_CTRL_PATH_MAX];
-    sc_ctrl_params p;
-    sc_ctrl_tool tool;
-    sc_arm arm;
-    sc_status st = sc_kv_load(&kv, config);
-    if (st == SC_OK) {
-        st = sc_ctrl_config_from_kv(&kv, &p, tool_path);
+    loop_t *l = user;
+    unsigned i;
+    for (i = 0; i < 6u; ++i) {
+        if (!(fabs((double)out->cmd.qd_radps[i]) <= l->cap + 1e-4)) {
+            l->violation = 1;
+        }
     }
-    if (st != SC_OK) {
-        fail_msg("%s", sc_kv_message(&kv));
-    }
-    st = sc_kv_load(&tkv, tool_path);
-    if (st == SC_OK) {
-        st = sc_ctrl_tool_from_kv(&tkv, &tool);
-    }
-    if (st != SC_OK) {
-        fail_msg("%s", sc_kv_message(&tkv));
-    }
-    sc_arm_ur5e(&arm);
-    assert_int_equal(sc_ctrl_init(&l->ctrl, &arm, &tool, &p), SC_OK);
-    l->cap = (double)p.joint_speed_max_radps;
 }
 
 static void setup_loop(loop_t *l, const char *scene, const char *config)
 {
-    char msg[1024];
-    sim_bus_config bc;
     memset(l, 0, sizeof *l);
-    if (sim_scene_load(&l->scene, scene, msg, sizeof msg) != SC_OK) {
-        fail_msg("%s: %s", scene, msg);
+    if (cl_setup(&l->cl, scene, config) != SC_OK) {
+        fail_msg("%s", l->cl.error);
     }
-    if (sim_world_create(&l->scene, &l->world, msg, sizeof msg) != SC_OK) {
-        fail_msg("%s: %s", scene, msg);
-    }
-    assert_int_equal(sc_loopback_init(&l->lb, &l->pa, &l->pc), SC_OK);
-    sim_bus_config_default(&bc);
-    sim_bus_init(&l->bus, l->world, &l->pa, &bc, NULL);
-    load_ctrl(l, config);
+    l->cap = (double)l->cl.params.joint_speed_max_radps;
+    l->cl.hooks.out = check_out;
+    l->cl.user = l;
 }
 
 /* cmocka teardown: runs after a failed test too */
 static int teardown(void **state)
 {
     (void)state;
-    sim_world_destroy(L.world);
-    L.world = NULL;
+    cl_destroy(&L.cl);
     return 0;
 }
 
-static void task(loop_t *l, sc_proto_msg *m, unsigned idx)
+static void check(loop_t *l, sc_status st)
 {
-    sc_can_frame f;
-    m->counter = sc_e2e_tx_next(&l->tx_task[idx]);
-    assert_int_equal(sc_proto_encode(m, &f), SC_OK);
-    assert_int_equal(sc_ctrl_rx(&l->ctrl, &f), SC_OK);
+    if (st != SC_OK) {
+        fail_msg("%s", l->cl.error);
+    }
+}
+
+static void task(loop_t *l, sc_proto_msg *m)
+{
+    check(l, cl_task(&l->cl, m));
 }
 
 static void send_cmd(loop_t *l, uint8_t c)
 {
-    sc_proto_msg m;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_CMD;
-    m.u.task_cmd.command = c;
-    task(l, &m, 0u);
+    check(l, cl_send_cmd(&l->cl, c));
 }
 
 /* TASK_CONFIG from the scene's [expect]: its vertices and approach; the
@@ -113,60 +80,7 @@ static void send_cmd(loop_t *l, uint8_t c)
  * about base x to exercise the tracking */
 static void send_task_from_scene(loop_t *l, double force_n, double tilt_rad)
 {
-    const sim_scene *sc = &l->scene;
-    sc_proto_msg m;
-    unsigned k, v = 0;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_CONFIG;
-    m.u.task_config.model = (uint8_t)sc->expect_count;
-    for (k = 0; k < sc->expect_count; ++k) {
-        v |= 1u << sc->expect[k].vertex;
-    }
-    m.u.task_config.vertices = (uint8_t)v;
-    m.u.task_config.motion_mode = SC_MOTION_MODE_BASIS_RATES;
-    m.u.task_config.approach_speed_mps = (sc_real)0.01;
-    for (k = 0; k < 3u; ++k) {
-        m.u.task_config.approach_dir_base[k] = (sc_real)sc->approach[k];
-    }
-    m.u.task_config.travel_max_m = (sc_real)0.05;
-    m.u.task_config.force_max_n = (sc_real)40;
-    m.u.task_config.speed_max_mps = (sc_real)0.05;
-    task(l, &m, 1u);
-    for (k = 0; k < sc->expect_count; ++k) {
-        /* the expected surface's normal where the vertex will touch: ask the
-         * simulator's geometry for the vertex pushed a little into it */
-        const sim_state *st = sim_world_state(l->world);
-        double c[1][3];
-        sim_contact_geom g[8];
-        unsigned n, i, best = 0;
-        double step_m = 0.0;
-        for (n = 0; n == 0u && step_m < 0.05; step_m += 0.0005) {
-            for (i = 0; i < 3u; ++i) {
-                c[0][i] = st->vertex[sc->expect[k].vertex].centre[i] + step_m * sc->approach[i];
-            }
-            n = sim_contacts_compute(sc, (const double(*)[3])c, 1u, sc->tool.radius_m, g, 8u);
-        }
-        assert_true(n > 0u);
-        for (i = 0; i < n; ++i) {
-            if (g[i].surface == sc->expect[k].surface) {
-                best = i;
-            }
-        }
-        memset(&m, 0, sizeof m);
-        m.kind = SC_PROTO_TASK_NORMAL;
-        m.u.task_normal.slot = (uint8_t)k;
-        m.u.task_normal.vertex = (uint8_t)sc->expect[k].vertex;
-        m.u.task_normal.normal_base[0] = (sc_real)g[best].normal[0];
-        m.u.task_normal.normal_base[1] = (sc_real)(g[best].normal[1] * cos(tilt_rad) - g[best].normal[2] * sin(tilt_rad));
-        m.u.task_normal.normal_base[2] = (sc_real)(g[best].normal[1] * sin(tilt_rad) + g[best].normal[2] * cos(tilt_rad));
-        task(l, &m, 2u);
-    }
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_FORCE;
-    for (k = 0; k < 3u; ++k) {
-        m.u.task_force.force_n[k] = (sc_real)force_n;
-    }
-    task(l, &m, 3u);
+    check(l, cl_send_task_from_scene(&l->cl, force_n, tilt_rad));
 }
 
 /* CTRL_TRACE=1: one line every 100 cycles (state, estimated and true
@@ -174,14 +88,14 @@ static void send_task_from_scene(loop_t *l, double force_n, double tilt_rad)
 static int trace_on;
 static void trace(loop_t *l)
 {
-    const sc_ctrl_diag *d = sc_ctrl_diagnostics(&l->ctrl);
-    const sim_state *st = sim_world_state(l->world);
-    if (!trace_on || l->cycles % 100u != 0u) {
+    const sc_ctrl_diag *d = sc_ctrl_diagnostics(&l->cl.ctrl);
+    const sim_state *st = sim_world_state(l->cl.world);
+    if (!trace_on || l->cl.cycles % 100u != 0u) {
         return;
     }
     fprintf(stderr,
             "%6u %-8s %-12s est %6.2f %6.2f %6.2f true %6.2f %6.2f %6.2f res %5.2f tcp %.4f %.4f %.4f n0 %.3f %.3f %.3f\n",
-            l->cycles, sc_ctrl_state_name(d->state), sc_ctrl_fault_name(d->fault), (double)d->force_n[0],
+            l->cl.cycles, sc_ctrl_state_name(d->state), sc_ctrl_fault_name(d->fault), (double)d->force_n[0],
             (double)d->force_n[1], (double)d->force_n[2], st->vertex[0].force_n, st->vertex[1].force_n,
             st->vertex[2].force_n, (double)d->residual_n, st->tcp.origin[0], st->tcp.origin[1], st->tcp.origin[2],
             (double)d->normal_base[0][0], (double)d->normal_base[0][1], (double)d->normal_base[0][2]);
@@ -189,26 +103,7 @@ static void trace(loop_t *l)
 
 static void cycle(loop_t *l)
 {
-    sc_can_frame f;
-    sc_ctrl_out out;
-    unsigned i;
-    assert_int_equal(sim_bus_publish(&l->bus), SC_OK);
-    while (l->pc.recv(&l->pc, &f, 0u) == SC_OK) {
-        (void)sc_ctrl_rx(&l->ctrl, &f);
-    }
-    assert_true(sc_ctrl_ready(&l->ctrl));
-    assert_int_equal(sc_ctrl_step(&l->ctrl, &out), SC_OK);
-    for (i = 0; i < 6u; ++i) {
-        if (!(fabs((double)out.cmd.qd_radps[i]) <= l->cap + 1e-4)) {
-            l->violation = 1;
-        }
-    }
-    for (i = 0; i < out.n_frames; ++i) {
-        assert_int_equal(l->pc.send(&l->pc, &out.frame[i]), SC_OK);
-    }
-    assert_int_equal(sim_bus_wait_command(&l->bus, 0u), 1);
-    sim_bus_advance(&l->bus);
-    ++l->cycles;
+    check(l, cl_cycle(&l->cl));
     trace(l);
 }
 
@@ -217,7 +112,7 @@ static unsigned run(loop_t *l, unsigned n, int until_state)
     unsigned i;
     for (i = 0; i < n; ++i) {
         cycle(l);
-        if (until_state >= 0 && sc_ctrl_diagnostics(&l->ctrl)->state == until_state) {
+        if (until_state >= 0 && sc_ctrl_diagnostics(&l->cl.ctrl)->state == until_state) {
             return i + 1u;
         }
     }
@@ -226,9 +121,9 @@ static unsigned run(loop_t *l, unsigned n, int until_state)
 
 static void expect_state(loop_t *l, int state)
 {
-    const sc_ctrl_diag *d = sc_ctrl_diagnostics(&l->ctrl);
+    const sc_ctrl_diag *d = sc_ctrl_diagnostics(&l->cl.ctrl);
     if (d->state != state) {
-        fail_msg("cycle %u: state %s, fault %s (%s), expected %s", l->cycles, sc_ctrl_state_name(d->state),
+        fail_msg("cycle %u: state %s, fault %s (%s), expected %s", l->cl.cycles, sc_ctrl_state_name(d->state),
                  sc_ctrl_fault_name(d->fault), sc_status_name(d->fault_status), sc_ctrl_state_name((unsigned)state));
     }
 }
@@ -241,9 +136,9 @@ static void mean_true_forces(loop_t *l, unsigned n, double out[3])
     for (i = 0; i < n; ++i) {
         const sim_state *st;
         cycle(l);
-        st = sim_world_state(l->world);
-        for (k = 0; k < l->scene.expect_count; ++k) {
-            out[k] += st->vertex[l->scene.expect[k].vertex].force_n / (double)n;
+        st = sim_world_state(l->cl.world);
+        for (k = 0; k < l->cl.scene.expect_count; ++k) {
+            out[k] += st->vertex[l->cl.scene.expect[k].vertex].force_n / (double)n;
         }
     }
 }
@@ -262,16 +157,7 @@ static void engage(loop_t *l, double force_n, double tilt_rad)
 
 static void send_rates(loop_t *l, uint8_t mask, const double v[6])
 {
-    sc_proto_msg m;
-    unsigned i;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_MOTION;
-    m.u.task_motion.mode = SC_MOTION_MODE_BASIS_RATES;
-    m.u.task_motion.mask = mask;
-    for (i = 0; i < 6u; ++i) {
-        m.u.task_motion.value[i] = (sc_real)v[i];
-    }
-    task(l, &m, 4u);
+    check(l, cl_send_rates(&l->cl, mask, v));
 }
 
 static double angle(const double a[3], const double b[3])
@@ -284,13 +170,13 @@ static double angle(const double a[3], const double b[3])
 /* largest angle between a tracked normal and the simulator's true normal */
 static double normal_error(loop_t *l)
 {
-    const sc_ctrl_diag *d = sc_ctrl_diagnostics(&l->ctrl);
-    const sim_state *st = sim_world_state(l->world);
+    const sc_ctrl_diag *d = sc_ctrl_diagnostics(&l->cl.ctrl);
+    const sim_state *st = sim_world_state(l->cl.world);
     double worst = 0.0;
     unsigned k;
-    for (k = 0; k < l->scene.expect_count; ++k) {
+    for (k = 0; k < l->cl.scene.expect_count; ++k) {
         const double e[3] = {(double)d->normal_base[k][0], (double)d->normal_base[k][1], (double)d->normal_base[k][2]};
-        const double a = angle(e, st->vertex[l->scene.expect[k].vertex].normal);
+        const double a = angle(e, st->vertex[l->cl.scene.expect[k].vertex].normal);
         worst = a > worst ? a : worst;
     }
     return worst;
@@ -307,7 +193,7 @@ static void test_plane(void **state)
     expect_state(&L, SC_CTRL_STATE_CONTACT);
     assert_true(fabs(f[0] - 6.0) < 0.5);
     /* the tracked normal found the plate */
-    assert_true((double)sc_ctrl_diagnostics(&L.ctrl)->normal_base[0][2] > cos(0.02));
+    assert_true((double)sc_ctrl_diagnostics(&L.cl.ctrl)->normal_base[0][2] > cos(0.02));
     send_cmd(&L, SC_TASK_COMMAND_STOP);
     run(&L, 5000u, SC_CTRL_STATE_IDLE);
     expect_state(&L, SC_CTRL_STATE_IDLE);
@@ -326,7 +212,7 @@ static void test_vgroove_slide(void **state)
     run(&L, 2000u, -1);
     mean_true_forces(&L, 500u, f);
     expect_state(&L, SC_CTRL_STATE_CONTACT);
-    assert_int_equal(sc_ctrl_diagnostics(&L.ctrl)->model, 2u);
+    assert_int_equal(sc_ctrl_diagnostics(&L.cl.ctrl)->model, 2u);
     assert_true(fabs(f[0] - 8.0) < 0.8);
     assert_true(fabs(f[1] - 8.0) < 0.8);
     /* Slide at 10 mm/s for 2 s */
@@ -337,14 +223,14 @@ static void test_vgroove_slide(void **state)
     for (i = 0; i < 6u; ++i) {
         m.u.task_motion.value[i] = (sc_real)v[i];
     }
-    task(&L, &m, 4u);
+    task(&L, &m);
     run(&L, 200u, -1);
     for (i = 0; i < 3u; ++i) {
-        t0[i] = (double)sim_world_state(L.world)->tcp.origin[i];
+        t0[i] = (double)sim_world_state(L.cl.world)->tcp.origin[i];
     }
     mean_true_forces(&L, 2000u, f);
     for (i = 0; i < 3u; ++i) {
-        t1[i] = (double)sim_world_state(L.world)->tcp.origin[i];
+        t1[i] = (double)sim_world_state(L.cl.world)->tcp.origin[i];
     }
     expect_state(&L, SC_CTRL_STATE_CONTACT);
     assert_true(fabs(fabs(t1[0] - t0[0]) - 0.02) < 0.002); /* along the seam (base x) */
@@ -366,7 +252,7 @@ static void test_corner(void **state)
     run(&L, 2000u, -1);
     mean_true_forces(&L, 500u, f);
     expect_state(&L, SC_CTRL_STATE_CONTACT);
-    assert_int_equal(sc_ctrl_diagnostics(&L.ctrl)->model, 3u);
+    assert_int_equal(sc_ctrl_diagnostics(&L.cl.ctrl)->model, 3u);
     assert_true(fabs(f[0] - 5.0) < 0.8);
     assert_true(fabs(f[1] - 5.0) < 0.8);
     assert_true(fabs(f[2] - 5.0) < 0.8);

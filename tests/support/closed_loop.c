@@ -1,0 +1,250 @@
+/* One closed loop of controller and simulator (see closed_loop.h). */
+#include "closed_loop.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "seamctl/kvconf.h"
+
+static sc_status fail(cl_loop *l, sc_status st, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    (void)vsnprintf(l->error, sizeof l->error, fmt, ap);
+    va_end(ap);
+    return st == SC_OK ? SC_ERR_BAD_CONFIG : st;
+}
+
+static sc_status load_ctrl(cl_loop *l, const char *config)
+{
+    static sc_kv kv, tkv;
+    static char tool_path[SC_CTRL_PATH_MAX];
+    sc_ctrl_tool tool;
+    sc_arm arm;
+    sc_status st = sc_kv_load(&kv, config);
+    if (st == SC_OK) {
+        st = sc_ctrl_config_from_kv(&kv, &l->params, tool_path);
+    }
+    if (st != SC_OK) {
+        return fail(l, st, "%s", sc_kv_message(&kv));
+    }
+    st = sc_kv_load(&tkv, tool_path);
+    if (st == SC_OK) {
+        st = sc_ctrl_tool_from_kv(&tkv, &tool);
+    }
+    if (st != SC_OK) {
+        return fail(l, st, "%s", sc_kv_message(&tkv));
+    }
+    sc_arm_ur5e(&arm);
+    st = sc_ctrl_init(&l->ctrl, &arm, &tool, &l->params);
+    return st == SC_OK ? SC_OK : fail(l, st, "sc_ctrl_init: %s", sc_ctrl_init_error(&l->ctrl));
+}
+
+sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
+{
+    char msg[1024];
+    sim_bus_config bc;
+    sc_status st;
+    memset(l, 0, sizeof *l);
+    if (sim_scene_load(&l->scene, scene_path, msg, sizeof msg) != SC_OK) {
+        return fail(l, SC_ERR_BAD_CONFIG, "%s: %s", scene_path, msg);
+    }
+    if (sim_world_create(&l->scene, &l->world, msg, sizeof msg) != SC_OK) {
+        return fail(l, SC_ERR_BAD_CONFIG, "%s: %s", scene_path, msg);
+    }
+    st = sc_loopback_init(&l->lb, &l->pa, &l->pc);
+    if (st != SC_OK) {
+        return fail(l, st, "sc_loopback_init");
+    }
+    sim_bus_config_default(&bc);
+    sim_bus_init(&l->bus, l->world, &l->pa, &bc, NULL);
+    return load_ctrl(l, config_path);
+}
+
+void cl_destroy(cl_loop *l)
+{
+    sim_world_destroy(l->world);
+    l->world = NULL;
+}
+
+static sc_status ctrl_rx(cl_loop *l, const sc_can_frame *f)
+{
+    if (l->hooks.rx != NULL) {
+        l->hooks.rx(l->user, f);
+    }
+    return sc_ctrl_rx(&l->ctrl, f);
+}
+
+sc_status cl_cycle(cl_loop *l)
+{
+    sc_can_frame f;
+    sc_ctrl_out out;
+    sc_status st;
+    unsigned i;
+    st = sim_bus_publish(&l->bus);
+    if (st != SC_OK) {
+        return fail(l, st, "cycle %u: sim_bus_publish", l->cycles);
+    }
+    while (l->pc.recv(&l->pc, &f, 0u) == SC_OK) {
+        (void)ctrl_rx(l, &f);
+    }
+    if (!sc_ctrl_ready(&l->ctrl)) {
+        return fail(l, SC_ERR_TIMEOUT, "cycle %u: the controller is not ready to step", l->cycles);
+    }
+    if (l->hooks.step != NULL) {
+        l->hooks.step(l->user);
+    }
+    st = sc_ctrl_step(&l->ctrl, &out);
+    if (st != SC_OK) {
+        return fail(l, st, "cycle %u: sc_ctrl_step: %s", l->cycles, sc_status_name(st));
+    }
+    if (l->hooks.out != NULL) {
+        l->hooks.out(l->user, &out);
+    }
+    for (i = 0; i < out.n_frames; ++i) {
+        st = l->pc.send(&l->pc, &out.frame[i]);
+        if (st != SC_OK) {
+            return fail(l, st, "cycle %u: loopback send", l->cycles);
+        }
+    }
+    if (sim_bus_wait_command(&l->bus, 0u) != 1) {
+        return fail(l, SC_ERR_TIMEOUT, "cycle %u: the simulator got no JOINT_CMD", l->cycles);
+    }
+    sim_bus_advance(&l->bus);
+    ++l->cycles;
+    return SC_OK;
+}
+
+unsigned cl_run(cl_loop *l, unsigned n, int until_state, sc_status *st)
+{
+    unsigned i;
+    *st = SC_OK;
+    for (i = 0; i < n; ++i) {
+        *st = cl_cycle(l);
+        if (*st != SC_OK) {
+            return i;
+        }
+        if (until_state >= 0 && sc_ctrl_diagnostics(&l->ctrl)->state == until_state) {
+            return i + 1u;
+        }
+    }
+    return n;
+}
+
+/* the alive counter of each TASK_* message */
+static unsigned task_index(sc_proto_kind kind)
+{
+    switch (kind) {
+    case SC_PROTO_TASK_CONFIG:
+        return 1u;
+    case SC_PROTO_TASK_NORMAL:
+        return 2u;
+    case SC_PROTO_TASK_FORCE:
+        return 3u;
+    case SC_PROTO_TASK_MOTION:
+        return 4u;
+    default:
+        return 0u;
+    }
+}
+
+sc_status cl_task(cl_loop *l, sc_proto_msg *m)
+{
+    sc_can_frame f;
+    sc_status st;
+    m->counter = sc_e2e_tx_next(&l->tx_task[task_index(m->kind)]);
+    st = sc_proto_encode(m, &f);
+    if (st != SC_OK) {
+        return fail(l, st, "sc_proto_encode: task frame: %s", sc_status_name(st));
+    }
+    st = ctrl_rx(l, &f);
+    return st == SC_OK ? SC_OK : fail(l, st, "sc_ctrl_rx: task frame: %s", sc_status_name(st));
+}
+
+sc_status cl_send_cmd(cl_loop *l, uint8_t command)
+{
+    sc_proto_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = SC_PROTO_TASK_CMD;
+    m.u.task_cmd.command = command;
+    return cl_task(l, &m);
+}
+
+sc_status cl_send_task_from_scene(cl_loop *l, double force_n, double tilt_rad)
+{
+    const sim_scene *sc = &l->scene;
+    sc_proto_msg m;
+    sc_status st;
+    unsigned k, v = 0;
+    memset(&m, 0, sizeof m);
+    m.kind = SC_PROTO_TASK_CONFIG;
+    m.u.task_config.model = (uint8_t)sc->expect_count;
+    for (k = 0; k < sc->expect_count; ++k) {
+        v |= 1u << sc->expect[k].vertex;
+    }
+    m.u.task_config.vertices = (uint8_t)v;
+    m.u.task_config.motion_mode = SC_MOTION_MODE_BASIS_RATES;
+    m.u.task_config.approach_speed_mps = (sc_real)0.01;
+    for (k = 0; k < 3u; ++k) {
+        m.u.task_config.approach_dir_base[k] = (sc_real)sc->approach[k];
+    }
+    m.u.task_config.travel_max_m = (sc_real)0.05;
+    m.u.task_config.force_max_n = (sc_real)40;
+    m.u.task_config.speed_max_mps = (sc_real)0.05;
+    st = cl_task(l, &m);
+    for (k = 0; st == SC_OK && k < sc->expect_count; ++k) {
+        /* the expected surface's normal where the vertex will touch: ask the
+         * simulator's geometry for the vertex pushed a little into it */
+        const sim_state *ws = sim_world_state(l->world);
+        double c[1][3], step_m;
+        sim_contact_geom g[8];
+        unsigned n = 0, i, best = 0;
+        for (step_m = 0.0; n == 0u && step_m < 0.05; step_m += 0.0005) {
+            for (i = 0; i < 3u; ++i) {
+                c[0][i] = ws->vertex[sc->expect[k].vertex].centre[i] + step_m * sc->approach[i];
+            }
+            n = sim_contacts_compute(sc, (const double(*)[3])c, 1u, sc->tool.radius_m, g, 8u);
+        }
+        if (n == 0u) {
+            return fail(l, SC_ERR_BAD_CONFIG, "slot %u: no contact along the approach", k);
+        }
+        for (i = 0; i < n; ++i) {
+            if (g[i].surface == sc->expect[k].surface) {
+                best = i;
+            }
+        }
+        memset(&m, 0, sizeof m);
+        m.kind = SC_PROTO_TASK_NORMAL;
+        m.u.task_normal.slot = (uint8_t)k;
+        m.u.task_normal.vertex = (uint8_t)sc->expect[k].vertex;
+        m.u.task_normal.normal_base[0] = (sc_real)g[best].normal[0];
+        m.u.task_normal.normal_base[1] = (sc_real)(g[best].normal[1] * cos(tilt_rad) - g[best].normal[2] * sin(tilt_rad));
+        m.u.task_normal.normal_base[2] = (sc_real)(g[best].normal[1] * sin(tilt_rad) + g[best].normal[2] * cos(tilt_rad));
+        st = cl_task(l, &m);
+    }
+    if (st != SC_OK) {
+        return st;
+    }
+    memset(&m, 0, sizeof m);
+    m.kind = SC_PROTO_TASK_FORCE;
+    for (k = 0; k < 3u; ++k) {
+        m.u.task_force.force_n[k] = (sc_real)force_n;
+    }
+    return cl_task(l, &m);
+}
+
+sc_status cl_send_rates(cl_loop *l, uint8_t mask, const double v[6])
+{
+    sc_proto_msg m;
+    unsigned i;
+    memset(&m, 0, sizeof m);
+    m.kind = SC_PROTO_TASK_MOTION;
+    m.u.task_motion.mode = SC_MOTION_MODE_BASIS_RATES;
+    m.u.task_motion.mask = mask;
+    for (i = 0; i < 6u; ++i) {
+        m.u.task_motion.value[i] = (sc_real)v[i];
+    }
+    return cl_task(l, &m);
+}
