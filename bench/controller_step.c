@@ -147,6 +147,12 @@ static void bench_prefix(const bench_rec *r)
 
 /* ---- time ------------------------------------------------------------------ */
 
+static int bench_cmp_u32(const void *a, const void *b)
+{
+    const uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
 static void bench_time(const bench_rec *r, unsigned steps, const char *prefix, double clock_ns)
 {
     const unsigned passes = (steps + r->h.window_steps - 1u) / r->h.window_steps;

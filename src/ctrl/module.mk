@@ -37,11 +37,17 @@ $(eval $(call archive,$(CTRL_LIB_F),$(CTRL_OBJ_rel-f)))
 # Both precisions, like the core: build/tests/ctrl/NAME (double) and
 # build/tests/ctrl/f/NAME (float, -DSC_REAL_FLOAT: what the firmware runs).
 CTRL_TEST_NAMES := test_controller test_faults test_config
-CTRL_TEST_CFLAGS := $(TEST_PROG_CFLAGS) -Itests/ctrl -D_POSIX_C_SOURCE=200809L
+CTRL_TEST_CFLAGS := $(TEST_PROG_CFLAGS) -Itests/ctrl -Itests/support -D_POSIX_C_SOURCE=200809L
 $(eval $(call compile_rule,$(BUILD)/tests/ctrl/obj-d,tests/ctrl,$(CTRL_TEST_CFLAGS)))
 $(eval $(call compile_rule,$(BUILD)/tests/ctrl/obj-f,tests/ctrl,$(CTRL_TEST_CFLAGS) -DSC_REAL_FLOAT))
-CTRL_TEST_SUPPORT_OBJ_d := $(BUILD)/tests/ctrl/obj-d/harness.o $(BUILD)/tests/ctrl/obj-d/scenes.o
-CTRL_TEST_SUPPORT_OBJ_f := $(BUILD)/tests/ctrl/obj-f/harness.o $(BUILD)/tests/ctrl/obj-f/scenes.o
+# tests/support/: the task messages of every driver, the closed loop with the simulator
+CL_CFLAGS := $(ODE_CFLAGS) -Isim
+$(eval $(call compile_rule,$(BUILD)/tests/support/obj-d,tests/support,$(CTRL_TEST_CFLAGS) $(CL_CFLAGS)))
+$(eval $(call compile_rule,$(BUILD)/tests/support/obj-f,tests/support,$(CTRL_TEST_CFLAGS) $(CL_CFLAGS) -DSC_REAL_FLOAT))
+CTRL_TEST_SUPPORT_OBJ_d := $(BUILD)/tests/ctrl/obj-d/harness.o $(BUILD)/tests/ctrl/obj-d/scenes.o \
+                           $(BUILD)/tests/support/obj-d/task_msg.o
+CTRL_TEST_SUPPORT_OBJ_f := $(BUILD)/tests/ctrl/obj-f/harness.o $(BUILD)/tests/ctrl/obj-f/scenes.o \
+                           $(BUILD)/tests/support/obj-f/task_msg.o
 CTRL_TEST_LINK_d := $(CTRL_OBJ_test-d) $(PROTO_TEST_OBJ_d) $(PORT_TEST_OBJ) $(UTIL_TEST_OBJ) $(CORE_TEST_OBJ_d)
 CTRL_TEST_LINK_f := $(CTRL_OBJ_test-f) $(PROTO_TEST_OBJ_f) $(PORT_TEST_OBJ) $(UTIL_TEST_OBJ) $(CORE_TEST_OBJ_f)
 define ctrl_test_rules
@@ -54,13 +60,11 @@ $(eval $(call ctrl_test_rules,d,))
 CTRL_TESTS := $(addprefix $(BUILD)/tests/ctrl/,$(CTRL_TEST_NAMES)) $(addprefix $(BUILD)/tests/ctrl/f/,$(CTRL_TEST_NAMES))
 
 # closed loop with the simulator (ODE) in one process over the loopback port,
-# through the driver the benchmark's recorder uses too (tests/support/)
-CL_CFLAGS := $(ODE_CFLAGS) -Isim -Itests/support
+# through the driver the benchmark's recorder uses too (tests/support/closed_loop.c)
 $(eval $(call compile_rule,$(BUILD)/tests/ctrl/cl,tests/ctrl,$(CTRL_TEST_CFLAGS) $(CL_CFLAGS)))
-$(eval $(call compile_rule,$(BUILD)/tests/support/test-d,tests/support,$(CTRL_TEST_CFLAGS) $(CL_CFLAGS)))
-CL_TEST_OBJ := $(patsubst tests/support/%.c,$(BUILD)/tests/support/test-d/%.o,$(wildcard tests/support/*.c))
 CTRL_CLOSED_LOOP := $(BUILD)/tests/ctrl/test_closed_loop
-$(CTRL_CLOSED_LOOP): $(BUILD)/tests/ctrl/cl/test_closed_loop.o $(CL_TEST_OBJ) $(SIM_TEST_OBJ) $(CTRL_TEST_LINK_d)
+$(CTRL_CLOSED_LOOP): $(BUILD)/tests/ctrl/cl/test_closed_loop.o $(BUILD)/tests/support/obj-d/closed_loop.o \
+                     $(BUILD)/tests/support/obj-d/task_msg.o $(SIM_TEST_OBJ) $(CTRL_TEST_LINK_d)
 	@mkdir -p $(@D)
 	$(CC) $(SAN) $^ -lcmocka $(ODE_LIBS) -lm -o $@
 CTRL_TESTS += $(CTRL_CLOSED_LOOP)

@@ -130,7 +130,7 @@ target-noheap-check: $(TGT_OBJ) $(foreach p,$(TGT_PROBES),$(TGT_DIR)/noheap/prob
 	@echo "target-noheap-check: the image has no allocator symbol"
 
 # ---- host side: traces, double-precision reference replay --------------------
-TGT_HOST_CFLAGS := $(TEST_PROG_CFLAGS) -Isrc/target -I$(TGT_DIR)/gen -Itests/ctrl -D_POSIX_C_SOURCE=200809L
+TGT_HOST_CFLAGS := $(CTRL_TEST_CFLAGS) -Isrc/target -I$(TGT_DIR)/gen
 $(eval $(call compile_rule,$(TGT_DIR)/host/obj,tests/target,$(TGT_HOST_CFLAGS)))
 $(eval $(call compile_rule,$(TGT_DIR)/host/obj,src/target,$(TGT_HOST_CFLAGS)))
 $(TGT_DIR)/host/obj/host_replay.o $(TGT_DIR)/host/obj/gen_ctrl_trace.o $(TGT_DIR)/host/obj/replay.o: | $(TGT_FIELDS)

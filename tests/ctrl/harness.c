@@ -130,11 +130,10 @@ void h_send_raw(harness *h, const sc_can_frame *f)
     assert_int_equal(h->pa.send(&h->pa, f), SC_OK);
 }
 
-static void send_msg(harness *h, sc_proto_msg *m, unsigned task_index)
+static void send_msg(harness *h, sc_proto_msg *m)
 {
     sc_can_frame f;
-    m->counter = sc_e2e_tx_next(&h->tx_task[task_index]);
-    assert_int_equal(sc_proto_encode(m, &f), SC_OK);
+    assert_int_equal(task_msg_encode(h->tx_task, m, &f), SC_OK);
     h_send_raw(h, &f);
 }
 
@@ -142,71 +141,40 @@ void h_send_config(harness *h, uint8_t model, uint8_t vertices, uint8_t motion_m
                    double approach_speed, double travel_max, double force_max, double speed_max, uint8_t base_i)
 {
     sc_proto_msg m;
-    unsigned i;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_CONFIG;
-    m.u.task_config.model = model;
-    m.u.task_config.vertices = vertices;
-    m.u.task_config.base_i = base_i;
-    m.u.task_config.motion_mode = motion_mode;
-    m.u.task_config.approach_speed_mps = (sc_real)approach_speed;
-    for (i = 0; i < 3u; ++i) {
-        m.u.task_config.approach_dir_base[i] = (sc_real)approach[i];
-    }
-    m.u.task_config.travel_max_m = (sc_real)travel_max;
-    m.u.task_config.force_max_n = (sc_real)force_max;
-    m.u.task_config.speed_max_mps = (sc_real)speed_max;
-    send_msg(h, &m, 1u);
+    task_msg_config(&m, model, vertices, base_i, motion_mode, approach, approach_speed, travel_max, force_max,
+                    speed_max);
+    send_msg(h, &m);
 }
 
 void h_send_normal(harness *h, uint8_t slot, uint8_t vertex, const double n[3])
 {
     sc_proto_msg m;
     const double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    unsigned i;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_NORMAL;
-    m.u.task_normal.slot = slot;
-    m.u.task_normal.vertex = vertex;
-    for (i = 0; i < 3u; ++i) {
-        m.u.task_normal.normal_base[i] = (sc_real)(n[i] / l);
-    }
-    send_msg(h, &m, 2u);
+    const double unit[3] = {n[0] / l, n[1] / l, n[2] / l};
+    task_msg_normal(&m, slot, vertex, unit);
+    send_msg(h, &m);
 }
 
 void h_send_force(harness *h, double f0, double f1, double f2)
 {
     sc_proto_msg m;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_FORCE;
-    m.u.task_force.force_n[0] = (sc_real)f0;
-    m.u.task_force.force_n[1] = (sc_real)f1;
-    m.u.task_force.force_n[2] = (sc_real)f2;
-    send_msg(h, &m, 3u);
+    const double f[3] = {f0, f1, f2};
+    task_msg_force(&m, f);
+    send_msg(h, &m);
 }
 
 void h_send_motion(harness *h, uint8_t mode, uint8_t slot, uint8_t mask, const double v[6])
 {
     sc_proto_msg m;
-    unsigned i;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_MOTION;
-    m.u.task_motion.mode = mode;
-    m.u.task_motion.slot = slot;
-    m.u.task_motion.mask = mask;
-    for (i = 0; i < 6u; ++i) {
-        m.u.task_motion.value[i] = (sc_real)v[i];
-    }
-    send_msg(h, &m, 4u);
+    task_msg_motion(&m, mode, slot, mask, v);
+    send_msg(h, &m);
 }
 
 void h_send_cmd(harness *h, uint8_t command)
 {
     sc_proto_msg m;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_CMD;
-    m.u.task_cmd.command = command;
-    send_msg(h, &m, 0u);
+    task_msg_cmd(&m, command);
+    send_msg(h, &m);
 }
 
 /* ---- plant ------------------------------------------------------------------ */

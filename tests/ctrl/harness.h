@@ -14,6 +14,7 @@
 #include "seamctl/controller.h"
 #include "seamctl/port_loopback.h"
 #include "seamctl/protocol.h"
+#include "task_msg.h"
 
 #define H_MAX_PLANES 4u
 
@@ -39,7 +40,7 @@ typedef struct {
     double bias[6];            /* sensor bias added to the reading */
     double gravity;            /* m/s^2 */
     uint16_t step;
-    sc_e2e_tx tx_js, tx_ft, tx_task[5];
+    sc_e2e_tx tx_js, tx_ft, tx_task[TASK_TX_COUNT];
     /* injections (one-shot ones reset themselves) */
     int drop_js, drop_ft;      /* stop publishing */
     int corrupt_js_once;       /* flip a payload bit of the next JOINT_STATE */

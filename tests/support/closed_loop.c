@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "seamctl/kvconf.h"
+#include "task_msg.h"
 
 static sc_status fail(cl_loop *l, sc_status st, const char *fmt, ...)
 {
@@ -133,29 +134,11 @@ unsigned cl_run(cl_loop *l, unsigned n, int until_state, sc_status *st)
     return n;
 }
 
-/* the alive counter of each TASK_* message */
-static unsigned task_index(sc_proto_kind kind)
-{
-    switch (kind) {
-    case SC_PROTO_TASK_CONFIG:
-        return 1u;
-    case SC_PROTO_TASK_NORMAL:
-        return 2u;
-    case SC_PROTO_TASK_FORCE:
-        return 3u;
-    case SC_PROTO_TASK_MOTION:
-        return 4u;
-    default:
-        return 0u;
-    }
-}
-
 sc_status cl_task(cl_loop *l, sc_proto_msg *m)
 {
     sc_can_frame f;
     sc_status st;
-    m->counter = sc_e2e_tx_next(&l->tx_task[task_index(m->kind)]);
-    st = sc_proto_encode(m, &f);
+    st = task_msg_encode(l->tx_task, m, &f);
     if (st != SC_OK) {
         return fail(l, st, "sc_proto_encode: task frame: %s", sc_status_name(st));
     }
@@ -166,39 +149,28 @@ sc_status cl_task(cl_loop *l, sc_proto_msg *m)
 sc_status cl_send_cmd(cl_loop *l, uint8_t command)
 {
     sc_proto_msg m;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_CMD;
-    m.u.task_cmd.command = command;
+    task_msg_cmd(&m, command);
     return cl_task(l, &m);
 }
 
 sc_status cl_send_task_from_scene(cl_loop *l, double force_n, double tilt_rad)
 {
     const sim_scene *sc = &l->scene;
+    const double force[3] = {force_n, force_n, force_n};
     sc_proto_msg m;
     sc_status st;
     unsigned k, v = 0;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_CONFIG;
-    m.u.task_config.model = (uint8_t)sc->expect_count;
     for (k = 0; k < sc->expect_count; ++k) {
         v |= 1u << sc->expect[k].vertex;
     }
-    m.u.task_config.vertices = (uint8_t)v;
-    m.u.task_config.motion_mode = SC_MOTION_MODE_BASIS_RATES;
-    m.u.task_config.approach_speed_mps = (sc_real)0.01;
-    for (k = 0; k < 3u; ++k) {
-        m.u.task_config.approach_dir_base[k] = (sc_real)sc->approach[k];
-    }
-    m.u.task_config.travel_max_m = (sc_real)0.05;
-    m.u.task_config.force_max_n = (sc_real)40;
-    m.u.task_config.speed_max_mps = (sc_real)0.05;
+    task_msg_config(&m, (uint8_t)sc->expect_count, (uint8_t)v, 0u, SC_MOTION_MODE_BASIS_RATES, sc->approach, 0.01,
+                    0.05, 40.0, 0.05);
     st = cl_task(l, &m);
     for (k = 0; st == SC_OK && k < sc->expect_count; ++k) {
         /* the expected surface's normal where the vertex will touch: ask the
          * simulator's geometry for the vertex pushed a little into it */
         const sim_state *ws = sim_world_state(l->world);
-        double c[1][3], step_m;
+        double c[1][3], step_m, n_base[3];
         sim_contact_geom g[8];
         unsigned n = 0, i, best = 0;
         for (step_m = 0.0; n == 0u && step_m < 0.05; step_m += 0.0005) {
@@ -215,36 +187,22 @@ sc_status cl_send_task_from_scene(cl_loop *l, double force_n, double tilt_rad)
                 best = i;
             }
         }
-        memset(&m, 0, sizeof m);
-        m.kind = SC_PROTO_TASK_NORMAL;
-        m.u.task_normal.slot = (uint8_t)k;
-        m.u.task_normal.vertex = (uint8_t)sc->expect[k].vertex;
-        m.u.task_normal.normal_base[0] = (sc_real)g[best].normal[0];
-        m.u.task_normal.normal_base[1] = (sc_real)(g[best].normal[1] * cos(tilt_rad) - g[best].normal[2] * sin(tilt_rad));
-        m.u.task_normal.normal_base[2] = (sc_real)(g[best].normal[1] * sin(tilt_rad) + g[best].normal[2] * cos(tilt_rad));
+        n_base[0] = g[best].normal[0];
+        n_base[1] = g[best].normal[1] * cos(tilt_rad) - g[best].normal[2] * sin(tilt_rad);
+        n_base[2] = g[best].normal[1] * sin(tilt_rad) + g[best].normal[2] * cos(tilt_rad);
+        task_msg_normal(&m, (uint8_t)k, (uint8_t)sc->expect[k].vertex, n_base);
         st = cl_task(l, &m);
     }
     if (st != SC_OK) {
         return st;
     }
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_FORCE;
-    for (k = 0; k < 3u; ++k) {
-        m.u.task_force.force_n[k] = (sc_real)force_n;
-    }
+    task_msg_force(&m, force);
     return cl_task(l, &m);
 }
 
 sc_status cl_send_rates(cl_loop *l, uint8_t mask, const double v[6])
 {
     sc_proto_msg m;
-    unsigned i;
-    memset(&m, 0, sizeof m);
-    m.kind = SC_PROTO_TASK_MOTION;
-    m.u.task_motion.mode = SC_MOTION_MODE_BASIS_RATES;
-    m.u.task_motion.mask = mask;
-    for (i = 0; i < 6u; ++i) {
-        m.u.task_motion.value[i] = (sc_real)v[i];
-    }
+    task_msg_motion(&m, SC_MOTION_MODE_BASIS_RATES, 0u, mask, v);
     return cl_task(l, &m);
 }

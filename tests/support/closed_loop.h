@@ -18,6 +18,7 @@
 #include "world.h"
 #include "seamctl/controller.h"
 #include "seamctl/port_loopback.h"
+#include "task_msg.h"
 
 /** Observers of one loop (each may be NULL); `user` is cl_loop.user. */
 typedef struct {
@@ -34,7 +35,7 @@ typedef struct {
     sc_can_port pa, pc;      /* simulator end, controller end */
     sc_ctrl ctrl;
     sc_ctrl_params params;   /* as loaded from the configuration */
-    sc_e2e_tx tx_task[5];    /* TASK_CMD, _CONFIG, _NORMAL, _FORCE, _MOTION */
+    sc_e2e_tx tx_task[TASK_TX_COUNT];
     unsigned cycles;         /* cycles run */
     cl_hooks hooks;
     void *user;

@@ -1,0 +1,27 @@
+/*
+ * The task side's TASK_* messages, built in one place for every test driver
+ * (the plant harness tests/ctrl/harness.c, the closed loop closed_loop.c):
+ * each builder clears the message and sets the fields it names; every value
+ * is cast to sc_real, so one source serves both precisions.
+ */
+#ifndef SEAMCTL_TESTS_SUPPORT_TASK_MSG_H
+#define SEAMCTL_TESTS_SUPPORT_TASK_MSG_H
+
+#include <stdint.h>
+#include "seamctl/protocol.h"
+
+/** Alive counters of the task side, one per TASK_* message. */
+#define TASK_TX_COUNT 5u
+
+/** Take the next counter of m's kind from tx (CMD 0, CONFIG 1, NORMAL 2, FORCE 3, MOTION 4), then encode. */
+sc_status task_msg_encode(sc_e2e_tx tx[TASK_TX_COUNT], sc_proto_msg *m, sc_can_frame *f);
+
+void task_msg_cmd(sc_proto_msg *m, uint8_t command);
+void task_msg_config(sc_proto_msg *m, uint8_t model, uint8_t vertices, uint8_t base_i, uint8_t motion_mode,
+                     const double approach_dir_base[3], double approach_speed_mps, double travel_max_m,
+                     double force_max_n, double speed_max_mps);
+void task_msg_normal(sc_proto_msg *m, uint8_t slot, uint8_t vertex, const double normal_base[3]);
+void task_msg_force(sc_proto_msg *m, const double force_n[3]);
+void task_msg_motion(sc_proto_msg *m, uint8_t mode, uint8_t slot, uint8_t mask, const double value[6]);
+
+#endif
