@@ -69,8 +69,14 @@ def test_round_trip_physical_values(db, channel, tmp_path, frames, suffix):
         m = db.get_message_by_name(name)
         for s in m.signals:
             if s.name in values:
-                assert float(row[f"{name}.{s.name}"]) == pytest.approx(values[s.name], abs=s.scale / 2 + 1e-12), \
-                    (name, s.name)
+                cell = row[f"{name}.{s.name}"]
+                if s.choices and int(values[s.name]) in s.choices:     # a value table: the DBC's name
+                    assert cell == str(s.choices[int(values[s.name])]), (name, s.name)
+                    continue
+                assert float(cell) == pytest.approx(values[s.name], abs=s.scale / 2 + 1e-12), (name, s.name)
+                decimals = cell.partition(".")[2]
+                # the signal's resolution, no float noise (7.85, not 7.8500000000000005)
+                assert len(decimals) == busmod.signal_decimals(s), (name, s.name, cell)
         # columns of other messages stay empty
         other = next(x for x in db.messages if x.name != name)
         assert row[f"{other.name}.{other.signals[0].name}"] == ""
@@ -118,9 +124,10 @@ def test_bad_frames_are_reported_skipped_and_counted(db, tmp_path, frames, capsy
     err = capsys.readouterr().err
     name1 = db.get_message_by_frame_id(good[1].arbitration_id).name
     name2 = db.get_message_by_frame_id(good[2].arbitration_id).name
-    assert f"bad.log: t=2000.500000: {name1} (0x{good[1].arbitration_id:03X}): CRC mismatch" in err
-    assert "t=2001.000000: frame 0x555: unknown ID (not in the DBC): skipped" in err
-    assert f"t=2001.500000: {name2} (0x{good[2].arbitration_id:03X}): " in err and "expected" in err
+    # FILE:LINE: t=TIME (one frame per line in a candump log)
+    assert f"bad.log:2: t=2000.500000: {name1} (0x{good[1].arbitration_id:03X}): CRC mismatch" in err
+    assert "bad.log:3: t=2001.000000: frame 0x555: unknown ID (not in the DBC): skipped" in err
+    assert f"bad.log:4: t=2001.500000: {name2} (0x{good[2].arbitration_id:03X}): " in err and "expected" in err
     assert "skipped 3 bad (1 CRC error, 1 wrong length, 1 unknown ID)" in err
     assert len(list(csv.DictReader(out.open()))) == 2
     assert cli.main(["decode", str(path), "-o", str(out), "--strict", "-q"]) == 3

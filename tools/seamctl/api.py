@@ -22,10 +22,12 @@ Frames are encoded with cantools from the DBC (never a hard-coded layout),
 each with its own alive counter and the E2E CRC (:class:`seamctl.bus.Encoder`);
 a value outside its DBC range raises :class:`FieldError` naming the argument
 and the signal (``configure(forces[0]): -1 is outside [0, 327.67] N
-(TASK_FORCE.f1)``). A background thread receives CTRL_STATUS and CTRL_MODEL
-(receive filters for just those two IDs), checks their CRC and alive counter
-(a repeated counter is stale data and dropped, like the controller does), and
-keeps the latest of each.
+(TASK_FORCE.f1)``). The Controller is a ``can.Listener``: a ``can.Notifier``
+(its own, or one it shares with loggers on the same bus) hands it CTRL_STATUS
+and CTRL_MODEL (``connect`` sets receive filters for just those two IDs); it
+checks their CRC and alive counter (a repeated counter is stale data and
+dropped, like the controller does) and keeps the latest of each, decoded to
+the signals' resolution.
 
 Waiting (:meth:`Controller.wait_for`, :meth:`Controller.wait_until`,
 :meth:`Controller.wait`, :meth:`Controller.stream`) looks only at statuses
@@ -38,8 +40,8 @@ answer. While waiting, a status in state FAULT raises
 controller that sends no CTRL_STATUS at all for ``heartbeat_timeout`` seconds
 raises :class:`ControllerLost` (a Timeout).
 
-Thread safety: one script thread drives a Controller; the receive thread only
-updates the latest status under a lock.
+Thread safety: one script thread drives a Controller; the Notifier's thread
+only updates the latest status under a lock.
 """
 
 from __future__ import annotations
@@ -238,17 +240,25 @@ def _bits(value: Any, field: str, width: int) -> int:
     return mask
 
 
-class Controller:
-    """A seamctl controller on a python-can bus (see the module doc).
+class Controller(can.Listener):
+    """A seamctl controller on a python-can bus (see the module doc), and a
+    ``can.Listener``: it takes CTRL_STATUS and CTRL_MODEL from a
+    ``can.Notifier``, which it shares with any other listener on the bus (a
+    logger, a ``can.BufferedReader``); it never reads the bus itself.
 
     `bus`: an open python-can bus (CAN FD); `db`: the DBC (default: the
     repository's); `counter_start`: first alive counter of every TASK_* ID
     (default random per ID); `heartbeat_timeout`: seconds without any
     CTRL_STATUS after which a wait raises ControllerLost (None: never);
-    `owns_bus`: close() shuts the bus down."""
+    `owns_bus`: close() shuts the bus down; `notifier`: ``"auto"`` (default)
+    joins the Notifier already running on `bus` or starts one (then
+    :attr:`notifier`, which close() stops; add loggers to it), a
+    ``can.Notifier`` to join, or None: the caller hands the Controller to a
+    Notifier itself (``can.Notifier(bus, [ctl, logger])``)."""
 
     def __init__(self, bus: can.BusABC, db: Database | None = None, *, counter_start: int | None = None,
-                 heartbeat_timeout: float | None = 2.0, owns_bus: bool = True, channel: str = "") -> None:
+                 heartbeat_timeout: float | None = 2.0, owns_bus: bool = True, channel: str = "",
+                 notifier: can.Notifier | str | None = "auto") -> None:
         self.bus = bus
         self.db = db if db is not None else busmod.load_dbc()
         self.encoder = busmod.Encoder(self.db, counter_start)
@@ -258,8 +268,10 @@ class Controller:
         self._states = busmod.choices(self.db, "CTRL_STATUS", "state")
         self._faults = busmod.choices(self.db, "CTRL_STATUS", "fault")
         self._commands = {v: k for k, v in busmod.choices(self.db, "TASK_CMD", "command").items()}
-        self._status_id = self.db.get_message_by_name("CTRL_STATUS").frame_id
-        self._model_id = self.db.get_message_by_name("CTRL_MODEL").frame_id
+        self._status_msg = self.db.get_message_by_name("CTRL_STATUS")
+        self._model_msg = self.db.get_message_by_name("CTRL_MODEL")
+        self._status_id = self._status_msg.frame_id
+        self._model_id = self._model_msg.frame_id
         self._cond = threading.Condition()
         self._status: Status | None = None
         self._model: ModelReport | None = None
@@ -267,39 +279,63 @@ class Controller:
         self._since = 0.0            # bus time of the last frame this script sent
         self._started = time.monotonic()
         self._counters = busmod.AliveCounters()
-        #: frames the receive thread rejected, by kind (crc, length, classic, counter_repeated)
+        #: frames rejected here, by kind (crc, length, classic, counter_repeated)
         self.rx_rejected: dict[str, int] = {}
         self.frames_sent = 0
         #: valid frames received per message name (CTRL_STATUS, CTRL_MODEL)
         self.frames_received: dict[str, int] = {"CTRL_STATUS": 0, "CTRL_MODEL": 0}
         self._closed = threading.Event()
         self._rx_error: BaseException | None = None
-        self._thread = threading.Thread(target=self._rx_loop, name="seamctl-rx", daemon=True)
-        self._thread.start()
+        #: the can.Notifier that feeds this Controller (None: the caller's, not known here)
+        self.notifier: can.Notifier | None = None
+        self._owns_notifier = False
+        if isinstance(notifier, str):
+            if notifier != "auto":
+                raise ValueError(f"Controller(notifier): expected 'auto', a can.Notifier or None, got {notifier!r}")
+            running = [n for n in can.Notifier.find_instances(bus) if not n.stopped]
+            if running:
+                running[0].add_listener(self)
+                self.notifier = running[0]
+            else:
+                self.notifier = can.Notifier(bus, [self], timeout=0.05)
+                self._owns_notifier = True
+        elif notifier is not None:
+            notifier.add_listener(self)
+            self.notifier = notifier
 
-    # ---- receiving -----------------------------------------------------------------------
+    # ---- receiving (can.Listener) ----------------------------------------------------------
 
-    def _rx_loop(self) -> None:
-        while not self._closed.is_set():
-            try:
-                msg = self.bus.recv(0.05)
-            except Exception as exc:  # the bus failed: wake the waiters with the error
-                if self._closed.is_set():
-                    return
-                with self._cond:
-                    self._rx_error = exc
-                    self._cond.notify_all()
-                return
-            if msg is None or msg.arbitration_id not in (self._status_id, self._model_id):
-                continue
-            self._take(msg)
+    def on_message_received(self, msg: can.Message) -> None:
+        """Take a CTRL_STATUS or CTRL_MODEL frame (others are ignored); called
+        by the Notifier's thread."""
+        if self._closed.is_set() or msg.arbitration_id not in (self._status_id, self._model_id):
+            return
+        self._take(msg)
+
+    def on_error(self, exc: Exception) -> None:
+        """The bus failed in the Notifier's thread: the waits raise BusError;
+        a Notifier this Controller started is stopped (no busy retry loop)."""
+        if self._closed.is_set():
+            return
+        with self._cond:
+            self._rx_error = exc
+            self._cond.notify_all()
+        if self._owns_notifier and self.notifier is not None:
+            threading.Thread(target=self.notifier.stop, name="seamctl-notifier-stop", daemon=True).start()
+
+    def _notifier_stopping(self) -> bool:
+        """Whether a Notifier feeding this Controller is being stopped (it
+        calls ``stop()`` on every listener)."""
+        return any(n.stopped and any(lst is self for lst in n.listeners)
+                   for n in can.Notifier.find_instances(self.bus))
 
     def _take(self, msg: can.Message) -> None:
         err = busmod.frame_error(self.db, msg)
         if err is not None:
             self.rx_rejected[err[0]] = self.rx_rejected.get(err[0], 0) + 1
             return
-        sig = self.db.decode_message(msg.arbitration_id, msg.data, decode_choices=False)
+        sig = busmod.decode_frame(self._status_msg if msg.arbitration_id == self._status_id else self._model_msg,
+                                  msg.data)
         verdict, _ = self._counters.check(msg.arbitration_id, int(sig["counter"]))
         if verdict == "REPEATED":
             self.rx_rejected["counter_repeated"] = self.rx_rejected.get("counter_repeated", 0) + 1
@@ -367,7 +403,17 @@ class Controller:
         self.command("START")
 
     def stop(self) -> None:
-        """TASK_CMD STOP: from APPROACH/CONTACT retract, then IDLE; ARMED to IDLE."""
+        """TASK_CMD STOP: from APPROACH/CONTACT retract, then IDLE; ARMED to IDLE.
+
+        ``can.Notifier.stop()`` calls ``stop()`` on each of its listeners: called
+        so, while the Notifier feeding this Controller stops, it sends nothing
+        and the Controller stops listening (a wait then raises BusError)."""
+        if self._notifier_stopping():
+            with self._cond:
+                if self._rx_error is None:
+                    self._rx_error = RuntimeError("the can.Notifier feeding this Controller was stopped")
+                self._cond.notify_all()
+            return
         self.command("STOP")
 
     def retract(self) -> None:
@@ -694,11 +740,18 @@ class Controller:
     # ---- life cycle --------------------------------------------------------------------------
 
     def close(self) -> None:
-        """Stop the receive thread; shut the bus down when this object owns it."""
+        """Leave the Notifier (and stop it when this Controller started it);
+        shut the bus down when this object owns it."""
         if self._closed.is_set():
             return
         self._closed.set()
-        self._thread.join(timeout=1.0)
+        if self.notifier is not None:
+            try:
+                self.notifier.remove_listener(self)
+            except ValueError:
+                pass
+            if self._owns_notifier:
+                self.notifier.stop(timeout=1.0)
         if self.owns_bus:
             self.bus.shutdown()
 
@@ -713,15 +766,19 @@ class Controller:
         return f"<seamctl.Controller on {self.channel or self.bus!r}: {st.state if st else 'no status yet'}>"
 
 
-def connect(channel: str = "vcan0", interface: str = "socketcan", *, dbc: str | None = None,
+def connect(channel: str | None = None, interface: str | None = None, *, dbc: str | None = None,
             counter_start: int | None = None, heartbeat_timeout: float | None = 2.0, **bus_kwargs: Any) -> Controller:
-    """Open `channel` (SocketCAN by interface name, CAN FD; or python-can's
-    ``virtual`` interface) with receive filters for CTRL_STATUS and
-    CTRL_MODEL and return a :class:`Controller` that owns the bus (use it as
-    a context manager). Raises BusError naming the interface and the reason."""
+    """Open `channel` on `interface` (python-can's configuration where None:
+    ``CAN_INTERFACE``, ``CAN_CHANNEL``, ``~/.canrc``; else socketcan vcan0,
+    by interface name, CAN FD; ``virtual`` is python-can's in-process bus)
+    with receive filters for CTRL_STATUS and CTRL_MODEL and return a
+    :class:`Controller` that owns the bus and the Notifier reading it (use it
+    as a context manager; add loggers with ``ctl.notifier.add_listener``).
+    Raises BusError naming the interface and the reason."""
     db = busmod.load_dbc(dbc)
     filters = [{"can_id": db.get_message_by_name(n).frame_id, "can_mask": 0x7FF, "extended": False}
                for n in _STATUS_IDS]
-    bus = busmod.open_bus(channel, interface, can_filters=filters, **bus_kwargs)
+    cfg = busmod.resolve_bus(channel, interface, **bus_kwargs)
+    bus = busmod.open_bus(can_filters=filters, **cfg)
     return Controller(bus, db, counter_start=counter_start, heartbeat_timeout=heartbeat_timeout,
-                      owns_bus=True, channel=channel)
+                      owns_bus=True, channel=cfg["channel"])

@@ -9,8 +9,9 @@ opening a python-can bus.
 - :func:`crc16_ccitt_false`, :func:`e2e_crc`, :func:`seal`, :func:`check_frame`,
   :class:`AliveCounters`: the E2E rules of docs/protocol.md. Every frame ends
   with an alive counter byte and a CRC-16/CCITT-FALSE (poly 0x1021, init
-  0xFFFF, no reflection, no final XOR) over the ID's low byte, the ID's high
-  byte and payload bytes 0..len-3, stored little-endian in the last two bytes.
+  0xFFFF, no reflection, no final XOR: ``binascii.crc_hqx``) over the ID's low
+  byte, the ID's high byte and payload bytes 0..len-3, stored little-endian in
+  the last two bytes.
 - :class:`Encoder`: physical values to sealed ``can.Message`` objects, with
   one alive counter per ID and range checks that name the field.
 - :func:`open_bus`: SocketCAN by interface name (CAN FD, MTU checked first),
@@ -22,12 +23,14 @@ frame or the field that was wrong.
 
 from __future__ import annotations
 
+import binascii
 import math
 import os
 import secrets
 import socket
 import sys
 from collections.abc import Iterable, Mapping, Sequence
+from decimal import Decimal
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -39,8 +42,8 @@ if TYPE_CHECKING:  # python-can and cantools are imported when first used: the C
 __all__ = [
     "SeamctlError", "BusError", "FieldError", "DbcError",
     "dbc_path", "load_dbc", "crc16_ccitt_false", "e2e_crc", "seal", "check_frame",
-    "frame_error", "AliveCounters", "Encoder", "open_bus", "fd_interface_problem",
-    "choices", "choice_code", "message_label",
+    "frame_error", "AliveCounters", "Encoder", "resolve_bus", "open_bus", "fd_interface_problem",
+    "choices", "choice_code", "message_label", "signal_decimals", "decode_frame",
 ]
 
 DBC_ENV = "SEAMCTL_DBC"
@@ -158,6 +161,33 @@ def _table_text(table: Mapping[int, str]) -> str:
     return ", ".join(f"{k} {v}" for k, v in table.items())
 
 
+def signal_decimals(sig: Any) -> int:
+    """Decimal places of a signal's resolution: those of its scale and its
+    offset (0.01 -> 2, 0.0625 -> 4, 1 -> 0), at most 12."""
+    def places(x: float) -> int:
+        if not x:
+            return 0
+        exponent = Decimal(repr(float(x))).normalize().as_tuple().exponent
+        return max(0, -int(exponent))
+    return min(12, max(places(sig.scale), places(sig.offset)))
+
+
+@lru_cache(maxsize=64)
+def _decimals_of(msg: Message) -> dict[str, int]:
+    return {s.name: signal_decimals(s) for s in msg.signals}
+
+
+def decode_frame(msg: Message, data: bytes | bytearray, *, decode_choices: bool = False) -> dict[str, Any]:
+    """cantools' decoding of `data` as message `msg` in physical units, every
+    number rounded to its signal's resolution (``7.85``, not
+    ``7.8500000000000005``); with `decode_choices` a value-table signal is
+    cantools' NamedSignalValue (``str()`` is the DBC's name, e.g. ``CONTACT``).
+    Raises what cantools raises for data that does not decode."""
+    values = msg.decode(data, decode_choices=decode_choices, scaling=True)
+    places = _decimals_of(msg)
+    return {k: round(v, places[k]) if isinstance(v, float) else v for k, v in values.items()}
+
+
 def message_label(db: Database, frame_id: int) -> str:
     """``NAME`` of a known ID, else ``0x123``."""
     try:
@@ -169,27 +199,12 @@ def message_label(db: Database, frame_id: int) -> str:
 # ---- end-to-end protection ----------------------------------------------------------------
 
 
-def _crc_table() -> tuple[int, ...]:
-    table = []
-    for byte in range(256):
-        crc = byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) if crc & 0x8000 else (crc << 1)
-            crc &= 0xFFFF
-        table.append(crc)
-    return tuple(table)
-
-
-_TABLE = _crc_table()
-
-
 def crc16_ccitt_false(data: bytes | bytearray | memoryview, crc: int = 0xFFFF) -> int:
     """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, MSB first, no final
-    XOR); ``crc16_ccitt_false(b"123456789") == 0x29B1``. O(len), table driven."""
-    t = _TABLE
-    for b in data:
-        crc = ((crc << 8) & 0xFFFF) ^ t[((crc >> 8) ^ b) & 0xFF]
-    return crc
+    XOR) continued from `crc`: the standard library's ``binascii.crc_hqx``
+    (the same register, seeded with 0xFFFF); ``crc16_ccitt_false(b"123456789")
+    == 0x29B1``. O(len)."""
+    return binascii.crc_hqx(data, crc)
 
 
 def e2e_crc(frame_id: int, data: bytes | bytearray) -> int:
@@ -392,10 +407,45 @@ def fd_interface_problem(channel: str) -> str | None:
     return None
 
 
-def open_bus(channel: str = "vcan0", interface: str = "socketcan", *,
+#: What a bus defaults to when neither the caller nor python-can's configuration names one.
+DEFAULT_INTERFACE = "socketcan"
+DEFAULT_CHANNEL = "vcan0"
+
+
+def resolve_bus(channel: str | None = None, interface: str | None = None, **given: Any) -> dict[str, Any]:
+    """The bus to open, as :func:`open_bus` keyword arguments: `channel`,
+    `interface` and `given` (e.g. ``bitrate``) where not None, else what
+    python-can's configuration says (``can.util.load_config``: ``can.rc``,
+    ``CAN_INTERFACE``, ``CAN_CHANNEL``, ``CAN_BITRATE``, ``CAN_CONFIG``,
+    ``~/.canrc``, ``/etc/can.conf``, ...), else socketcan on vcan0. Raises
+    BusError for an interface python-can does not know, naming where it came
+    from."""
+    import can
+    cfg = {k: v for k, v in dict(given, channel=channel, interface=interface).items() if v is not None}
+    try:
+        out = dict(can.util.load_config(config=dict(cfg)))
+    except can.CanInterfaceNotImplementedError as exc:
+        if "interface" in cfg:
+            raise BusError(f"unknown python-can interface {cfg['interface']!r} (known: "
+                           + ", ".join(sorted(can.VALID_INTERFACES)) + ")") from None
+        if '"None"' not in str(exc):   # a bad name in the environment or a configuration file
+            raise BusError(f"python-can's configuration ($CAN_INTERFACE, ~/.canrc, /etc/can.conf): {exc}") from None
+        out = dict(can.util.load_config(config=dict(cfg, interface=DEFAULT_INTERFACE)))
+    except (ValueError, TypeError) as exc:
+        raise BusError(f"python-can's configuration: {exc}") from None
+    if out.get("channel") in (None, ""):
+        out["channel"] = DEFAULT_CHANNEL
+    out["channel"] = str(out["channel"])
+    out.pop("fd", None)   # always CAN FD (open_bus)
+    return {k: v for k, v in out.items() if v is not None}
+
+
+def open_bus(channel: str | None = None, interface: str | None = None, *,
              can_filters: Sequence[Mapping[str, int]] | None = None,
              receive_own_messages: bool = False, **kwargs: Any) -> can.BusABC:
-    """Open a python-can bus for CAN FD.
+    """Open a python-can bus for CAN FD; `channel`, `interface` and `kwargs`
+    are resolved by :func:`resolve_bus` (python-can's configuration, else
+    socketcan vcan0).
 
     ``interface="socketcan"``: the interface `channel` by name (``vcan0``,
     ``can0``), ``fd=True`` after checking its MTU, kernel timestamps (as
@@ -407,11 +457,14 @@ def open_bus(channel: str = "vcan0", interface: str = "socketcan", *,
     ``fd=True``. Raises BusError naming the interface and the reason (no
     SocketCAN in this kernel, no such interface, not CAN FD)."""
     import can
+    cfg = resolve_bus(channel, interface, **kwargs)
+    channel, interface = cfg.pop("channel"), cfg.pop("interface")
+    kwargs = cfg
     if interface == "virtual":
         try:
             return can.Bus(interface="virtual", channel=channel, receive_own_messages=receive_own_messages,
                            can_filters=list(can_filters) if can_filters else None,
-                           protocol=can.CanProtocol.CAN_FD, **kwargs)
+                           protocol=can.CanProtocol.CAN_FD, ignore_config=True, **kwargs)
         except Exception as exc:
             raise BusError(f"virtual bus {channel!r}: {exc}") from exc
     if interface == "socketcan":
@@ -424,10 +477,10 @@ def open_bus(channel: str = "vcan0", interface: str = "socketcan", *,
     try:
         return can.Bus(interface=interface, channel=channel, fd=True,
                        receive_own_messages=receive_own_messages,
-                       can_filters=list(can_filters) if can_filters else None, **kwargs)
+                       can_filters=list(can_filters) if can_filters else None, ignore_config=True, **kwargs)
     except OSError as exc:
         raise BusError(_os_error_text(channel, interface, exc)) from exc
-    except (can.CanError, ValueError, ImportError, NotImplementedError) as exc:
+    except (can.CanError, ValueError, TypeError, ImportError, NotImplementedError) as exc:
         raise BusError(f"{channel} ({interface}): cannot open the bus: {exc}") from exc
 
 

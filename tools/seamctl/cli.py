@@ -6,20 +6,24 @@ arguments, returning the exit status). To add a subcommand (``log``,
 ``decode``, ``plot``, ``run``, ``status``, ...), write an ``_add_<name>``
 function and append it to COMMANDS.
 
-Exit statuses shared by all subcommands: 0 success, 1 environment error (e.g.
-the core library is missing), 2 usage or malformed input; 3 and up are
-subcommand-specific (``model``: 3 = the core answered a failure status).
+Exit statuses, one convention for every subcommand (:mod:`seamctl.cliargs`,
+docs/tools.md): 0 done, 1 environment (bus, DBC, core library), 2 bad
+arguments or input, 3 the job ran and failed, 4 timeout, 5 a check failed,
+130 interrupted, 141 stdout closed by its reader. Errors are one line on
+stderr, never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from typing import TextIO
 
 from seamctl import __version__
 from seamctl import _core as core
+from seamctl import cliargs
 from seamctl import model as model_mod
 
 PROG = "seamctl"
@@ -101,6 +105,10 @@ def _cmd_model(args: argparse.Namespace) -> int:
     return code
 
 
+#: The largest --indent (a larger one only makes the output huge).
+MAX_INDENT = 16
+
+
 def _add_model(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "model", help="model a contact situation (JSON in, JSON out)",
@@ -108,8 +116,8 @@ def _add_model(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
         formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--input", metavar="FILE",
                    help="read the contact situation from FILE instead of stdin ('-' = stdin)")
-    p.add_argument("--indent", type=int, default=2, metavar="N",
-                   help="indent the JSON output by N spaces (default: 2)")
+    p.add_argument("--indent", type=cliargs.integer(0, MAX_INDENT, "a number of spaces"), default=2, metavar="N",
+                   help=f"indent the JSON output by N spaces, 0..{MAX_INDENT} (default: 2)")
     p.add_argument("--compact", action="store_true", help="write the JSON output on one line")
     p.set_defaults(func=_cmd_model)
 
@@ -130,7 +138,7 @@ COMMANDS += [_log.add_parser, _decode.add_parser, _plot.add_parser, _run.add_par
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every registered subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = cliargs.Parser(
         prog=PROG,
         description="Tools of the seamctl compliant-motion controller: the contact-model core "
                     "(model) and the CAN FD bus (log, decode, plot, run, status).",
@@ -165,8 +173,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.args = extra[1:] if extra[0] == "--" else extra
     if getattr(args, "func", None) is None:
         parser.print_help(sys.stderr)
-        return 2
-    return int(args.func(args))
+        return cliargs.EXIT_USAGE
+    try:
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+        return cliargs.EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader of stdout went away (`seamctl decode ... | head`): stop quietly;
+        # stdout goes to /dev/null so that the interpreter's final flush does not fail again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return cliargs.EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":

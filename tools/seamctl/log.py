@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
 from seamctl import bus as busmod
+from seamctl import cliargs
 
 if TYPE_CHECKING:
     import can
@@ -229,19 +230,20 @@ examples:
 
 exit status: 0 recorded (also after SIGINT/SIGTERM), 1 the interface cannot
 be opened (the message says why: no SocketCAN in this kernel, no such
-interface, not FD), 2 bad arguments (an unsupported suffix names the file)."""
+interface, not FD) or no DBC, 2 bad arguments (an unsupported suffix names
+the file)."""
 
 
 def add_parser(sub: Any) -> None:
     p = sub.add_parser("log", help="record the bus into .log (candump), .blf or .asc",
                        description=DESCRIPTION, epilog=EPILOG,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--can", metavar="IFACE", default="vcan0", help="CAN FD interface (default vcan0)")
-    p.add_argument("--interface", default="socketcan", metavar="NAME",
-                   help="python-can interface type (default socketcan; 'virtual' for tests)")
-    p.add_argument("-o", "--output", metavar="FILE", required=True, help="output: FILE.log, FILE.blf or FILE.asc")
-    p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
-    p.add_argument("--count", type=int, metavar="N", help="stop after N frames")
+    cliargs.add_bus_arguments(p)
+    p.add_argument("-o", "--output", metavar="FILE", required=True, type=cliargs.output_file,
+                   help="output: FILE.log, FILE.blf or FILE.asc")
+    p.add_argument("--duration", type=cliargs.seconds(), metavar="S", help="stop after S seconds")
+    p.add_argument("--count", type=cliargs.integer(1, what="a number of frames"), metavar="N",
+                   help="stop after N frames")
     p.add_argument("-m", "--messages", action="append", metavar="NAMES",
                    help="record only these messages (names or IDs, comma separated; kernel filters)")
     p.add_argument("-q", "--quiet", action="store_true", help="no status line and no summary")
@@ -257,24 +259,28 @@ def run_cli(args: Any) -> int:
         if args.messages:
             filters = [{"can_id": m.frame_id, "can_mask": 0x7FF, "extended": False}
                        for m in busmod.parse_ids(db, args.messages, "--messages")]
-    except (busmod.DbcError, busmod.FieldError) as exc:
+    except busmod.DbcError as exc:
         print(f"seamctl log: {exc}", file=err)
-        return 2
-    if args.duration is not None and not args.duration > 0:
-        print(f"seamctl log: --duration: expected a positive number of seconds, got {args.duration}", file=err)
-        return 2
+        return cliargs.EXIT_ENV
+    except busmod.FieldError as exc:
+        print(f"seamctl log: {exc}", file=err)
+        return cliargs.EXIT_USAGE
+    if args.output == "-":
+        print("seamctl log: -o: give a file (FILE.log, FILE.blf or FILE.asc), not stdout", file=err)
+        return cliargs.EXIT_USAGE
     suffix = Path(args.output).suffix.lower()
     if suffix not in FORMATS:
         try:
             open_writer(args.output)
         except LogFormatError as exc:
             print(f"seamctl log: {exc}", file=err)
-            return 2
+            return cliargs.EXIT_USAGE
     try:
-        bus = busmod.open_bus(args.can, args.interface, can_filters=filters)
+        cfg = cliargs.bus_config(args)
+        bus = busmod.open_bus(can_filters=filters, **cfg)
     except busmod.BusError as exc:
         print(f"seamctl log: {exc}", file=err)
-        return 1
+        return cliargs.EXIT_ENV
     _enlarge_rcvbuf(bus)
     stop = StopFlag()
     previous: dict[int, Any] = {}
@@ -285,10 +291,10 @@ def run_cli(args: Any) -> int:
             previous[s] = signal.signal(s, handler)
     try:
         record(bus, args.output, duration=args.duration, count=args.count, stop=stop,
-                    status=None if args.quiet else err, db=db, channel=args.can)
+                    status=None if args.quiet else err, db=db, channel=cfg["channel"])
     except LogFormatError as exc:
         print(f"seamctl log: {exc}", file=err)
-        return 2
+        return cliargs.EXIT_USAGE
     finally:
         for s, h in previous.items():
             signal.signal(s, h)

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import signal
 import sys
 import threading
@@ -52,17 +53,18 @@ from pathlib import Path
 from typing import IO, Any
 
 from seamctl import bus as busmod
+from seamctl import cliargs
 
 __all__ = ["TaskError", "CheckFailed", "Step", "Task", "ACTIONS", "load", "parse", "execute",
            "add_parser", "run_cli", "EXIT_TASK_ERROR", "EXIT_FAULT", "EXIT_TIMEOUT", "EXIT_CHECK",
            "EXIT_INTERRUPTED"]
 
-EXIT_ENV = 1          #: the bus could not be opened, the DBC is missing
-EXIT_TASK_ERROR = 2   #: the task file (or a script's argument) is wrong: the message names file, step, key
-EXIT_FAULT = 3        #: the controller faulted (the reason is printed)
-EXIT_TIMEOUT = 4      #: a wait timed out, or the controller went silent
-EXIT_CHECK = 5        #: a check step failed
-EXIT_INTERRUPTED = 130
+EXIT_ENV = cliargs.EXIT_ENV                  #: the bus could not be opened, the DBC is missing
+EXIT_TASK_ERROR = cliargs.EXIT_USAGE         #: the task file (or a value) is wrong: the message names file, step, key
+EXIT_FAULT = cliargs.EXIT_FAILED             #: the controller faulted (the reason is printed)
+EXIT_TIMEOUT = cliargs.EXIT_TIMEOUT          #: a wait timed out, or the controller went silent
+EXIT_CHECK = cliargs.EXIT_CHECK              #: a check step failed
+EXIT_INTERRUPTED = cliargs.EXIT_INTERRUPTED
 
 _CONFIGURE_KEYS = ("model", "vertices", "base_i", "normals", "forces", "approach_dir", "approach_speed",
                    "travel_max", "force_max", "speed_max", "motion_mode")
@@ -130,6 +132,11 @@ def _is_num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _is_seconds(v: Any, zero: bool = False) -> bool:
+    """A finite number of seconds, > 0 (>= 0 with `zero`)."""
+    return _is_num(v) and math.isfinite(v) and (v >= 0 if zero else v > 0)
+
+
 def _need(cond: bool, where: str, msg: str) -> None:
     if not cond:
         raise TaskError(f"{where}: {msg}")
@@ -153,7 +160,7 @@ def parse(doc: Any, path: str = "<task>") -> Task:
     for key in head:
         _need(key in _TASK_KEYS, f"{path}: task.{key}", f"unknown key (expected {', '.join(_TASK_KEYS)})")
     timeout = head.get("timeout", 30.0)
-    _need(_is_num(timeout) and timeout > 0, f"{path}: task.timeout", f"expected a positive number, got {timeout!r}")
+    _need(_is_seconds(timeout), f"{path}: task.timeout", f"expected a positive number, got {timeout!r}")
     for key in ("name", "description", "channel", "interface"):
         if key in head:
             _need(isinstance(head[key], str), f"{path}: task.{key}", f"expected a string, got {_type(head[key])}")
@@ -183,10 +190,10 @@ def parse(doc: Any, path: str = "<task>") -> Task:
 
 def _check_step(do: str, a: Mapping[str, Any], where: str) -> None:
     if "timeout" in a:
-        _need(_is_num(a["timeout"]) and a["timeout"] > 0, f"{where}: timeout",
+        _need(_is_seconds(a["timeout"]), f"{where}: timeout",
               f"expected a positive number of seconds, got {a['timeout']!r}")
     if "duration" in a:
-        _need(_is_num(a["duration"]) and a["duration"] >= 0, f"{where}: duration",
+        _need(_is_seconds(a["duration"], zero=True), f"{where}: duration",
               f"expected seconds >= 0, got {a['duration']!r}")
     for key in ("wait", "state"):
         if key in a:
@@ -274,6 +281,10 @@ def load(path: str | Path) -> Task:
         raise TaskError(f"{p}:{exc.lineno}: invalid JSON: {exc.msg}") from None
     except tomllib.TOMLDecodeError as exc:
         raise TaskError(f"{p}: invalid TOML: {exc}") from None
+    except RecursionError:
+        raise TaskError(f"{p}: nested too deeply (a task file is a table of steps)") from None
+    except ValueError as exc:   # e.g. an integer literal longer than Python's digit limit
+        raise TaskError(f"{p}: invalid {'JSON' if p.suffix.lower() == '.json' else 'TOML'}: {exc}") from None
     return parse(doc, str(p))
 
 
@@ -491,15 +502,14 @@ def add_parser(sub: Any) -> None:
                        description=DESCRIPTION, epilog=EPILOG,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("script", metavar="SCRIPT", help="a task file (.task .toml .json) or a Python script (.py)")
-    p.add_argument("--can", metavar="IFACE", help="CAN FD interface (default: the task's channel, else vcan0)")
-    p.add_argument("--interface", metavar="NAME", help="python-can interface type (default socketcan)")
+    cliargs.add_bus_arguments(p)
     p.add_argument("--dry-run", action="store_true",
                    help="check the task file and encode every frame, without a bus or waits")
-    p.add_argument("--progress", type=float, default=1.0, metavar="S",
+    p.add_argument("--progress", type=cliargs.seconds(), default=1.0, metavar="S",
                    help="progress line every S seconds of a long hold (default 1)")
     p.add_argument("--on-interrupt", choices=("abort", "stop", "none"), default="abort",
                    help="what to send on Ctrl-C / SIGTERM (default abort: stop at once, latched)")
-    p.add_argument("--heartbeat", type=float, default=2.0, metavar="S",
+    p.add_argument("--heartbeat", type=cliargs.seconds(), default=2.0, metavar="S",
                    help="fail when no CTRL_STATUS arrives for S seconds while waiting (default 2)")
     p.add_argument("--dbc", metavar="FILE", help="the DBC (default: the repository's)")
     # arguments after `--` go to a Python script (cli.main passes them as args.args)
@@ -533,15 +543,16 @@ def run_cli(args: Any) -> int:
         except TaskError as exc:
             print(f"seamctl run: {exc}", file=err)
             return EXIT_TASK_ERROR
-    channel = args.can or (task.channel if task else None) or "vcan0"
-    interface = args.interface or (task.interface if task else None) or "socketcan"
     if args.dry_run:
         if is_py:
             print(f"seamctl run: {script}: compiles; a Python script cannot be dry-run", file=err)
             return 0
-        channel, interface = f"seamctl-dry-run-{id(args)}", "virtual"
     try:
-        ctl = api.connect(channel, interface, dbc=args.dbc, heartbeat_timeout=args.heartbeat)
+        if args.dry_run:
+            cfg: dict[str, Any] = {"channel": f"seamctl-dry-run-{id(args)}", "interface": "virtual"}
+        else:
+            cfg = cliargs.bus_config(args, {"channel": task.channel, "interface": task.interface} if task else None)
+        ctl = api.connect(dbc=args.dbc, heartbeat_timeout=args.heartbeat, **cfg)
     except (busmod.BusError, busmod.DbcError) as exc:
         print(f"seamctl run: {exc}", file=err)
         return EXIT_ENV

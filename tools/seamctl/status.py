@@ -15,10 +15,11 @@ import time
 from typing import IO, Any
 
 from seamctl import bus as busmod
+from seamctl import cliargs
 
 __all__ = ["render", "snapshot", "add_parser", "run_cli"]
 
-EXIT_TIMEOUT = 4
+EXIT_TIMEOUT = cliargs.EXIT_TIMEOUT
 
 
 def snapshot(ctl: Any) -> dict[str, Any]:
@@ -94,13 +95,12 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser("status", help="show the controller live (or --once as JSON)",
                        description=DESCRIPTION, epilog=EPILOG,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--can", metavar="IFACE", default="vcan0", help="CAN FD interface (default vcan0)")
-    p.add_argument("--interface", default="socketcan", metavar="NAME",
-                   help="python-can interface type (default socketcan; 'virtual' for tests)")
+    cliargs.add_bus_arguments(p)
     p.add_argument("--once", action="store_true", help="print one snapshot as JSON and exit")
-    p.add_argument("--timeout", type=float, default=2.0, metavar="S",
+    p.add_argument("--timeout", type=cliargs.seconds(), default=2.0, metavar="S",
                    help="--once: wait at most S seconds for a CTRL_STATUS (default 2)")
-    p.add_argument("--refresh", type=float, default=0.25, metavar="S", help="redraw period (default 0.25 s)")
+    p.add_argument("--refresh", type=cliargs.seconds(), default=0.25, metavar="S",
+                   help="redraw period (default 0.25 s; at least 0.05)")
     p.add_argument("--dbc", metavar="FILE", help="the DBC (default: the repository's)")
     p.set_defaults(func=run_cli)
 
@@ -139,16 +139,16 @@ def run_cli(args: Any) -> int:
     from seamctl import api
     err = sys.stderr
     try:
-        ctl = api.connect(args.can, args.interface, dbc=args.dbc, heartbeat_timeout=None)
+        ctl = api.connect(dbc=args.dbc, heartbeat_timeout=None, **cliargs.bus_config(args))
     except (busmod.BusError, busmod.DbcError) as exc:
         print(f"seamctl status: {exc}", file=err)
-        return 1
+        return cliargs.EXIT_ENV
     try:
         if args.once:
             try:
                 ctl.status(timeout=args.timeout)
             except api.Timeout:
-                print(f"seamctl status: no CTRL_STATUS on {args.can} within {args.timeout:g} s "
+                print(f"seamctl status: no CTRL_STATUS on {ctl.channel} within {args.timeout:g} s "
                       "(is seamctl-controller running?)", file=err)
                 return EXIT_TIMEOUT
             try:
