@@ -247,3 +247,85 @@ def test_bad_status_frames_are_rejected(db, channel):
 def test_connect_errors_name_the_interface():
     with pytest.raises(seamctl.BusError, match="nosuchcan0"):
         seamctl.connect("nosuchcan0", "socketcan")
+
+
+# ---- the Controller as a can.Listener ------------------------------------------------------------
+
+
+def _peer_sends(db, channel, n_status: int, n_model: int, n_other: int) -> None:
+    import can
+
+    from fake_controller import sealed
+    with can.Bus(interface="virtual", channel=channel, protocol=can.CanProtocol.CAN_FD) as peer:
+        for i in range(max(n_status, n_model, n_other)):
+            if i < n_status:
+                peer.send(sealed(db, "CTRL_STATUS", i % 256, state=0, f1=7.85))
+            if i < n_model:
+                peer.send(sealed(db, "CTRL_MODEL", i % 256, sigma=1.5708))
+            if i < n_other:
+                peer.send(sealed(db, "JOINT_STATE", i % 256, step=i))
+
+
+def _wait_frames(ctl, n: int) -> None:
+    deadline = time.monotonic() + 5
+    while sum(ctl.frames_received.values()) < n and time.monotonic() < deadline:
+        time.sleep(0.01)
+
+
+def test_controller_and_a_logger_share_one_notifier(db, channel, tmp_path):
+    """A Notifier with the Controller, a BufferedReader and a Logger: all see every frame."""
+    import can
+    bus = can.Bus(interface="virtual", channel=channel, protocol=can.CanProtocol.CAN_FD)
+    sniffer = can.Bus(interface="virtual", channel=channel, protocol=can.CanProtocol.CAN_FD)
+    ctl = seamctl.Controller(bus, db, notifier=None, owns_bus=False, heartbeat_timeout=None)
+    assert isinstance(ctl, can.Listener)
+    reader = can.BufferedReader()
+    logger = can.Logger(str(tmp_path / "shared.log"))
+    notifier = can.Notifier(bus, [ctl, reader, logger], timeout=0.02)
+    _peer_sends(db, channel, 120, 80, 50)
+    _wait_frames(ctl, 200)
+    time.sleep(0.1)
+    notifier.stop()                           # calls stop() on every listener: not a TASK_CMD STOP
+    seen = []
+    while (m := reader.get_message(0)) is not None:
+        seen.append(m.arbitration_id)
+    logged = [m.arbitration_id for m in can.LogReader(str(tmp_path / "shared.log"))]
+    assert ctl.frames_received == {"CTRL_STATUS": 120, "CTRL_MODEL": 80}
+    assert seen.count(0x200) == logged.count(0x200) == 120 and len(seen) == len(logged) == 250
+    heard = [m.arbitration_id for m in iter(lambda: sniffer.recv(0.1), None)]
+    assert len(heard) == 250 and db.get_message_by_name("TASK_CMD").frame_id not in heard and ctl.frames_sent == 0
+    with pytest.raises(seamctl.BusError, match="Notifier"):
+        ctl.wait_for(state="IDLE", timeout=0.5)
+    sniffer.shutdown()
+    bus.shutdown()
+
+
+def test_controller_starts_a_notifier_others_can_join(db, channel):
+    import can
+    bus = can.Bus(interface="virtual", channel=channel, protocol=can.CanProtocol.CAN_FD)
+    ctl = seamctl.Controller(bus, db, heartbeat_timeout=None)
+    reader = can.BufferedReader()
+    ctl.notifier.add_listener(reader)
+    assert can.Notifier.find_instances(bus) == (ctl.notifier,)
+    _peer_sends(db, channel, 30, 30, 0)
+    _wait_frames(ctl, 60)
+    assert len([m for m in iter(lambda: reader.get_message(0), None)]) == 60
+    ctl.close()                                # stops the Notifier it started, shuts the bus down
+    assert ctl.notifier.stopped and can.Notifier.find_instances(bus) == ()
+    # a Controller made on a bus that a Notifier already reads joins it
+    bus2 = can.Bus(interface="virtual", channel=channel, protocol=can.CanProtocol.CAN_FD)
+    n2 = can.Notifier(bus2, [], timeout=0.02)
+    ctl2 = seamctl.Controller(bus2, db, heartbeat_timeout=None)
+    assert ctl2.notifier is n2 and ctl2 in n2.listeners
+    ctl2.close()
+    assert ctl2 not in n2.listeners and not n2.stopped
+    n2.stop()
+    bus2.shutdown()
+
+
+def test_values_have_the_signals_resolution(db, channel):
+    with seamctl.connect(channel, "virtual", heartbeat_timeout=None) as ctl:
+        _peer_sends(db, channel, 1, 1, 0)
+        st, mo = ctl.status(timeout=2), ctl.model_report(timeout=2)
+    # 785 * 0.01 is 7.8500000000000005 in binary floating point: rounded to the DBC's 0.01 N
+    assert repr(st.forces[0]) == "7.85" and repr(mo.sigma) == "1.5708"

@@ -18,6 +18,46 @@ def test_crc_check_value_and_independent_implementation():
         assert bus.crc16_ccitt_false(data) == crc16(data)
 
 
+def test_crc_matches_the_c_codec_on_every_frame_type(db):
+    """binascii.crc_hqx behind seal/frame_error against the C codec (build/tests/
+    protocol/proto_codec, `make test-protocol` builds it): every DBC message,
+    encoded in C with its CRC, is accepted here and sealed here to the same bytes."""
+    import os
+    import subprocess
+    from pathlib import Path
+
+    from frames import known_values
+    codec = Path(os.environ.get("SEAMCTL_PROTO_CODEC",
+                                Path(__file__).resolve().parents[2] / "build/tests/protocol/proto_codec"))
+    if not codec.exists():
+        pytest.skip(f"{codec} not built (make test-protocol)")
+    lines, expect = [], []
+    for msg in db.messages:
+        for i in range(4):
+            values = known_values(msg, i)
+            lines.append(f"E {msg.name} {(i * 71 + 5) % 256} " + " ".join(f"{k}={v!r}" for k, v in values.items()))
+            expect.append(msg)
+    answers = subprocess.run([str(codec)], input="\n".join(lines) + "\n", capture_output=True, text=True,
+                             timeout=60, check=True).stdout.splitlines()
+    assert len(answers) == len(lines) == 4 * len(db.messages)
+    for answer, msg in zip(answers, expect):
+        ok, ident, length, data_hex = answer.split()
+        data = bytes.fromhex(data_hex)
+        assert (ok, int(ident, 16), int(length)) == ("OK", msg.frame_id, msg.length)
+        assert bus.e2e_crc(msg.frame_id, data) == data[-2] | data[-1] << 8, msg.name
+        assert bus.seal(msg.frame_id, data[:-2] + b"\0\0") == data
+        assert bus.frame_error(db, can.Message(arbitration_id=msg.frame_id, data=data, is_fd=True,
+                                               is_extended_id=False)) is None
+
+
+def test_crc_matches_the_bitwise_reference_on_every_frame_type(db):
+    """Frames of every DBC message sealed by the tests' own bit-by-bit CRC."""
+    from frames import known_frames
+    for name, _, m in known_frames(db, n=8):
+        assert bus.check_frame(db, m) is None, name
+        assert bus.e2e_crc(m.arbitration_id, m.data) == frame_crc(m.arbitration_id, m.data)
+
+
 def test_seal_covers_id_counter_and_payload(db):
     m = bus.Encoder(db, counter_start=7).encode("TASK_FORCE", f1=10.0, f2=2.5)
     data = bytes(m.data)

@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from seamctl import bus as busmod
+from seamctl import cliargs
 from seamctl import decode as decmod
 
 __all__ = ["BusData", "Truth", "load_bus", "load_truth", "bus_steps", "normal_errors", "plot_all",
@@ -563,7 +564,8 @@ def add_parser(sub: Any) -> None:
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("log", metavar="LOG", help="bus log (.blf .asc .log .csv)")
     p.add_argument("--truth", metavar="TRUTH.jsonl", help="ground-truth log of seamctl-sim (--truth)")
-    p.add_argument("-o", "--output", metavar="DIR", required=True, help="directory for the PNG files")
+    p.add_argument("-o", "--output", metavar="DIR", required=True, type=cliargs.output_dir,
+                   help="directory for the PNG files")
     p.add_argument("--only", metavar="NAMES", help="comma-separated subset of: " + ", ".join(PLOTS))
     p.add_argument("--dbc", metavar="FILE", help="the DBC (default: the repository's)")
     p.set_defaults(func=run_cli)
