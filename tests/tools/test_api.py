@@ -329,3 +329,20 @@ def test_values_have_the_signals_resolution(db, channel):
         st, mo = ctl.status(timeout=2), ctl.model_report(timeout=2)
     # 785 * 0.01 is 7.8500000000000005 in binary floating point: rounded to the DBC's 0.01 N
     assert repr(st.forces[0]) == "7.85" and repr(mo.sigma) == "1.5708"
+
+
+def test_a_failing_bus_wakes_the_waits_and_stops_the_notifier(db, channel):
+    import can
+    bus = can.Bus(interface="virtual", channel=channel, protocol=can.CanProtocol.CAN_FD)
+
+    def broken(timeout=None):
+        raise can.CanOperationError("the adapter went away")
+    bus.recv = broken
+    ctl = seamctl.Controller(bus, db, heartbeat_timeout=None)
+    with pytest.raises(seamctl.BusError, match="receiving failed: the adapter went away"):
+        ctl.wait_for(state="IDLE", timeout=2)
+    deadline = time.monotonic() + 2
+    while not ctl.notifier.stopped and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert ctl.notifier.stopped                      # no busy retry loop on a dead bus
+    ctl.close()

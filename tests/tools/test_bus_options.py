@@ -86,7 +86,11 @@ def test_the_api_honours_the_configuration_too(fake, channel, monkeypatch):
         assert ctl.channel == channel and ctl.status(timeout=2).state == "IDLE"
 
 
-def test_one_exit_status_table():
-    codes = [cliargs.EXIT_OK, cliargs.EXIT_ENV, cliargs.EXIT_USAGE, cliargs.EXIT_FAILED, cliargs.EXIT_TIMEOUT,
-             cliargs.EXIT_CHECK, cliargs.EXIT_INTERRUPTED, cliargs.EXIT_BROKEN_PIPE]
-    assert len(set(codes)) == len(codes) and set(cliargs.EXIT_STATUS_TEXT) == set(codes)
+def test_the_documented_exit_statuses_are_the_codes():
+    """docs/tools.md's table lists exactly the statuses of seamctl.cliargs."""
+    import re
+    from pathlib import Path
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "tools.md").read_text()
+    table = doc.split("## Exit statuses", 1)[1].split("\n## ", 1)[0]
+    documented = [int(c) for c in re.findall(r"^\| (\d+) \|", table, flags=re.M)]
+    assert documented == sorted(cliargs.EXIT_STATUS_TEXT)
