@@ -55,7 +55,10 @@ static void usage(FILE *f)
           "  --spike-axis AXIS      fx fy fz mx my mz (sensor frame; default fz)\n"
           "  --stuck-joint J:S      joint J (1..6) stops following commands from step S on\n"
           "  --quiet                no summary on stderr\n"
-          "  --help                 this text\n",
+          "  --help                 this text\n"
+          "\n"
+          "Exit status (docs/tools.md): 0 done or stopped by SIGTERM/SIGINT, 1 the interface or the\n"
+          "truth log failed, 2 bad usage or a bad scene, 4 no JOINT_CMD within --start-timeout-ms.\n",
           f);
 }
 
@@ -389,7 +392,7 @@ int main(int argc, char **argv)
     st = sim_scene_load(&scene, o.scene, msg, sizeof msg);
     if (st != SC_OK) {
         fprintf(stderr, "seamctl-sim: %s\n", msg);
-        return 1;
+        return SC_EXIT_USAGE;
     }
     if (o.have_sensor_seed) {
         scene.sensor.seed = o.sensor_seed;
@@ -397,7 +400,7 @@ int main(int argc, char **argv)
     st = sim_world_create(&scene, &world, msg, sizeof msg);
     if (st != SC_OK) {
         fprintf(stderr, "seamctl-sim: %s\n", msg);
-        return 1;
+        return SC_EXIT_USAGE;
     }
     if (o.check) {
         print_check(world);
@@ -418,7 +421,7 @@ int main(int argc, char **argv)
         if (st != SC_OK) {
             fprintf(stderr, "seamctl-sim: --can %s: %s (%s)\n", o.can, can.message, sc_status_name(st));
             sim_world_destroy(world);
-            return 1;
+            return SC_EXIT_ENV;
         }
     }
     if (o.truth != NULL) {
@@ -427,13 +430,13 @@ int main(int argc, char **argv)
             fprintf(stderr, "seamctl-sim: %s: %s\n", o.truth, strerror(errno));
             port.close(&port);
             sim_world_destroy(world);
-            return 1;
+            return SC_EXIT_USAGE;
         }
     }
     sim_bus_init(&bus, world, &port, &o.bus, &hooks);
     if (truth != NULL && write_record(truth, buf, sim_truth_header(buf, sizeof buf, &bus)) != 0) {
         fprintf(stderr, "seamctl-sim: %s: write failed\n", o.truth);
-        exit_code = 1;
+        exit_code = SC_EXIT_ENV;
     }
 
     if (!o.realtime) {
@@ -445,7 +448,7 @@ int main(int argc, char **argv)
             if (!recorded) {
                 if (write_record(truth, buf, sim_truth_record(buf, sizeof buf, &bus)) != 0) {
                     fprintf(stderr, "seamctl-sim: %s: write failed\n", o.truth);
-                    exit_code = 1;
+                    exit_code = SC_EXIT_ENV;
                     break;
                 }
                 recorded = 1;
@@ -456,7 +459,7 @@ int main(int argc, char **argv)
                 if (o.start_timeout_ms > 0u && sc_proc_mono_ns(NULL) - start > o.start_timeout_ms * 1000000u) {
                     fprintf(stderr, "seamctl-sim: no JOINT_CMD on %s within %llu ms of the start\n", o.can,
                             (unsigned long long)o.start_timeout_ms);
-                    exit_code = 1;
+                    exit_code = SC_EXIT_TIMEOUT;
                 }
                 continue;
             }
@@ -471,7 +474,7 @@ int main(int argc, char **argv)
             (void)sim_bus_publish(&bus);
             if (write_record(truth, buf, sim_truth_record(buf, sizeof buf, &bus)) != 0) {
                 fprintf(stderr, "seamctl-sim: %s: write failed\n", o.truth);
-                exit_code = 1;
+                exit_code = SC_EXIT_ENV;
                 break;
             }
             deadline += period;
@@ -488,12 +491,12 @@ int main(int argc, char **argv)
     if (exit_code == 0 && done > 0u) {
         (void)sim_bus_publish(&bus);
         if (write_record(truth, buf, sim_truth_record(buf, sizeof buf, &bus)) != 0) {
-            exit_code = 1;
+            exit_code = SC_EXIT_ENV;
         }
     }
     if (truth != NULL && fclose(truth) != 0) {
         fprintf(stderr, "seamctl-sim: %s: %s\n", o.truth, strerror(errno));
-        exit_code = 1;
+        exit_code = SC_EXIT_ENV;
     }
     if (!o.quiet) {
         fprintf(stderr,

@@ -12,6 +12,18 @@
 #include <stdint.h>
 
 /**
+ * Exit statuses of seamctl-controller, seamctl-sim and the `seamctl`
+ * Python tools (one convention, docs/tools.md, "Exit statuses").
+ */
+enum {
+    SC_EXIT_OK = 0,      /**< done (a program stopped by SIGTERM/SIGINT ends cleanly with 0) */
+    SC_EXIT_ENV = 1,     /**< the environment: no interface, no SocketCAN, a port or write failure */
+    SC_EXIT_USAGE = 2,   /**< usage or bad input: an option, a configuration, scene or tool file */
+    SC_EXIT_FAILED = 3,  /**< the job ran and failed */
+    SC_EXIT_TIMEOUT = 4  /**< a peer stayed silent: no controller answered within the start timeout */
+};
+
+/**
  * Catch SIGTERM and SIGINT: each sets the flag sc_proc_stop_requested()
  * reads. Without SA_RESTART, so a blocking wait (a receive, a sleep) ends
  * at once with EINTR. Cannot fail (sigaction's result is not checked: both

@@ -8,8 +8,9 @@
  * is refused with file, line and key), opens the interface for CAN FD with
  * receive filters for the frames the controller reads, then runs the loop
  * of app.c until SIGTERM or SIGINT, when it sends one JOINT_CMD STOP and
- * exits 0. A configuration error exits 2, a port error 3, a failing port
- * during the run 4, each with a one-line reason on stderr.
+ * exits 0. Bad usage or a configuration error exits 2, an interface that
+ * cannot be opened or a port that fails during the run 1 (SC_EXIT_*,
+ * seamctl/proc.h), each with a one-line reason on stderr.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -42,8 +43,8 @@ static void usage(FILE *out)
             "  --quiet           no state-change messages on stderr\n"
             "  -h, --help        this text\n"
             "\n"
-            "Exit status: 0 after SIGTERM/SIGINT (one STOP command sent), 1 bad usage,\n"
-            "2 configuration error, 3 the interface cannot be opened, 4 the port failed.\n");
+            "Exit status: 0 after SIGTERM/SIGINT (one STOP command sent), 1 the interface cannot\n"
+            "be opened or the port failed, 2 bad usage or configuration (docs/tools.md).\n");
 }
 
 static int parse_u32(const char *s, uint32_t *out)
@@ -61,13 +62,13 @@ static int parse_u32(const char *s, uint32_t *out)
 
 int main(int argc, char **argv)
 {
-    static sc_kv kv, tool_kv;        /* ~90 KiB each: not on the stack */
+    static sc_kv kv, tool_kv;        /* about 71 KiB each: not on the stack */
     static sc_ctrl ctrl;
     static sc_socketcan sock;
     static char tool_path[SC_CTRL_PATH_MAX];
     const char *ifname = NULL, *config = NULL, *log_path = NULL;
     uint32_t timeout_us = 0, ids[8];
-    int quiet = 0, i, code = 0;
+    int quiet = 0, i, code = SC_EXIT_OK;
     sc_ctrl_params params;
     sc_ctrl_tool tool;
     sc_arm arm;
@@ -90,18 +91,18 @@ int main(int argc, char **argv)
         } else if (strcmp(argv[i], "--timeout-us") == 0 && i + 1 < argc) {
             if (!parse_u32(argv[++i], &timeout_us)) {
                 fprintf(stderr, PROG ": --timeout-us: '%s' is not a number of microseconds in 1..10000000\n", argv[i]);
-                return 1;
+                return SC_EXIT_USAGE;
             }
         } else if (strcmp(argv[i], "--quiet") == 0) {
             quiet = 1;
         } else {
             fprintf(stderr, PROG ": unknown or incomplete argument '%s' (see --help)\n", argv[i]);
-            return 1;
+            return SC_EXIT_USAGE;
         }
     }
     if (ifname == NULL || config == NULL) {
         fprintf(stderr, PROG ": --can IFACE and --config FILE are required (see --help)\n");
-        return 1;
+        return SC_EXIT_USAGE;
     }
 
     /* configuration and tool */
@@ -111,7 +112,7 @@ int main(int argc, char **argv)
     }
     if (st != SC_OK) {
         fprintf(stderr, PROG ": %s\n", sc_kv_message(&kv));
-        return 2;
+        return SC_EXIT_USAGE;
     }
     st = sc_kv_load(&tool_kv, tool_path);
     if (st == SC_OK) {
@@ -119,14 +120,14 @@ int main(int argc, char **argv)
     }
     if (st != SC_OK) {
         fprintf(stderr, PROG ": %s\n", sc_kv_message(&tool_kv));
-        return 2;
+        return SC_EXIT_USAGE;
     }
     sc_arm_ur5e(&arm);
     st = sc_ctrl_init(&ctrl, &arm, &tool, &params);
     if (st != SC_OK) {
         fprintf(stderr, PROG ": %s: invalid %s (%s)\n", config,
                 sc_ctrl_init_error(&ctrl) != NULL ? sc_ctrl_init_error(&ctrl) : "configuration", sc_status_name(st));
-        return 2;
+        return SC_EXIT_USAGE;
     }
     if (timeout_us == 0u) {
         timeout_us = params.period_us + params.period_us / 2u;
@@ -144,14 +145,14 @@ int main(int argc, char **argv)
         } else {
             fprintf(stderr, PROG ": %s: cannot open (%s)\n", ifname, sc_status_name(st));
         }
-        return 3;
+        return SC_EXIT_ENV;
     }
     if (log_path != NULL) {
         log = fopen(log_path, "w");
         if (log == NULL) {
             fprintf(stderr, PROG ": --log %s: %s\n", log_path, strerror(errno));
             port.close(&port);
-            return 2;
+            return SC_EXIT_USAGE;
         }
     }
 
@@ -171,13 +172,14 @@ int main(int argc, char **argv)
         if (st != SC_OK) {
             fprintf(stderr, PROG ": %s: receive failed: %s (%s)\n", ifname,
                     sock.message[0] != '\0' ? sock.message : "port error", sc_status_name(app.last_port_status));
-            code = 4;
+            code = SC_EXIT_ENV;
             break;
         }
     }
     st = sc_app_send_stop(&app);
     if (st != SC_OK && code == 0) {
         fprintf(stderr, PROG ": %s: the final STOP could not be sent (%s)\n", ifname, sc_status_name(st));
+        code = SC_EXIT_ENV;
     }
     if (!quiet) {
         fprintf(stderr, PROG ": stopped after %llu cycles (%llu on timeout), %llu frames received, %llu refused\n",

@@ -118,8 +118,19 @@ sc_status sc_socketcan_open(sc_socketcan *s, sc_can_port *port, const sc_socketc
     /* 1. interface by name */
     ifindex = if_nametoindex(s->ifname);
     if (ifindex == 0u) {
-        return fail(s, SC_ERR_NO_INTERFACE, errno, "if_nametoindex", "no such interface; a virtual bus: "
-                    "ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 up");
+        const int err = errno;
+        /* the hint depends on whether this kernel has SocketCAN at all:
+         * without it no interface can be created, only the microVM helps */
+        const int probe = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+        const int no_can = probe < 0 && (errno == EAFNOSUPPORT || errno == EPROTONOSUPPORT);
+        if (probe >= 0) {
+            (void)close(probe);
+        }
+        return fail(s, SC_ERR_NO_INTERFACE, err, "if_nametoindex",
+                    no_can ? "no such interface, and this kernel has no SocketCAN: run the program in the "
+                             "microVM of tools/vbus: tools/vbus/vbus -- COMMAND (docs/vbus.md)"
+                           : "no such interface; a virtual bus: "
+                             "ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 up");
     }
     s->ifindex = (int)ifindex;
 
@@ -129,7 +140,8 @@ sc_status sc_socketcan_open(sc_socketcan *s, sc_can_port *port, const sc_socketc
         const int err = errno;
         if (err == EAFNOSUPPORT || err == EPROTONOSUPPORT) {
             return open_fail(s, SC_ERR_NO_INTERFACE, err, "socket(PF_CAN, SOCK_RAW, CAN_RAW)",
-                             "this kernel has no SocketCAN: modprobe can-raw, or run on a kernel with CONFIG_CAN");
+                             "this kernel has no SocketCAN: run the program in the microVM of tools/vbus: "
+                             "tools/vbus/vbus -- COMMAND (docs/vbus.md), or load can-raw on a kernel with CONFIG_CAN");
         }
         return open_fail(s, SC_ERR_IO, err, "socket(PF_CAN, SOCK_RAW, CAN_RAW)", "");
     }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The controller process's error paths, which need no SocketCAN: usage,
+# The controller process's error paths, which need no SocketCAN: usage and
 # configuration errors named by file, line and key (exit 2), and an
-# interface that cannot be opened (exit 3). Usage: test_app_cli.sh BIN
+# interface that cannot be opened (exit 1; docs/tools.md, "Exit statuses"). Usage: test_app_cli.sh BIN
 set -u
 bin=${1:?usage: test_app_cli.sh path/to/seamctl-controller}
 tmp=$(mktemp -d)
@@ -24,9 +24,9 @@ expect() {
 }
 
 expect 0 'usage: seamctl-controller --can IFACE --config FILE' --help
-expect 1 'required' --can vcan0
-expect 1 "unknown or incomplete argument '--bogus'" --bogus
-expect 1 'timeout-us' --can vcan0 --config x --timeout-us abc
+expect 2 'required' --can vcan0
+expect 2 "unknown or incomplete argument '--bogus'" --bogus
+expect 2 'timeout-us' --can vcan0 --config x --timeout-us abc
 expect 2 'nope.conf' --can vcan0 --config "$tmp/nope.conf"
 
 printf 'tool = ../sim/tools/fork2.tool\nforce_gain_mps_per_n = 7\n' >"$tmp/bad.conf"
@@ -43,6 +43,6 @@ printf 'tool = bad.tool\n' >"$tmp/badtool.conf"
 expect 2 'bad.tool:2: .*tool.mass_kg' --can vcan0 --config "$tmp/badtool.conf"
 
 # a valid configuration on an interface that does not exist (or no SocketCAN at all)
-expect 3 'sc0nope' --can sc0nope --config config/vgroove.conf
+expect 1 'sc0nope' --can sc0nope --config config/vgroove.conf
 
 exit $fail

@@ -367,6 +367,23 @@ static void test_interface_down(void **state)
     assert_int_equal(k.closed, 1);
 }
 
+/* A missing interface: the hint says how to make one where SocketCAN
+ * exists, and points to the microVM runner where the kernel has none. */
+static void test_missing_interface_hint(void **state)
+{
+    sc_socketcan_config cfg = {"nocan9", NULL, 0u, 0u};
+    (void)state;
+    assert_int_equal(sc_socketcan_open(&s, &port, &cfg), SC_ERR_NO_INTERFACE);
+    assert_non_null(strstr(s.message, "if_nametoindex"));
+    assert_non_null(strstr(s.message, "ip link add"));
+    assert_null(strstr(s.message, "tools/vbus"));
+    k.socket_errno = EAFNOSUPPORT;
+    assert_int_equal(sc_socketcan_open(&s, &port, &cfg), SC_ERR_NO_INTERFACE);
+    assert_int_equal(s.last_errno, ENODEV);
+    assert_non_null(strstr(s.message, "tools/vbus/vbus --"));
+    assert_null(strstr(s.message, "ip link add"));
+}
+
 static void test_socket_failures(void **state)
 {
     (void)state;
@@ -374,6 +391,7 @@ static void test_socket_failures(void **state)
     assert_int_equal(open_fake(NULL, 0u, 0u), SC_ERR_NO_INTERFACE);
     assert_int_equal(s.last_errno, EAFNOSUPPORT);
     assert_non_null(strstr(s.message, "SocketCAN"));
+    assert_non_null(strstr(s.message, "tools/vbus/vbus --"));
     k.socket_errno = EMFILE;
     assert_int_equal(open_fake(NULL, 0u, 0u), SC_ERR_IO);
     assert_int_equal(s.last_errno, EMFILE);
@@ -528,6 +546,7 @@ int main(void)
         cmocka_unit_test_setup(test_accept_all_filter, setup),
         cmocka_unit_test_setup(test_classic_mtu_is_not_fd, setup),
         cmocka_unit_test_setup(test_interface_down, setup),
+        cmocka_unit_test_setup(test_missing_interface_hint, setup),
         cmocka_unit_test_setup(test_socket_failures, setup),
         cmocka_unit_test_setup(test_send_mapping, setup),
         cmocka_unit_test_setup(test_send_full_queue_is_bounded, setup),

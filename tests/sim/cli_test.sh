@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Command-line checks of seamctl-sim that need no CAN interface: help,
 # --check of every shipped scene (valid JSON lines with the expected
-# fields), refused scenes (message names key and line, exit 1), usage
+# fields), refused scenes (message names key and line, exit 2), usage
 # errors (exit 2), and a missing or unavailable interface (exit 1 with the
 # port's message). Prints "N passed, M failed".
 set -u
@@ -37,21 +37,21 @@ PYEOF
     fi
 done
 
-# a refused scene: exit 1, the message names the key and its line
+# a refused scene: exit 2 (bad input), the message names the key and its line
 sed 's/^angle_deg    = 90 /angle_deg    = 200/' sim/scenes/vgroove.scene > "$tmp/bad.scene"
 sed -i "s#\.\./tools/fork2.tool#$PWD/sim/tools/fork2.tool#" "$tmp/bad.scene"
 line=$(grep -n '^angle_deg' "$tmp/bad.scene" | cut -d: -f1)
 "$SIM" --scene "$tmp/bad.scene" --check > /dev/null 2> "$tmp/err"; rc=$?
-[ $rc -eq 1 ] && grep -q "bad.scene:$line: surface.groove.angle_deg = 200 is outside \[10, 170\]" "$tmp/err" && ok \
+[ $rc -eq 2 ] && grep -q "bad.scene:$line: surface.groove.angle_deg = 200 is outside \[10, 170\]" "$tmp/err" && ok \
     || bad "bad value: rc=$rc $(cat "$tmp/err")"
 sed 's/^angle_deg    = 200/angel_deg = 90/' "$tmp/bad.scene" > "$tmp/typo.scene"
 "$SIM" --scene "$tmp/typo.scene" --check > /dev/null 2> "$tmp/err"; rc=$?
-[ $rc -eq 1 ] && grep -q "missing required key 'surface.groove.angle_deg'" "$tmp/err" && ok \
+[ $rc -eq 2 ] && grep -q "missing required key 'surface.groove.angle_deg'" "$tmp/err" && ok \
     || bad "typo: rc=$rc $(cat "$tmp/err")"
 sed 's/^angle_deg    = 200/angle_deg = 90\nangel_deg = 90/' "$tmp/bad.scene" > "$tmp/typo2.scene"
 line=$(grep -n '^angel_deg' "$tmp/typo2.scene" | cut -d: -f1)
 "$SIM" --scene "$tmp/typo2.scene" --check > /dev/null 2> "$tmp/err"; rc=$?
-[ $rc -eq 1 ] && grep -q "typo2.scene:$line: unknown key 'surface.groove.angel_deg'" "$tmp/err" && ok \
+[ $rc -eq 2 ] && grep -q "typo2.scene:$line: unknown key 'surface.groove.angel_deg'" "$tmp/err" && ok \
     || bad "unknown key: rc=$rc $(cat "$tmp/err")"
 
 # usage errors: exit 2
