@@ -132,8 +132,11 @@ def test_normal_error_is_aligned_by_step(db, session):
     assert steps[0] == N0 and steps[-1] == N0 + STEPS - 1       # unwrapped past 65535, offset chosen
     errs = plotmod.normal_errors(data, truth)
     assert len(errs) == 2
+    first_contact = min(k for k in range(0, STEPS, 10) if state_of(N0 + k) == 3)
     for k, (ts, e, contact) in enumerate(errs):
-        assert len(ts) == STEPS // 10
+        # no error before the slot's first contact (the controller's first estimate)
+        assert len(ts) == (STEPS - first_contact) // 10
+        assert min(ts) >= first_contact * BUS_DT
         for t, err in zip(ts, e):
             n = N0 + math.floor(t / BUS_DT)       # the cycle whose reports these are
             assert err == pytest.approx(math.degrees(true_angle(n)), abs=0.03), (k, t)

@@ -15,9 +15,11 @@ velocity of the body point at the origin, wrenches ``[F; M]`` with the moment
 about the origin, lengths in metres. A basis is a sequence of 0..6 screws,
 each six numbers (so a numpy array of shape (n, 6) holds J transposed).
 
-The library is located through the environment variable ``SEAMCTL_LIB`` or,
-by default, at ``<repository root>/build/lib/libseamctl.so`` relative to this
-file; it is loaded on first use, so importing this module never fails.
+The library is located through the environment variable ``SEAMCTL_LIB``, else
+at ``<repository root>/build/lib/libseamctl.so`` relative to this file (a
+development checkout, built by `make`), else as the package's own copy
+``seamctl/lib/libseamctl.so`` (an installed wheel); it is loaded on first use,
+so importing this module never fails.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from typing import Any
 __all__ = [
     "STATUS_NAMES", "MAX_CONTACTS", "MAX_DOF", "DEFAULT_LENGTH_M",
     "SP_WX", "SP_WY", "SP_WZ", "SP_VX", "SP_VY", "SP_VZ",
-    "LibraryError", "library_path", "load_library",
+    "LibraryError", "library_path", "load_library", "ur5e_fk_jacobian", "KinematicsResult", "CArm",
     "CContact", "CBasis", "CFrame", "CMetric", "CSeam", "CToolPlane", "CTwoPoint",
     "CThreePoint", "CDistances", "CGeneral", "CLocalSpec",
     "Contact", "Frame", "Metric", "SetPoints",
@@ -115,6 +117,12 @@ class CFrame(ctypes.Structure):
     _fields_ = [("rot", _Vec3 * 3), ("origin", _Vec3)]
 
 
+class CArm(ctypes.Structure):
+    """sc_arm (kinematics.h): DH parameters, limits and link inertia of a 6R arm."""
+    _fields_ = [(n, _Vec6) for n in ("a_m", "d_m", "alpha_rad", "offset_rad", "q_min_rad", "q_max_rad",
+                                     "qd_max_rad_s", "torque_max_nm", "mass_kg")] + [("com_m", _Vec3 * 6)]
+
+
 class CMetric(ctypes.Structure):
     """sc_metric (core.h)."""
     _fields_ = [("length_m", _real), ("origin", _Vec3)]
@@ -186,13 +194,21 @@ class LibraryError(RuntimeError):
     """The core library is missing, incompatible, or lacks a routine."""
 
 
+#: The copy a wheel carries as package data (tools/setup.py puts it there).
+PACKAGED_LIB = Path(__file__).resolve().parent / "lib" / "libseamctl.so"
+#: The library of a development checkout, built by `make`.
+REPO_LIB = Path(__file__).resolve().parent.parent.parent / "build" / "lib" / "libseamctl.so"
+
+
 def library_path() -> Path:
-    """Where the core library is looked for: $SEAMCTL_LIB, else
-    <repository root>/build/lib/libseamctl.so relative to this package."""
+    """Where the core library is looked for: $SEAMCTL_LIB, else the
+    repository's build/lib/libseamctl.so (:data:`REPO_LIB`), else the
+    package's copy (:data:`PACKAGED_LIB`, present in an installed wheel).
+    When neither exists, REPO_LIB (whose error message says how to build it)."""
     env = os.environ.get("SEAMCTL_LIB")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parent.parent.parent / "build" / "lib" / "libseamctl.so"
+    return PACKAGED_LIB if PACKAGED_LIB.is_file() and not REPO_LIB.is_file() else REPO_LIB
 
 
 _P = ctypes.POINTER
@@ -220,6 +236,8 @@ _SIGNATURES: dict[str, tuple[Any, list[Any]]] = {
     "sc_wrench_to_parent": (None, [_P(CFrame), _dp, _dp]),
     "sc_wrench_to_child": (None, [_P(CFrame), _dp, _dp]),
     "sc_contact_frame": (_status_t, [_P(CContact), _dp, _P(CFrame)]),
+    "sc_arm_ur5e": (None, [_P(CArm)]),
+    "sc_kin_fk_jacobian": (_status_t, [_P(CArm), _dp, _P(CFrame), _P(CBasis)]),
 }
 
 
@@ -612,6 +630,14 @@ class FrameResult(_Status):
     frame: Frame
 
 
+@dataclass
+class KinematicsResult(_Status):
+    """The flange pose in the base and the geometric Jacobian: jacobian[i] is
+    the unit twist ``[w; v]`` of joint i (v at the base origin)."""
+    flange: Frame
+    jacobian: list[list[float]]
+
+
 # ---- wrapped routines -----------------------------------------------------------------
 
 
@@ -863,3 +889,15 @@ def contact_frame(contact: Any, x_hint: Any = None) -> FrameResult:
     out = CFrame()
     st = load_library().sc_contact_frame(ctypes.byref(cc), hint, ctypes.byref(out))
     return FrameResult(status_name(st), Frame.from_c(out))
+
+
+def ur5e_fk_jacobian(q: Any) -> KinematicsResult:
+    """sc_kin_fk_jacobian() of the UR5e-like arm of sc_arm_ur5e() (the arm of
+    the controller and the simulator) at joint positions `q` (6 numbers, rad)."""
+    lib = load_library()
+    arm = CArm()
+    lib.sc_arm_ur5e(ctypes.byref(arm))
+    qc = (_real * 6)(*_vector(q, 6, "q"))
+    flange, jac = CFrame(), CBasis()
+    st = lib.sc_kin_fk_jacobian(ctypes.byref(arm), qc, ctypes.byref(flange), ctypes.byref(jac))
+    return KinematicsResult(status_name(st), Frame.from_c(flange), [list(jac.col[i]) for i in range(jac.n)])

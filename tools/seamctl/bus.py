@@ -3,8 +3,9 @@ opening a python-can bus.
 
 - :func:`dbc_path`, :func:`load_dbc`: the one wire format,
   ``src/protocol/seamctl.dbc``, looked up as ``$SEAMCTL_DBC``, then in the
-  repository this package lives in, then as an installed copy
-  (``<prefix>/share/seamctl/seamctl.dbc``). Never a hard-coded layout: every
+  repository this package lives in, then as the package's own copy (an
+  installed wheel: ``seamctl/data/seamctl.dbc``), then in
+  ``<prefix>/share/seamctl/seamctl.dbc``. Never a hard-coded layout: every
   signal position, scale and range comes from the DBC through cantools.
 - :func:`crc16_ccitt_false`, :func:`e2e_crc`, :func:`seal`, :func:`check_frame`,
   :class:`AliveCounters`: the E2E rules of docs/protocol.md. Every frame ends
@@ -45,6 +46,8 @@ __all__ = [
 
 DBC_ENV = "SEAMCTL_DBC"
 _REPO_DBC = Path(__file__).resolve().parent.parent.parent / "src" / "protocol" / "seamctl.dbc"
+#: The copy a wheel carries as package data (tools/setup.py puts it there).
+_PACKAGED_DBC = Path(__file__).resolve().parent / "data" / "seamctl.dbc"
 
 
 # ---- errors ------------------------------------------------------------------------
@@ -77,8 +80,10 @@ class FieldError(SeamctlError, ValueError):
 
 def dbc_path(path: str | os.PathLike[str] | None = None) -> Path:
     """Where the DBC is: `path` if given, else ``$SEAMCTL_DBC``, else the
-    repository's ``src/protocol/seamctl.dbc``, else an installed copy in
-    ``<sys.prefix>/share/seamctl/``. Raises DbcError naming what was tried."""
+    repository's ``src/protocol/seamctl.dbc`` (a development checkout), else
+    the package's copy ``seamctl/data/seamctl.dbc`` (an installed wheel), else
+    an installed copy in ``<sys.prefix>/share/seamctl/``. Raises DbcError
+    naming what was tried."""
     if path is not None:
         p = Path(path)
         if not p.is_file():
@@ -90,7 +95,7 @@ def dbc_path(path: str | os.PathLike[str] | None = None) -> Path:
         if not p.is_file():
             raise DbcError(f"{p}: no such DBC file (from ${DBC_ENV})")
         return p
-    tried = [_REPO_DBC, Path(sys.prefix) / "share" / "seamctl" / "seamctl.dbc"]
+    tried = [_REPO_DBC, _PACKAGED_DBC, Path(sys.prefix) / "share" / "seamctl" / "seamctl.dbc"]
     for p in tried:
         if p.is_file():
             return p
