@@ -105,7 +105,8 @@ def write_session(db, tmp_path: Path) -> tuple[Path, Path]:
             a = true_angle(n)
             contact = state_of(n) == 3 if 0 <= k < STEPS else False
             verts = [{"v": v, "contact": contact, "surface": ("groove.left", "groove.right")[v],
-                      "normal": list(rot_x(EST[v], a)), "force": 8.1 if contact else 0.0} for v in (0, 1)]
+                      "normal": list(rot_x(EST[v], a)), "force": 8.1 if contact else 0.0,
+                      "point": [-0.45 + 1e-5 * k, -0.13 + (0.01, -0.01)[v], 0.115]} for v in (0, 1)]
             fh.write(json.dumps({"step": n, "t": n * 0.001, "tcp": {"p": [-0.45 + 1e-5 * k, -0.13, 0.125 - 1e-5 * min(k, 500)],
                                                                      "R": [1, 0, 0, 0, 1, 0, 0, 0, 1]},
                                  "vertices": verts}) + "\n")
@@ -173,3 +174,55 @@ def test_plot_errors_name_file_and_line(db, session, tmp_path, capsys):
     empty.write_text("")
     assert cli.main(["plot", str(empty), "-o", str(tmp_path / "y")]) == 3
     assert "nothing to plot" in capsys.readouterr().err
+
+
+def test_time_base_slots_and_gaps(db, session):
+    log, truth_path = session
+    data = plotmod.load_bus(str(log), db)
+    truth = plotmod.load_truth(str(truth_path))
+    assert plotmod.set_time_base(data, truth, "sim") == "sim"
+    # simulated time: the step of the cycle x step_s (not the 3x slower bus clock)
+    for t, x in zip(data.model.t, data.model.x):
+        assert x == pytest.approx((N0 + math.floor(t / BUS_DT + 1e-9)) * 0.001)
+    assert plotmod.set_time_base(data, truth, "log") == "log" and data.model.x == data.model.t
+    # slot 3 carries nothing in this session: left out
+    assert plotmod.used_slots(data) == [0, 1] and plotmod.used_slots(data, truth) == [0, 1]
+    # sigma, d1, d2: NaN outside CONTACT, the reported value in it
+    seam = plotmod.seam_values(data)
+    for k, t in enumerate(data.model.t):
+        in_contact = state_of(N0 + math.floor(t / BUS_DT + 1e-9)) == 3
+        assert math.isnan(seam["d1"][k]) != in_contact
+        if in_contact:
+            assert seam["sigma"][k] == pytest.approx(math.pi / 2, abs=1e-3)
+
+
+def test_robust_timing_axis():
+    vals = [1.0] * 990 + [1.2] * 9 + [500.0]             # one outlier
+    lo, hi, above = plotmod.robust_limits(vals, nominal=1.0)
+    assert lo <= 1.0 < 1.2 < hi < 2.0 and above == 1
+    lo, hi, above = plotmod.robust_limits([3.0] * 100, nominal=1.0)
+    assert lo <= 1.0 and hi >= 3.0 and above == 0          # the nominal period is always on the axis
+
+
+def test_plot_argument_errors_are_one_line(db, session, tmp_path, capsys, monkeypatch):
+    log, truth = session
+    assert cli.main(["plot", str(log), "-o", str(tmp_path / "n"), "--only", "normals"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "seamctl plot: --only normals: normals needs --truth (the simulator's ground-truth log)"
+    f = tmp_path / "afile"
+    f.write_text("x")
+    assert cli.main(["plot", str(log), "-o", str(f)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"seamctl plot: -o {f}: exists and is not a directory"
+    for name, content in (("list.jsonl", b'{"scene": "s", "expect": []}\n[1, 2]\n{}\n'),
+                          ("latin1.jsonl", b'{"scene": "s\xe9", "expect": []}\n')):
+        bad = tmp_path / name
+        bad.write_bytes(content)
+        assert cli.main(["plot", str(log), "--truth", str(bad), "-o", str(tmp_path / "p")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert name in err and len(err.splitlines()) == 1 and "Traceback" not in err, err
+    import importlib.util
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda n, *a: None if n == "matplotlib" else real(n, *a))
+    assert cli.main(["plot", str(log), "-o", str(tmp_path / "q")]) == 1
+    assert "pip install 'seamctl[plot]'" in capsys.readouterr().err

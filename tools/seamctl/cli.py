@@ -120,12 +120,14 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_model]  # t
 # The bus tools (docs/tools.md). Their modules import python-can, cantools and
 # matplotlib only when a command runs, so `seamctl model` starts as fast as before.
 from seamctl import decode as _decode  # noqa: E402
+from seamctl import export as _export  # noqa: E402
 from seamctl import log as _log  # noqa: E402
 from seamctl import plot as _plot  # noqa: E402
 from seamctl import run as _run  # noqa: E402
 from seamctl import status as _status  # noqa: E402
 
-COMMANDS += [_log.add_parser, _decode.add_parser, _plot.add_parser, _run.add_parser, _status.add_parser]
+COMMANDS += [_log.add_parser, _decode.add_parser, _plot.add_parser, _export.add_parser, _run.add_parser,
+             _status.add_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:
