@@ -84,7 +84,7 @@ def require_extra(command: str, extra: str, modules: tuple[str, ...]) -> None:
         except (ImportError, ValueError):
             found = False
         if not found:
-            raise MissingExtra(f"{command} needs {m}, which is not installed: "
+            raise MissingExtra(f"{command.removeprefix('seamctl ')} needs {m}, which is not installed: "
                                f"pip install 'seamctl[{extra}]' (the `{extra}` extra)")
 
 
