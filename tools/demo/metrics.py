@@ -4,13 +4,13 @@ Inputs (``OUT/<scenario>/``, written by ``tools/demo/task.py``):
 ``truth.jsonl`` (the simulator's ``--truth``: one JSON line per step),
 ``bus.log`` (candump ``-L``; every frame on vcan0) and ``run.json``.
 
-**Aligning the two.** In lockstep the simulator publishes JOINT_STATE and
-FT_SENSOR of step n, the controller answers with JOINT_CMD (step n) and,
-in the same cycle, CTRL_STATUS / CTRL_MODEL, and only then does step n+1
-begin. So every frame in the bus log belongs to the step of the last
-JOINT_STATE before it (its 16-bit ``step`` unwrapped): that is the truth
-record it is compared with. A TASK_* frame from the script takes effect
-from the next step on.
+**Aligning the two**: the rule of :mod:`seamctl.align`, shared with
+``seamctl plot`` and ``seamctl export``. In lockstep the simulator publishes
+JOINT_STATE and FT_SENSOR of step n, the controller answers with JOINT_CMD
+(carrying step n) and, in the same cycle, CTRL_STATUS / CTRL_MODEL. So every
+frame in the bus log belongs to the step of the last JOINT_CMD at or before
+it (its 16-bit ``step`` unwrapped): that is the truth record it is compared
+with. A TASK_* frame from the script takes effect from the next step on.
 
 Every definition is in docs/demo.md; :func:`analyse` returns them as one
 JSON-ready dict, and :func:`checks` the safety checks of every JOINT_CMD.
@@ -118,14 +118,18 @@ class Bus:
     last_ts: float = 0.0
 
 
-def read_bus(path: Path) -> Bus:
+def read_bus(path: Path, truth_range: tuple[int, int] | None = None) -> Bus:
+    """The bus log, every frame with its step (:mod:`seamctl.align`; -1
+    before the first JOINT_CMD). `truth_range`: first and last truth step,
+    for the wrap count of the 16-bit steps."""
     import can
+    from seamctl import align
     from seamctl import bus as busmod
     db = busmod.load_dbc()
     names = {m.frame_id: m.name for m in db.messages}
     b = Bus()
-    step = -1
-    last16 = None
+    recs: list[tuple[str, dict[str, Any]]] = []
+    carriers: dict[str, tuple[list[float], list[float]]] = {"JOINT_CMD": ([], []), "JOINT_STATE": ([], [])}
     seq = 0
     with can.CanutilsLogReader(str(path)) as reader:
         for msg in reader:
@@ -141,25 +145,26 @@ def read_bus(path: Path) -> Bus:
             if name == "FT_SENSOR":
                 continue
             sig = db.decode_message(msg.arbitration_id, msg.data, decode_choices=False)
-            if name == "JOINT_STATE":
-                s16 = int(sig["step"])
-                if last16 is None:
-                    step = s16
-                else:
-                    step += (s16 - last16) % 65536 if (s16 - last16) % 65536 < 32768 else 0
-                last16 = s16
-                continue
-            rec = {"step": step, "seq": seq, "ts": msg.timestamp, **{k: float(v) for k, v in sig.items()}}
-            if name == "JOINT_CMD":
-                b.cmds.append(rec)
-            elif name == "CTRL_STATUS":
-                rec["state_name"] = STATES.get(int(rec["state"]), "?")
-                b.status.append(rec)
-            elif name == "CTRL_MODEL":
-                b.model.append(rec)
-            elif name.startswith("TASK_"):
-                rec["name"] = name
-                b.task.append(rec)
+            if name in carriers:
+                carriers[name][0].append(msg.timestamp)
+                carriers[name][1].append(float(sig["step"]))
+                if name == "JOINT_STATE":
+                    continue
+            recs.append((name, {"seq": seq, "ts": msg.timestamp, **{k: float(v) for k, v in sig.items()}}))
+    track = align.StepTrack.from_frames(carriers["JOINT_CMD"], carriers["JOINT_STATE"], truth_range)
+    for name, rec in recs:
+        st = track.step_at(rec["ts"])
+        rec["step"] = st if st is not None else -1
+        if name == "JOINT_CMD":
+            b.cmds.append(rec)
+        elif name == "CTRL_STATUS":
+            rec["state_name"] = STATES.get(int(rec["state"]), "?")
+            b.status.append(rec)
+        elif name == "CTRL_MODEL":
+            b.model.append(rec)
+        elif name.startswith("TASK_"):
+            rec["name"] = name
+            b.task.append(rec)
     return b
 
 
@@ -255,7 +260,9 @@ def windows(sc: Scenario, bus: Bus) -> dict[str, Any]:
 def load(d: Path) -> tuple[dict[str, Any], Truth, Bus]:
     """(run record, truth, bus) of the run in directory `d`."""
     run = json.loads((d / "run.json").read_text())
-    return run, read_truth(d / "truth.jsonl"), read_bus(d / run.get("bus_log", "bus.log"))
+    truth = read_truth(d / "truth.jsonl")
+    rng = (int(truth.steps[0]), int(truth.steps[-1])) if len(truth.steps) else None
+    return run, truth, read_bus(d / run.get("bus_log", "bus.log"), rng)
 
 
 def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | None = None) -> dict[str, Any]:

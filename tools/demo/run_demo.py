@@ -13,8 +13,9 @@ truth and the bus log (docs/demo.md), prints a summary table and writes
 - ``build/demo/summary.json``: every metric;
 - ``build/demo/bus.log``: the whole bus, candump ``-L`` format
   (``python -m can.player``, ``canplayer``, ``seamctl decode`` read it);
-- ``build/demo/forces.png``, ``build/demo/path.png``: the true contact forces
-  against their set-points, the true tool path and orientation;
+- ``build/demo/plots/``: ``seamctl plot bus.log --truth`` (seamctl.plot, the
+  one plotting module) with the phase starts marked; ``forces.png`` and
+  ``path.png`` are copied to ``build/demo/`` too;
 - ``build/demo/vgroove_demo/``: everything of the run (truth.jsonl, the
   controller's own log ctrl.log, run.json, metrics.json).
 
@@ -59,18 +60,19 @@ def ensure_candump() -> None:
               "log as the bus log", file=sys.stderr)
 
 
-def seamctl_plots(log: Path, truth: Path, out: Path) -> list[Path]:
-    """The bus-log plots of ``seamctl plot`` (twist, seam, normals, timing, ...) with the truth."""
-    exe = ROOT / ".venv/bin/seamctl"
-    if not exe.exists():
+def seamctl_plots(log: Path, truth: Path, out: Path, m: dict[str, Any]) -> list[Path]:
+    """The plots of ``seamctl plot`` (forces, twist, seam, normals, timing,
+    path) with the truth, the start of every task phase marked."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    from seamctl import bus as busmod
+    from seamctl import plot as splot
+    marks = {label: int(s0) for label, (s0, _s1) in m.get("windows", {}).get("phases", {}).items()}
+    try:
+        data = splot.load_bus(str(log), busmod.load_dbc())
+        return splot.plot_all(data, out, splot.load_truth(str(truth)), marks=marks)
+    except busmod.SeamctlError as exc:
+        print(f"demo: seamctl plot: {exc}", file=sys.stderr)
         return []
-    out.mkdir(parents=True, exist_ok=True)
-    r = subprocess.run([str(exe), "plot", str(log), "--truth", str(truth), "-o", str(out)],
-                       capture_output=True, text=True)
-    if r.returncode != 0:
-        print(f"demo: seamctl plot failed ({r.returncode}): {r.stderr.strip()[-300:]}", file=sys.stderr)
-        return []
-    return sorted(out.glob("*.png"))
 
 
 def summary(sc: scenarios.Scenario, m: dict[str, Any]) -> dict[str, Any]:
@@ -174,21 +176,20 @@ def main(argv: list[str] | None = None) -> int:
         print(f"demo: no run in {d}", file=sys.stderr)
         return 1
     import metrics
-    import plots
     data = metrics.load(d)
     m = metrics.analyse(sc, d, data)
     (d / "metrics.json").write_text(json.dumps(m, indent=1) + "\n")
-    pngs = plots.plot_run(sc, d, m, data)
     s = summary(sc, m)
     (out / "summary.json").write_text(json.dumps(s, indent=1) + "\n")
-    for f in [d / data[0].get("bus_log", "bus.log"), *pngs]:
-        target = out / ("bus.log" if f.suffix == ".log" else f.name)
-        shutil.copyfile(f, target)
-    extra = seamctl_plots(out / "bus.log", d / "truth.jsonl", out / "plots")
+    shutil.copyfile(d / data[0].get("bus_log", "bus.log"), out / "bus.log")
+    pngs = seamctl_plots(out / "bus.log", d / "truth.jsonl", out / "plots", m)
+    for f in pngs:
+        if f.name in ("forces.png", "path.png"):
+            shutil.copyfile(f, out / f.name)
     print(table(s))
-    print(f"\nwrote {out / 'summary.json'}, {out / 'bus.log'} (candump -L), {out / 'forces.png'}, "
-          f"{out / 'path.png'}" + (f", {len(extra)} plots of `seamctl plot` in {out / 'plots'}/" if extra else "")
-          + f"; the run's files in {d}/")
+    print(f"\nwrote {out / 'summary.json'}, {out / 'bus.log'} (candump -L)"
+          + (f", {len(pngs)} plots of `seamctl plot` in {out / 'plots'}/ (forces.png, path.png also in {out}/)"
+             if pngs else "") + f"; the run's files in {d}/")
     if not m.get("run_ok"):
         return 1
     if args.strict and not all(c["pass"] for c in s["criteria"].values()):

@@ -135,12 +135,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="Tools of the seamctl compliant-motion controller: the contact-model core "
-                    "(model) and the CAN FD bus (log, decode, plot, run, status).",
+                    "(model) and the CAN FD bus (log, decode, plot, export, run, status).",
         epilog="examples:\n"
                "  seamctl model < tools/examples/vgroove.json\n"
                "  seamctl log --can vcan0 -o run.blf\n"
                "  seamctl decode run.blf -o run.csv\n"
                "  seamctl plot run.blf --truth truth.jsonl -o plots/\n"
+               "  seamctl export run.blf --truth truth.jsonl -o run.mcap\n"
                "  seamctl run tools/examples/vgroove.task --can vcan0\n"
                "  seamctl status --can vcan0\n"
                "  seamctl model --help\n\n"
