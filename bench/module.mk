@@ -144,7 +144,7 @@ $(BX_FP_PEAK): bench/fp_peak.c
 bench-limits: $(BX_FP_PEAK)
 	$(BX_FP_PEAK) --out $(BX_OUT)/fp_peak.json
 	@# busload.py exits 1 above its --limit: the JSON is written all the same
-	$(PYTHON) scripts/busload.py src/protocol/seamctl.dbc --json $(BX_OUT)/busload.json > $(BX_OUT)/busload.txt || true
+	$(VENV)/bin/python scripts/busload.py src/protocol/seamctl.dbc --json $(BX_OUT)/busload.json > $(BX_OUT)/busload.txt || true
 	@test -s $(BX_OUT)/busload.json
 	@tail -n 3 $(BX_OUT)/busload.txt
 

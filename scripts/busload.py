@@ -2,13 +2,14 @@
 """Bit-accurate worst-case CAN FD bus load of a DBC.
 
 Usage:
-    python3 scripts/busload.py src/protocol/seamctl.dbc [--json out.json]
+    .venv/bin/python scripts/busload.py src/protocol/seamctl.dbc [--json out.json]
         [--arbitration-bitrate 1000000] [--data-bitrate 5000000]
         [--event TASK_MOTION=100] [--limit 40]
 
-Reads the frames, payload lengths, GenMsgCycleTime, VFrameFormat and
-CANFD_BRS of every BO_ straight from the DBC (standard library only: no
-cantools needed), computes each frame's worst-case length on the wire, and
+Reads the frames, payload lengths, cycle times (GenMsgCycleTime), frame
+formats (VFrameFormat) and CANFD_BRS of every message from the DBC with
+cantools' parser, and the bit rates from its Baudrate and BaudrateCANFD
+attributes (the options override them), computes each frame's worst-case length on the wire, and
 prints per frame the bits at each bit rate, the time on the bus and its share
 of the load, then the total and the highest cycle rate the bus would allow.
 Exits 1 when the total exceeds --limit percent.
@@ -54,7 +55,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import re
 import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -133,44 +133,46 @@ class Message:
     brs: bool = False
 
 
-def _attr_defaults(text: str) -> tuple[dict[str, str], dict[str, list[str]]]:
-    defaults = {m.group(1): m.group(2).strip().strip('"')
-                for m in re.finditer(r'^BA_DEF_DEF_\s+"(\w+)"\s+(.+?)\s*;', text, re.M)}
-    enums = {m.group(1): re.findall(r'"([^"]*)"', m.group(2))
-             for m in re.finditer(r'^BA_DEF_\s+BO_\s+"(\w+)"\s+ENUM\s+(.+?);', text, re.M)}
-    return defaults, enums
+def _load(path: Path) -> object:
+    import cantools
+    try:
+        return cantools.database.load_file(str(path))
+    except OSError:
+        raise
+    except Exception as exc:  # cantools raises several unrelated types
+        raise ValueError(f"{path}: cannot load the DBC: {exc}") from None
+
+
+def _attribute(db: object, owner: object, name: str) -> object | None:
+    """A DBC attribute of `owner` (a message's or the database's ``dbc``
+    specifics), else its BA_DEF_DEF_ default; an ENUM value as its name."""
+    definition = db.dbc.attribute_definitions.get(name)  # type: ignore[attr-defined]
+    attr = owner.attributes.get(name) if owner is not None else None  # type: ignore[attr-defined]
+    value = attr.value if attr is not None else (definition.default_value if definition is not None else None)
+    if definition is not None and definition.choices and isinstance(value, int):
+        return definition.choices[value] if value < len(definition.choices) else str(value)
+    return value
 
 
 def parse_dbc(path: Path) -> list[Message]:
-    """The messages of a DBC file with their cycle time and frame format."""
-    text = path.read_text(encoding="latin-1")
-    messages: dict[int, Message] = {}
-    for m in re.finditer(r"^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)", text, re.M):
-        raw_id = int(m.group(1))
-        extended = bool(raw_id & 0x80000000)
-        messages[raw_id] = Message(raw_id & 0x1FFFFFFF, m.group(2), int(m.group(3)), m.group(4), extended=extended)
-    defaults, enums = _attr_defaults(text)
-    per_msg: dict[tuple[int, str], str] = {
-        (int(m.group(2)), m.group(1)): m.group(3).strip().strip('"')
-        for m in re.finditer(r'^BA_\s+"(\w+)"\s+BO_\s+(\d+)\s+(.+?)\s*;', text, re.M)
-    }
+    """The messages of a DBC file with their cycle time and frame format (cantools)."""
+    db = _load(path)
+    out = []
+    for m in db.messages:  # type: ignore[attr-defined]
+        brs = m.is_fd and str(_attribute(db, m.dbc, "CANFD_BRS")) == "1"
+        out.append(Message(m.frame_id, m.name, m.length, m.senders[0] if m.senders else "",
+                           cycle_ms=int(m.cycle_time or 0), extended=m.is_extended_frame, fd=m.is_fd, brs=brs))
+    return sorted(out, key=lambda x: x.frame_id)
 
-    def attr(raw_id: int, name: str) -> str | None:
-        value = per_msg.get((raw_id, name), defaults.get(name))
-        if value is None:
-            return None
-        if name in enums and value.isdigit():  # an ENUM attribute is stored as its index
-            index = int(value)
-            return enums[name][index] if index < len(enums[name]) else value
-        return value
 
-    for raw_id, msg in messages.items():
-        cycle = attr(raw_id, "GenMsgCycleTime")
-        msg.cycle_ms = int(cycle) if cycle is not None else 0
-        frame_format = attr(raw_id, "VFrameFormat") or ("ExtendedCAN" if msg.extended else "StandardCAN")
-        msg.fd = frame_format.endswith("_FD")
-        msg.brs = msg.fd and attr(raw_id, "CANFD_BRS") == "1"
-    return sorted(messages.values(), key=lambda x: x.frame_id)
+def dbc_bitrates(path: Path) -> tuple[float | None, float | None]:
+    """(arbitration, data) bit rates of the DBC's Baudrate and BaudrateCANFD attributes (None if absent)."""
+    db = _load(path)
+    rates = []
+    for name in ("Baudrate", "BaudrateCANFD"):
+        v = _attribute(db, db.dbc, name)  # type: ignore[attr-defined]
+        rates.append(float(v) if v is not None else None)
+    return rates[0], rates[1]
 
 
 def frame_bits(msg: Message) -> FrameBits:
@@ -277,10 +279,10 @@ def main(argv: list[str] | None = None) -> int:
                                      epilog="See docs/protocol.md for the table of seamctl.dbc.")
     parser.add_argument("dbc", type=Path, help="the DBC file")
     parser.add_argument("--json", type=Path, help="also write the full result as JSON to this file")
-    parser.add_argument("--arbitration-bitrate", type=float, default=1e6, metavar="BPS",
-                        help="nominal bit rate (default 1e6)")
-    parser.add_argument("--data-bitrate", type=float, default=5e6, metavar="BPS",
-                        help="data-phase bit rate with BRS (default 5e6)")
+    parser.add_argument("--arbitration-bitrate", type=float, metavar="BPS",
+                        help="nominal bit rate (default: the DBC's Baudrate, else 1e6)")
+    parser.add_argument("--data-bitrate", type=float, metavar="BPS",
+                        help="data-phase bit rate with BRS (default: the DBC's BaudrateCANFD, else 5e6)")
     parser.add_argument("--event", action="append", metavar="NAME=HZ",
                         help="rate of an event frame (repeatable; default TASK_MOTION=100)")
     parser.add_argument("--limit", type=float, default=40.0, metavar="PERCENT",
@@ -289,6 +291,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         events = parse_events(args.event)
         messages = parse_dbc(args.dbc)
+        arb_dbc, data_dbc = dbc_bitrates(args.dbc)
     except (OSError, argparse.ArgumentTypeError, ValueError) as exc:
         print(f"busload: {exc}", file=sys.stderr)
         return 2
@@ -296,7 +299,9 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         print(f"busload: --event names no message of the DBC: {', '.join(sorted(unknown))}", file=sys.stderr)
         return 2
-    result = analyse(messages, args.arbitration_bitrate, args.data_bitrate, events, args.limit)
+    arb = args.arbitration_bitrate or arb_dbc or 1e6
+    data = args.data_bitrate or data_dbc or 5e6
+    result = analyse(messages, arb, data, events, args.limit)
     result["dbc"] = str(args.dbc)
     print(format_table(result))
     if args.json:

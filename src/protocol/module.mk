@@ -115,9 +115,9 @@ test-protocol: $(BUILD)/.setup-system $(BUILD)/.proto-pydeps $(PROTO_TESTS) $(PR
 	SEAMCTL_PROTO_CODEC=$(PROTO_CODEC) SEAMCTL_PROTO_CODEC_F=$(PROTO_CODEC_F) SC_CAN_IF=$(SC_CAN_IF) \
 	  $(VENV)/bin/python -m pytest -q tests/protocol
 
-busload:
+busload: $(BUILD)/.proto-pydeps
 	@mkdir -p $(BUILD)/protocol
-	$(PYTHON) scripts/busload.py $(PROTO_DBC) --json $(BUILD)/protocol/busload.json
+	$(VENV)/bin/python scripts/busload.py $(PROTO_DBC) --json $(BUILD)/protocol/busload.json
 
 PROTO_BENCH := $(BUILD)/bench/bench_protocol
 $(PROTO_BENCH): tests/protocol/bench_protocol.c $(PROTO_LIB) $(PROTO_HDR)

@@ -1,5 +1,5 @@
 """scripts/busload.py: the frame-length model against hand counts, its DBC
-reader against cantools, the load of seamctl.dbc under 40 %, and
+reader (cantools) on a DBC of known attributes, the load of seamctl.dbc under 40 %, and
 docs/protocol.md quoting the script's current numbers."""
 
 from __future__ import annotations
@@ -60,14 +60,65 @@ def test_frame_model_properties():
         busload.fd_frame_bits(9)
 
 
-def test_dbc_reader_matches_cantools(db):
-    ours = {m.name: m for m in busload.parse_dbc(DBC)}
-    assert set(ours) == {m.name for m in db.messages}
+SMALL_DBC = """VERSION ""
+NS_ :
+BS_:
+BU_: A B
+BO_ 256 FD_BRS: 12 A
+ SG_ x : 0|8@1+ (1,0) [0|255] "" B
+BO_ 257 FD_NO_BRS: 64 A
+ SG_ x : 0|8@1+ (1,0) [0|255] "" B
+BO_ 2147484160 EXT_CLASSIC: 8 B
+ SG_ x : 0|8@1+ (1,0) [0|255] "" A
+BA_DEF_ "Baudrate" INT 0 1000000;
+BA_DEF_ "BaudrateCANFD" INT 0 16000000;
+BA_DEF_ BO_ "VFrameFormat" ENUM "StandardCAN","ExtendedCAN","reserved","J1939PG","reserved","reserved","reserved","reserved","reserved","reserved","reserved","reserved","reserved","reserved","StandardCAN_FD","ExtendedCAN_FD";
+BA_DEF_ BO_ "CANFD_BRS" ENUM "0","1";
+BA_DEF_ BO_ "GenMsgCycleTime" INT 0 65535;
+BA_DEF_DEF_ "Baudrate" 500000;
+BA_DEF_DEF_ "BaudrateCANFD" 2000000;
+BA_DEF_DEF_ "VFrameFormat" "StandardCAN_FD";
+BA_DEF_DEF_ "CANFD_BRS" "1";
+BA_DEF_DEF_ "GenMsgCycleTime" 0;
+BA_ "Baudrate" 250000;
+BA_ "GenMsgCycleTime" BO_ 256 10;
+BA_ "CANFD_BRS" BO_ 257 0;
+BA_ "VFrameFormat" BO_ 2147484160 1;
+BA_ "GenMsgCycleTime" BO_ 2147484160 100;
+"""
+
+
+def test_dbc_reader(tmp_path):
+    """The attributes busload needs, through cantools' parser: per-message
+    values, BA_DEF_DEF_ defaults (BRS), ENUM indices, extended IDs, classic
+    frames, and the bit rates (a BA_ value, else the default)."""
+    path = tmp_path / "small.dbc"
+    path.write_text(SMALL_DBC)
+    got = {m.name: m for m in busload.parse_dbc(path)}
+    assert (got["FD_BRS"].frame_id, got["FD_BRS"].length, got["FD_BRS"].cycle_ms) == (256, 12, 10)
+    assert got["FD_BRS"].fd and got["FD_BRS"].brs and not got["FD_BRS"].extended   # BRS by default
+    assert got["FD_NO_BRS"].fd and not got["FD_NO_BRS"].brs and got["FD_NO_BRS"].cycle_ms == 0
+    ext = got["EXT_CLASSIC"]
+    assert (ext.frame_id, ext.extended, ext.fd, ext.brs, ext.cycle_ms, ext.sender) == (0x200, True, False, False, 100, "B")
+    assert busload.dbc_bitrates(path) == (250000.0, 2000000.0)
+    out = tmp_path / "small.json"
+    r = subprocess.run([sys.executable, str(SCRIPT), str(path), "--json", str(out), "--event", "FD_NO_BRS=10"],
+                       capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    a = json.loads(out.read_text())["assumptions"]
+    assert (a["arbitration_bitrate"], a["data_bitrate"]) == (250000.0, 2000000.0)
+
+
+def test_seamctl_dbc_attributes(db):
+    """What CANdb++ and SavvyCAN read: the database name, the bit rates
+    (1 Mbit/s arbitration, 5 Mbit/s data, as the DBC's comment says), and
+    every message's send type agreeing with its cycle time."""
+    assert [b.name for b in db.buses] == ["seamctl"] and db.buses[0].baudrate == 1_000_000
+    assert db.dbc.attributes["DBName"].value == "seamctl"
+    assert db.dbc.attributes["BaudrateCANFD"].value == 5_000_000
+    assert busload.dbc_bitrates(DBC) == (1e6, 5e6)
     for m in db.messages:
-        o = ours[m.name]
-        assert (o.frame_id, o.length, o.cycle_ms, o.fd, o.extended) == (
-            m.frame_id, m.length, m.cycle_time or 0, m.is_fd, m.is_extended_frame)
-        assert o.brs == (m.dbc.attributes["CANFD_BRS"].value == 1)
+        assert m.send_type == ("Cyclic" if m.cycle_time else "Event"), m.name
 
 
 @pytest.fixture(scope="module")
