@@ -128,12 +128,14 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_model]  # t
 # The bus tools (docs/tools.md). Their modules import python-can, cantools and
 # matplotlib only when a command runs, so `seamctl model` starts as fast as before.
 from seamctl import decode as _decode  # noqa: E402
+from seamctl import export as _export  # noqa: E402
 from seamctl import log as _log  # noqa: E402
 from seamctl import plot as _plot  # noqa: E402
 from seamctl import run as _run  # noqa: E402
 from seamctl import status as _status  # noqa: E402
 
-COMMANDS += [_log.add_parser, _decode.add_parser, _plot.add_parser, _run.add_parser, _status.add_parser]
+COMMANDS += [_log.add_parser, _decode.add_parser, _plot.add_parser, _export.add_parser, _run.add_parser,
+             _status.add_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -141,12 +143,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser = cliargs.Parser(
         prog=PROG,
         description="Tools of the seamctl compliant-motion controller: the contact-model core "
-                    "(model) and the CAN FD bus (log, decode, plot, run, status).",
+                    "(model) and the CAN FD bus (log, decode, plot, export, run, status).",
         epilog="examples:\n"
                "  seamctl model < tools/examples/vgroove.json\n"
                "  seamctl log --can vcan0 -o run.blf\n"
                "  seamctl decode run.blf -o run.csv\n"
                "  seamctl plot run.blf --truth truth.jsonl -o plots/\n"
+               "  seamctl export run.blf --truth truth.jsonl -o run.mcap\n"
                "  seamctl run tools/examples/vgroove.task --can vcan0\n"
                "  seamctl status --can vcan0\n"
                "  seamctl model --help\n\n"
