@@ -179,7 +179,8 @@ def test_errors_are_one_line_and_leave_no_file(db, known_log, tmp_path, capsys, 
     empty = tmp_path / "empty.log"
     empty.write_text("")
     cases = [([str(tmp_path / "missing.log")], 2, "no such file"),
-             ([str(garbage)], 2, "garbage.log"),
+             ([str(garbage)], 3, "garbage.log: no valid frames to export (skipped 2 bad (1 CRC error, "
+                                 "1 unreadable line)"),
              ([str(log), "--truth", str(bad_truth)], 2, "not UTF-8"),
              ([str(empty)], 3, "no valid frames")]
     for argv, code, text in cases:

@@ -237,7 +237,8 @@ _SIGNATURES: dict[str, tuple[Any, list[Any]]] = {
     "sc_wrench_to_child": (None, [_P(CFrame), _dp, _dp]),
     "sc_contact_frame": (_status_t, [_P(CContact), _dp, _P(CFrame)]),
     "sc_arm_ur5e": (None, [_P(CArm)]),
-    "sc_kin_fk_jacobian": (_status_t, [_P(CArm), _dp, _P(CFrame), _P(CBasis)]),
+    "sc_kin_fk": (_status_t, [_P(CArm), _dp, _P(CFrame), ctypes.c_void_p]),
+    "sc_kin_jacobian": (_status_t, [_P(CArm), _dp, _P(CBasis)]),
 }
 
 
@@ -892,12 +893,15 @@ def contact_frame(contact: Any, x_hint: Any = None) -> FrameResult:
 
 
 def ur5e_fk_jacobian(q: Any) -> KinematicsResult:
-    """sc_kin_fk_jacobian() of the UR5e-like arm of sc_arm_ur5e() (the arm of
-    the controller and the simulator) at joint positions `q` (6 numbers, rad)."""
+    """sc_kin_fk() and sc_kin_jacobian() of the UR5e-like arm of sc_arm_ur5e()
+    (the arm of the controller and the simulator) at joint positions `q` (6
+    numbers, rad)."""
     lib = load_library()
     arm = CArm()
     lib.sc_arm_ur5e(ctypes.byref(arm))
     qc = (_real * 6)(*_vector(q, 6, "q"))
     flange, jac = CFrame(), CBasis()
-    st = lib.sc_kin_fk_jacobian(ctypes.byref(arm), qc, ctypes.byref(flange), ctypes.byref(jac))
+    st = lib.sc_kin_fk(ctypes.byref(arm), qc, ctypes.byref(flange), None)
+    if st == 0:
+        st = lib.sc_kin_jacobian(ctypes.byref(arm), qc, ctypes.byref(jac))
     return KinematicsResult(status_name(st), Frame.from_c(flange), [list(jac.col[i]) for i in range(jac.n)])

@@ -349,8 +349,9 @@ def export(log: str, out: str | Path, db: Any, truth_path: str | None = None, *,
     if out.is_dir():
         raise ExportError(f"-o {out}: is a directory")
     if not good:
-        raise NothingToExport(f"{log}: no valid frames to export")
-    decimals = {m.name: {s.name: decmod._decimals(s.scale) for s in m.signals} for m in db.messages}
+        why = f" ({stats.summary().split('; ')[2]}; `seamctl decode` names each)" if stats.bad_total else ""
+        raise NothingToExport(f"{log}: no valid frames to export{why}")
+    decimals = {m.name: {s.name: busmod.signal_decimals(s) for s in m.signals} for m in db.messages}
     names = {m.name: m for m in db.messages}
     track = align.StepTrack.from_frames(
         ([f.timestamp for f in good if f.name == "JOINT_CMD"], [f.signals["step"] for f in good if f.name == "JOINT_CMD"]),

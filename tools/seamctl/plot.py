@@ -762,19 +762,19 @@ the file and line), 3 nothing to plot."""
 
 
 def add_log_parser(sub: Any, name: str, help_text: str, description: str, epilog: str, output_metavar: str,
-                   output_help: str, output_type: Any = cliargs.output_file) -> Any:
-    """A subcommand parser reading a bus log and a truth log (plot, export), writing `-o` (checked by output_type)."""
+                   output_help: str) -> Any:
+    """A subcommand parser reading a bus log and a truth log (plot, export), writing `-o`."""
     p = sub.add_parser(name, help=help_text, description=description, epilog=epilog,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("log", metavar="BUS_LOG", help="bus log (.blf .asc .log .csv)")
     p.add_argument("--truth", metavar="TRUTH.jsonl", help="ground-truth log of seamctl-sim (--truth)")
-    p.add_argument("-o", "--output", metavar=output_metavar, required=True, type=output_type, help=output_help)
+    p.add_argument("-o", "--output", metavar=output_metavar, required=True, help=output_help)
     return p
 
 
 def add_parser(sub: Any) -> None:
     p = add_log_parser(sub, "plot", "PNG plots of a bus log (forces, twist, seam, normals, timing, path)",
-                       DESCRIPTION, EPILOG, "DIR", "directory for the PNG files", cliargs.output_dir)
+                       DESCRIPTION, EPILOG, "DIR", "directory for the PNG files")
     p.add_argument("--only", metavar="NAMES", help="comma-separated subset of: " + ", ".join(PLOTS))
     p.add_argument("--time", choices=("sim", "log"), default="sim",
                    help="time axis: simulated time (default) or seconds since the log's first frame")
