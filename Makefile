@@ -157,7 +157,17 @@ $(VENV)/.installed: tools/pyproject.toml $(BUILD)/.setup-system
 
 setup: $(BUILD)/.setup-system $(VENV)/.installed
 
-python: $(VENV)/.installed $(CORE_SO)
+python: $(VENV)/.installed $(CORE_SO) $(BUILD)/mplconfig/.ready
+
+# Matplotlib's font cache, built once on the host in the work tree: the
+# microVM of tools/vbus (which carries this environment over) has no writable
+# ~/.config and would rebuild it on every boot, minutes under emulation
+# (every `python -m cantools ...` imports matplotlib).
+export MPLCONFIGDIR ?= $(abspath $(BUILD))/mplconfig
+$(BUILD)/mplconfig/.ready: $(VENV)/.installed
+	@mkdir -p $(@D)
+	@$(VENV)/bin/python -c 'import importlib.util as u; u.find_spec("matplotlib") and __import__("matplotlib.font_manager")'
+	@touch $@
 
 # ---- tests -----------------------------------------------------------------
 # Each precision gets its own sanitized build of the core and of every test.
