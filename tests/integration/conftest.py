@@ -12,6 +12,11 @@ Outputs: ``build/integration/<scenario>/`` (truth.jsonl, bus.log in candump
 -L format, ctrl.log, run.json, metrics.json) and
 ``build/integration/summary.json``.
 
+While the runs and the analysis go on, their progress lines
+(tools/demo/progress.py: one per scenario phase, and one every ~10 s) are
+written to the terminal through pytest's terminal reporter, past the
+output capture; the test results and pytest's summary follow as usual.
+
 Environment: ``SEAMCTL_INTEGRATION_REUSE=1`` analyses the runs already in
 build/integration instead of running them again (for working on the
 checks); ``SEAMCTL_INTEGRATION_ONLY=name,name`` runs only those scenarios
@@ -22,10 +27,12 @@ writes (or, with REUSE, reads) the runs there instead of build/integration.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -45,8 +52,26 @@ def _selected() -> list[scenarios.Scenario]:
     return [s for s in scenarios.acceptance() if not only or s.name in only]
 
 
+@contextlib.contextmanager
+def terminal(config: pytest.Config) -> Iterator[Callable[[str], None]]:
+    """A function that writes one line to the terminal at once, past
+    pytest's capture (valid within the block, which suspends the capture)."""
+    tr = config.pluginmanager.get_plugin("terminalreporter")
+    capman = config.pluginmanager.get_plugin("capturemanager")
+    if tr is None or capman is None:
+        yield lambda text: print(text, file=sys.stderr, flush=True)
+        return
+
+    def write(text: str) -> None:
+        tr.write_line(text)
+        tr.flush()
+    with capman.global_and_fixture_disabled():
+        tr.ensure_newline()
+        yield write
+
+
 @pytest.fixture(scope="session")
-def runs() -> dict[str, dict[str, Any]]:
+def runs(request: pytest.FixtureRequest) -> dict[str, dict[str, Any]]:
     """name -> metrics of every selected scenario (see the module doc)."""
     sel = _selected()
     for b in (runner.SIM, runner.CTRL):
@@ -54,9 +79,10 @@ def runs() -> dict[str, dict[str, Any]]:
             pytest.fail(f"{b} is missing: run make first")
     t0 = time.monotonic()
     info: dict[str, Any] = {}
-    if os.environ.get("SEAMCTL_INTEGRATION_REUSE") != "1":
-        info = runner.run(sel, OUT, jobs=int(os.environ.get("SEAMCTL_INTEGRATION_JOBS", "2")))
-    res = runner.analyse_all(sel, OUT)
+    with terminal(request.config) as echo:
+        if os.environ.get("SEAMCTL_INTEGRATION_REUSE") != "1":
+            info = runner.run(sel, OUT, jobs=int(os.environ.get("SEAMCTL_INTEGRATION_JOBS", "2")), echo=echo)
+        res = runner.analyse_all(sel, OUT, echo)
     summary = {"runs": info, "wall_s": round(time.monotonic() - t0, 1),
                "scenarios": {k: {kk: vv for kk, vv in v.items() if kk != "windows"} for k, v in res.items()}}
     (OUT / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")

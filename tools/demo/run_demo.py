@@ -38,6 +38,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE))
 
+import progress  # noqa: E402
 import runner  # noqa: E402
 import scenarios  # noqa: E402
 
@@ -176,12 +177,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"demo: no run in {d}", file=sys.stderr)
         return 1
     import metrics
+    progress.stderr_line(progress.line(sc.name, "metrics", "from the truth and the bus log"))
     data = metrics.load(d)
     m = metrics.analyse(sc, d, data)
     (d / "metrics.json").write_text(json.dumps(m, indent=1) + "\n")
     s = summary(sc, m)
     (out / "summary.json").write_text(json.dumps(s, indent=1) + "\n")
     shutil.copyfile(d / data[0].get("bus_log", "bus.log"), out / "bus.log")
+    progress.stderr_line(progress.line(sc.name, "plots", f"into {out / 'plots'}"))
     pngs = seamctl_plots(out / "bus.log", d / "truth.jsonl", out / "plots", m)
     for f in pngs:
         if f.name in ("forces.png", "path.png"):

@@ -7,6 +7,11 @@ VM has its own vcan0; on the native path they share the host's vcan0, so
 they run one after the other). Each scenario's files land in
 ``OUT/<name>/``; :func:`analyse_all` turns them into metrics
 (``tools/demo/metrics.py``).
+
+While the groups run, every line of their output goes to ``OUT/vbus<k>.log``
+as it comes, and the lines meant for the user (``progress:``, ``task:`` and
+``vbus:``: tools/demo/progress.py, the task script's and vbus's own
+messages) are passed on at once to `echo` (default: stderr, flushed).
 """
 
 from __future__ import annotations
@@ -15,8 +20,9 @@ import json
 import os
 import subprocess
 import sys
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,12 +30,15 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE))
 
+import progress  # noqa: E402
 from scenarios import Scenario  # noqa: E402
 
 VBUS = ROOT / "tools/vbus/vbus"
 PYTHON = ROOT / ".venv/bin/python"
 SIM = ROOT / "build/sim/seamctl-sim"
 CTRL = ROOT / "build/bin/seamctl-controller"
+#: Lines of a group's output that are passed on to the user (the rest only go to its log).
+ECHO_PREFIXES = (progress.PREFIX, "task:", "vbus:")
 
 
 def vbus_path() -> str:
@@ -56,16 +65,36 @@ def groups(scenarios: Sequence[Scenario], n: int) -> list[list[Scenario]]:
     return [sorted(b, key=lambda s: order[s.name]) for b in bins if b]
 
 
+def relay(stream: Any, log: Any, echo: Callable[[str], None], lock: threading.Lock) -> None:
+    """Copy every line of `stream` (bytes) to `log` as it comes, and pass
+    the lines starting with one of ECHO_PREFIXES to `echo` (under `lock`,
+    one line at a time)."""
+    for raw in iter(stream.readline, b""):
+        text = raw.decode("utf-8", "replace")
+        log.write(text)
+        log.flush()
+        if text.startswith(ECHO_PREFIXES):
+            with lock:
+                try:
+                    echo(text.rstrip("\n"))
+                except (OSError, ValueError):
+                    pass   # the user's terminal is gone: keep draining, or the group would block on a full pipe
+
+
 def run(scenarios: Sequence[Scenario], out: Path, *, jobs: int = 2, sim: Path = SIM, ctrl: Path = CTRL,
-        timeout_s: float = 1500.0, quiet: bool = False) -> dict[str, Any]:
+        timeout_s: float = 1500.0, quiet: bool = False,
+        echo: Callable[[str], None] = progress.stderr_line) -> dict[str, Any]:
     """Run `scenarios` (see the module doc); returns {"groups": [...], "wall_s": ...}.
-    An `out` outside the work tree is shared with the VM writable (vbus --rw)."""
+    An `out` outside the work tree is shared with the VM writable (vbus --rw).
+    `quiet`: no line at all."""
     out.mkdir(parents=True, exist_ok=True)
     path = vbus_path()
     if path == "native":
         jobs = 1
     gs = groups(scenarios, jobs)
     procs = []
+    lock = threading.Lock()
+    say = (lambda _text: None) if quiet else echo
     t0 = time.monotonic()
     for k, g in enumerate(gs):
         plan = {"channel": "vcan0", "sim": str(sim), "ctrl": str(ctrl), "out": str(out),
@@ -76,28 +105,39 @@ def run(scenarios: Sequence[Scenario], out: Path, *, jobs: int = 2, sim: Path = 
         rw = [] if out.resolve().is_relative_to(ROOT) else ["--rw", str(out.resolve())]
         cmd = [str(VBUS), "--timeout", str(int(timeout_s)), *rw, "--", str(PYTHON), str(HERE / "task.py"),
                "--plan", str(plan_file)]
-        p = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-        procs.append((p, log, [s.name for s in g], time.monotonic()))
-        if not quiet:
-            print(f"runner: group {k} ({path}): {', '.join(s.name for s in g)}", file=sys.stderr, flush=True)
+        with lock:
+            say(progress.line(f"group {k}", f"boot ({path})", ", ".join(s.name for s in g),
+                              f"{sum(s.sim_seconds for s in g):g} s simulated planned"))
+        p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             stdin=subprocess.DEVNULL)
+        th = threading.Thread(target=relay, args=(p.stdout, log, say, lock), daemon=True)
+        th.start()
+        procs.append((p, log, th, [s.name for s in g], time.monotonic()))
     result: dict[str, Any] = {"path": path, "groups": []}
-    for k, (p, log, names, t) in enumerate(procs):
+    for k, (p, log, th, names, t) in enumerate(procs):
         code = p.wait()
+        th.join()
         log.close()
         result["groups"].append({"scenarios": names, "exit": code, "wall_s": round(time.monotonic() - t, 1),
                                  "log": str(out / f"vbus{k}.log")})
-        if not quiet:
-            print(f"runner: group {k} exit {code} after {time.monotonic() - t:.0f} s", file=sys.stderr, flush=True)
+        with lock:
+            say(f"runner: group {k} exit {code} after {time.monotonic() - t:.0f} s ({out / f'vbus{k}.log'})")
     result["wall_s"] = round(time.monotonic() - t0, 1)
     (out / "runs.json").write_text(json.dumps(result, indent=1) + "\n")
     return result
 
 
-def analyse_all(scenarios: Sequence[Scenario], out: Path) -> dict[str, dict[str, Any]]:
-    """Metrics of every scenario that ran (``OUT/<name>/metrics.json`` too)."""
+def analyse_all(scenarios: Sequence[Scenario], out: Path,
+                echo: Callable[[str], None] | None = None) -> dict[str, dict[str, Any]]:
+    """Metrics of every scenario that ran (``OUT/<name>/metrics.json`` too);
+    a progress line to `echo` at the start and then at most every
+    progress.INTERVAL_S."""
     import metrics
     res = {}
-    for sc in scenarios:
+    limit = progress.Limiter()
+    for k, sc in enumerate(scenarios):
+        if echo is not None and limit.due():
+            echo(progress.line("analysis", "metrics", f"{k}/{len(scenarios)} scenarios done", sc.name))
         d = out / sc.name
         try:
             m = metrics.analyse(sc, d)

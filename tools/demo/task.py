@@ -17,7 +17,9 @@ same bus, this script
 3. sends the task with the scripting API (``seamctl.connect``): TASK_CONFIG,
    TASK_NORMAL, TASK_FORCE, an optional TASK_MOTION, ARM and START;
 4. starts ``seamctl-sim`` in lockstep with ``--truth truth.jsonl``;
-5. works through the phases, timed in controller cycles (CTRL_STATUS.cycle);
+5. works through the phases, timed in controller cycles (CTRL_STATUS.cycle),
+   printing a ``progress:`` line on stderr per phase and every ~10 s
+   (``tools/demo/progress.py``, from a thread of its own);
 6. ends: SIGTERM to the controller (it sends one JOINT_CMD STOP and exits
    0), to the simulator (its truth log ends with a complete line) and to
    the logger, and writes ``run.json``: what happened, exit statuses, the
@@ -49,6 +51,7 @@ ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "tools"))
 
+from progress import Progress, Watcher  # noqa: E402
 from scenarios import Scenario  # noqa: E402
 
 import seamctl  # noqa: E402
@@ -97,8 +100,9 @@ def _status_dict(st: Any) -> dict[str, Any] | None:
     return None if st is None else {k: v for k, v in st.as_dict().items() if k not in ("received", "age")}
 
 
-def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path) -> dict[str, Any]:
-    """One scenario (see the module doc); returns the run record. The logs
+def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progress | None = None) -> dict[str, Any]:
+    """One scenario (see the module doc); returns the run record; its
+    phases are reported to `progress` (tools/demo/progress.py). The logs
     are written to a scratch directory under $TMPDIR (a tmpfs in the VM,
     where writing the 2 kB-a-step truth log through the 9p work-tree share
     would slow the loop down) and moved to `dest` at the end."""
@@ -124,6 +128,9 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path) -> dict[str, An
                  *sc.ctrl_args], "controller")
     sim: Proc | None = None
     ctl = None
+    watch = Watcher(progress, lambda: ctl.latest if ctl is not None else None) if progress else None
+    if watch:
+        watch.phase()
     try:
         if not ctrl.ready.wait(20.0) or ctrl.p.poll() is not None:
             raise RuntimeError(f"the controller did not start: {ctrl.lines}")
@@ -138,7 +145,7 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path) -> dict[str, An
         sim = Proc([plan["sim"], "--can", channel, "--scene", str(_abs(sc.scene)), "--truth",
                     str(out / "truth.jsonl"), "--cmd-timeout-ms", str(plan.get("sim_cmd_timeout_ms", 500)),
                     *sc.sim_args], "sim")
-        rec["phases"] = run_phases(ctl, sc, sim)
+        rec["phases"] = run_phases(ctl, sc, sim, watch)
         if sc.expect_fault is not None and (ctl.latest is None or ctl.latest.state != "FAULT"):
             raise RuntimeError(f"expected a fault, got {ctl.latest.describe() if ctl.latest else 'no status'}")
         rec["ok"] = True
@@ -146,6 +153,8 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path) -> dict[str, An
         rec["error"] = f"{type(exc).__name__}: {exc}"
         print(f"task: {sc.name}: {rec['error']}", file=sys.stderr, flush=True)
     finally:
+        if watch:
+            watch.close()
         rec["final_status"] = _status_dict(ctl.latest) if ctl is not None else None
         rec["ctrl_exit"] = ctrl.stop()
         time.sleep(0.2)
@@ -169,10 +178,11 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path) -> dict[str, An
     return rec
 
 
-def run_phases(ctl: Any, sc: Scenario, sim: Proc) -> list[dict[str, Any]]:
+def run_phases(ctl: Any, sc: Scenario, sim: Proc, watch: Watcher | None = None) -> list[dict[str, Any]]:
     """Work through the scenario's phases; the record of each. Without an
     expected fault a FAULT status raises ControllerFault; with one, the
-    first FAULT skips straight to the ``wait_fault`` phase."""
+    first FAULT skips straight to the ``wait_fault`` phase. `watch` is told
+    each phase as it starts and ends (it never blocks)."""
     done: list[dict[str, Any]] = []
     expect_fault = sc.expect_fault is not None
     faulted = False
@@ -183,6 +193,8 @@ def run_phases(ctl: Any, sc: Scenario, sim: Proc) -> list[dict[str, Any]]:
         st0 = ctl.latest
         entry: dict[str, Any] = {"phase": dict(ph), "t_wall": round(time.time(), 4),
                                  "cycle_before": st0.cycle if st0 else None}
+        if watch:
+            watch.phase(ph)
         if "wait" in ph:
             want = ph["wait"]
             ctl.wait_until(lambda s, w=want: s.state == w or (expect_fault and s.state == "FAULT"),
@@ -211,6 +223,8 @@ def run_phases(ctl: Any, sc: Scenario, sim: Proc) -> list[dict[str, Any]]:
                 pass   # no steps any more (the simulator is gone): the controller steps on its timeout
         else:
             raise RuntimeError(f"unknown phase {ph}")
+        if watch:
+            watch.phase()
         st = ctl.latest
         entry["cycle_after"] = st.cycle if st else None
         entry["state_after"] = st.state if st else None
@@ -231,13 +245,13 @@ def main() -> int:
     args = ap.parse_args()
     plan = json.loads(Path(args.plan).read_text())
     out = Path(plan["out"])
+    scs = [Scenario.from_json(d) for d in plan["scenarios"]]
+    progress = Progress([(sc.name, sc.sim_seconds) for sc in scs])
     ok = True
-    for d in plan["scenarios"]:
-        sc = Scenario.from_json(d)
-        print(f"task: {sc.name} ...", file=sys.stderr, flush=True)
-        rec = run_scenario(sc, plan, out / sc.name)
-        print(f"task: {sc.name}: {'done' if rec['ok'] else 'FAILED'} in {rec['wall_s']} s wall", file=sys.stderr,
-              flush=True)
+    for k, sc in enumerate(scs):
+        progress.begin(k)
+        rec = run_scenario(sc, plan, out / sc.name, progress)
+        progress.end(rec["ok"])
         ok = ok and rec["ok"]
     return 0 if ok else 1
 
