@@ -1,16 +1,19 @@
 """The demo's own helpers, without a bus (no VM boot): the task normals
-against the simulator's geometry, the fault placement, the run grouping."""
+against the simulator's geometry, the fault placement, the run grouping,
+the task script's hold on a slow machine."""
 
 from __future__ import annotations
 
 import json
 import math
 import subprocess
+import types
 
 import pytest
 
 import runner
 import scenarios
+from seamctl.api import Timeout
 
 
 def _check_normals(scene) -> dict[str, list[float]]:
@@ -61,3 +64,33 @@ def test_groups_balance_and_keep_the_order():
         assert idx == sorted(idx)
     loads = [sum(s.sim_seconds for s in g) for g in gs]
     assert max(loads) - min(loads) <= max(s.sim_seconds for s in scs)
+
+
+class _SlowController:
+    """wait_until times out `timeouts` times, the cycle advancing by `step` each time, then succeeds."""
+
+    def __init__(self, timeouts: int, step: int) -> None:
+        self.timeouts, self.step, self.calls = timeouts, step, 0
+        self.latest = types.SimpleNamespace(cycle=100)
+
+    def wait_until(self, predicate, timeout, what, **kw):
+        self.calls += 1
+        if self.calls <= self.timeouts:
+            self.latest = types.SimpleNamespace(cycle=self.latest.cycle + self.step)
+            raise Timeout(what, timeout, None)
+        return self.latest
+
+
+def test_a_hold_waits_as_long_as_the_cycles_advance():
+    import task
+    ctl = _SlowController(timeouts=5, step=7)
+    assert task.hold(ctl, lambda s: True, "x cycles", raise_on_fault=True, stall_s=0.01) is ctl.latest
+    assert ctl.calls == 6
+
+
+def test_a_hold_fails_when_the_cycles_stop():
+    import task
+    ctl = _SlowController(timeouts=3, step=0)
+    with pytest.raises(Timeout):
+        task.hold(ctl, lambda s: True, "x cycles", raise_on_fault=True, stall_s=0.01)
+    assert ctl.calls == 1

@@ -202,8 +202,8 @@ def run_phases(ctl: Any, sc: Scenario, sim: Proc, watch: Watcher | None = None) 
         elif "hold" in ph:
             n = int(ph["hold"])
             base = ctl.latest.cycle if ctl.latest else 0
-            ctl.wait_until(lambda s, c=base + n: s.cycle >= c or (expect_fault and s.state == "FAULT"),
-                           max(60.0, n * 0.02), f"{n} cycles", raise_on_fault=not expect_fault, since=0.0)
+            hold(ctl, lambda s, c=base + n: s.cycle >= c or (expect_fault and s.state == "FAULT"),
+                 f"{n} cycles", raise_on_fault=not expect_fault)
         elif "motion" in ph:
             ctl.set_motion(ph["motion"], ph.get("mask"))
         elif "command" in ph:
@@ -232,6 +232,25 @@ def run_phases(ctl: Any, sc: Scenario, sim: Proc, watch: Watcher | None = None) 
         done.append(entry)
         faulted = st is not None and st.state == "FAULT"
     return done
+
+
+#: A hold fails when the controller's cycle count has not advanced for this long (s of wall time).
+STALL_S = 60.0
+
+
+def hold(ctl: Any, predicate: Any, what: str, *, raise_on_fault: bool, stall_s: float = STALL_S) -> Any:
+    """Wait until `predicate` holds for a CTRL_STATUS, however long that
+    takes while the cycles advance (a loaded machine only slows the
+    lockstep loop down); Timeout once no cycle has passed for `stall_s`."""
+    last = ctl.latest.cycle if ctl.latest else -1
+    while True:
+        try:
+            return ctl.wait_until(predicate, stall_s, what, raise_on_fault=raise_on_fault, since=0.0)
+        except Timeout:
+            now = ctl.latest.cycle if ctl.latest else -1
+            if now <= last:
+                raise
+            last = now
 
 
 def _abs(p: str) -> Path:
