@@ -119,6 +119,26 @@ def test_rate_follows_the_last_window_only():
         clock.t += 0.2
         cycle += 10
     assert p.rate() == pytest.approx(50.0, rel=0.05)
+    # the time left is counted at the mean since the first step, not the last window's rate
+    mean = p._cycle / (clock.t - 0.2 - 1000.0)
+    assert p.mean_rate() == pytest.approx(mean)
+    assert p.left_s() == pytest.approx((100000 - p._cycle) / mean)
+
+
+def test_mean_rate_starts_at_the_first_step():
+    """The seconds before the simulator's first step (start-up) do not count."""
+    clock = Clock()
+    p = progress.Progress([("a", 10.0)], lambda _t: None, clock=clock)
+    p.begin(0)
+    for _ in range(30):            # 6 s of start-up at cycle 0
+        p.update(None, None, St("ARMED", 0))
+        clock.t += 0.2
+    assert p.mean_rate() is None and p.left_s() is None
+    for c in range(1, 51):         # then 10 s at 100 steps/s
+        p.update(None, None, St("APPROACH", 20 * c))
+        clock.t += 0.2
+    assert p.mean_rate() == pytest.approx(100.0)
+    assert p.left_s() == pytest.approx((10000 - 1000) / 100.0)
 
 
 def test_time_left_from_the_plan_and_the_measured_rate():
@@ -135,7 +155,7 @@ def test_time_left_from_the_plan_and_the_measured_rate():
     assert parse(text)["left"] == "~4 min 10 s left"
     clock.t += 150.0
     p.update("y", "hold", St("CONTACT", 21000))                      # past the plan: a itself adds nothing
-    assert p.left_s() == pytest.approx(10000 / (16000 / 150.0))
+    assert p.left_s() == pytest.approx(10000 / (21000 / 200.0))     # at the mean since the first step
     clock.t += 40.0                                                   # stopping a takes 40 s more
     end = p.end(True)
     assert "done" in end and "sim 21.00 s" in end and "240.0 s wall" in end

@@ -16,10 +16,11 @@ time while a phase lasts, each flushed at once::
   :data:`WINDOW_S`;
 - time left in the group, estimated from the plan: the simulated steps
   still to come (this scenario's ``Scenario.sim_seconds`` less the steps
-  done, plus every later scenario's) at the measured steps/s; once a
-  scenario of the group has finished, the later ones are counted at the
-  finished scenarios' overall rate (steps / wall time, start and stop
-  included). The host's analysis afterwards is not counted.
+  done, plus every later scenario's) at this scenario's mean steps/s
+  since its first step (steadier than the last window on a loaded
+  machine); once a scenario of the group has finished, the later ones are
+  counted at the finished scenarios' overall rate (steps / wall time,
+  start and stop included). The host's analysis afterwards is not counted.
 
 :class:`Progress` formats and rate-limits; it reads only the clock it is
 given. :class:`Watcher` feeds it from the task script: a thread that reads
@@ -132,6 +133,7 @@ class Progress:
         self._samples: deque[tuple[float, int]] = deque()
         self._cycle = 0
         self._t_start = 0.0
+        self._base: tuple[float, int] | None = None
         self._done_steps = 0
         self._done_wall = 0.0
         self._contact_seen = False
@@ -145,10 +147,17 @@ class Progress:
         (t0, c0), (t1, c1) = self._samples[0], self._samples[-1]
         return (c1 - c0) / (t1 - t0) if t1 > t0 and c1 >= c0 else None
 
+    def mean_rate(self) -> float | None:
+        """Steps per second of wall time since this scenario's first step."""
+        if self._base is None or not self._samples:
+            return None
+        (t0, c0), (t1, c1) = self._base, self._samples[-1]
+        return (c1 - c0) / (t1 - t0) if t1 > t0 and c1 > c0 else None
+
     def left_s(self) -> float | None:
         """Estimated wall seconds left in the group (see the module doc)."""
-        r = self.rate()
-        if r is None or r <= 0 or self.index < 0:
+        r = self.mean_rate()
+        if r is None or self.index < 0:
             return None
         here = max(self.plan[self.index][1] - self._cycle, 0) / r
         later = sum(steps for _, steps in self.plan[self.index + 1:])
@@ -169,6 +178,7 @@ class Progress:
         now = self.clock()
         self.index = index
         self._samples.clear()
+        self._base = None
         self._cycle = 0
         self._t_start = now
         self._contact_seen = False
@@ -184,6 +194,8 @@ class Progress:
         if status is not None:
             self._cycle = int(status.cycle)
             self._samples.append((now, self._cycle))
+            if self._base is None or self._cycle == self._base[1]:
+                self._base = (now, self._cycle)   # the last moment before the cycles moved
             while len(self._samples) > 2 and now - self._samples[1][0] >= self.window_s:
                 self._samples.popleft()
         phase = phase_name(label, action, state, getattr(status, "fault", None), self._contact_seen)
