@@ -12,7 +12,6 @@ they run one after the other). Each scenario's files land in
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import time
@@ -26,20 +25,9 @@ sys.path.insert(0, str(HERE))
 
 from scenarios import Scenario  # noqa: E402
 
-VBUS = ROOT / "tools/vbus/vbus"
 PYTHON = ROOT / ".venv/bin/python"
-SIM = ROOT / "build/sim/seamctl-sim"
-CTRL = ROOT / "build/bin/seamctl-controller"
-
-
-def vbus_path() -> str:
-    """``native`` or ``vm``: which path vbus takes here (``vbus --check``)."""
-    forced = os.environ.get("SEAMCTL_VBUS", "auto")
-    if forced in ("native", "vm"):
-        return forced
-    r = subprocess.run([str(VBUS), "--check"], capture_output=True, text=True)
-    text = (r.stdout + r.stderr).lower()
-    return "native" if "path: native" in text else "vm"
+sys.path.insert(0, str(ROOT / "tools"))
+from seamctl.procs import CTRL, SIM, VBUS, vbus_path  # noqa: E402,F401  (SIM, CTRL: the demo's defaults)
 
 
 def groups(scenarios: Sequence[Scenario], n: int) -> list[list[Scenario]]:

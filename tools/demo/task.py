@@ -39,7 +39,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -53,44 +52,7 @@ from scenarios import Scenario  # noqa: E402
 
 import seamctl  # noqa: E402
 from seamctl.api import ControllerFault, Timeout  # noqa: E402
-
-
-class Proc:
-    """A child process whose stderr is collected (and echoed with a prefix)."""
-
-    def __init__(self, argv: list[str], name: str, stdout: Any = subprocess.DEVNULL, echo: bool = True) -> None:
-        self.name = name
-        self.argv = argv
-        self.lines: list[str] = []
-        self.ready = threading.Event()
-        self.p = subprocess.Popen(argv, stdout=stdout, stderr=subprocess.PIPE, text=True, bufsize=1)
-        self.echo = echo
-        self.t = threading.Thread(target=self._read, daemon=True)
-        self.t.start()
-
-    def _read(self) -> None:
-        assert self.p.stderr is not None
-        for line in self.p.stderr:
-            line = line.rstrip("\n")
-            self.lines.append(line)
-            if self.echo:
-                print(f"  [{self.name}] {line}", file=sys.stderr, flush=True)
-            self.ready.set()
-        self.ready.set()
-
-    def send(self, sig: int) -> None:
-        if self.p.poll() is None:
-            self.p.send_signal(sig)
-
-    def stop(self, sig: int = signal.SIGTERM, timeout: float = 20.0) -> int:
-        self.send(sig)
-        try:
-            code = self.p.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.p.kill()
-            code = self.p.wait()
-        self.t.join(timeout=2.0)
-        return code
+from seamctl.procs import Proc  # noqa: E402
 
 
 def _status_dict(st: Any) -> dict[str, Any] | None:

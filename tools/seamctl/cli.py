@@ -133,9 +133,10 @@ from seamctl import log as _log  # noqa: E402
 from seamctl import plot as _plot  # noqa: E402
 from seamctl import run as _run  # noqa: E402
 from seamctl import status as _status  # noqa: E402
+from seamctl import up as _up  # noqa: E402
 
 COMMANDS += [_log.add_parser, _decode.add_parser, _plot.add_parser, _export.add_parser, _run.add_parser,
-             _status.add_parser]
+             _status.add_parser, _up.add_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -143,7 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = cliargs.Parser(
         prog=PROG,
         description="Tools of the seamctl compliant-motion controller: the contact-model core "
-                    "(model) and the CAN FD bus (log, decode, plot, export, run, status).",
+                    "(model) and the CAN FD bus (log, decode, plot, export, run, status, up).",
         epilog="examples:\n"
                "  seamctl model < tools/examples/vgroove.json\n"
                "  seamctl log --can vcan0 -o run.blf\n"
@@ -152,6 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
                "  seamctl export run.blf --truth truth.jsonl -o run.mcap\n"
                "  seamctl run tools/examples/vgroove.task --can vcan0\n"
                "  seamctl status --can vcan0\n"
+               "  seamctl up vgroove --task\n"
                "  seamctl model --help\n\n"
                "`seamctl COMMAND --help` describes each command; docs/tools.md the bus tools.\n"
                "The core library (for model) is build/lib/libseamctl.so of the repository\n"

@@ -55,8 +55,8 @@ from typing import IO, Any
 from seamctl import bus as busmod
 from seamctl import cliargs
 
-__all__ = ["TaskError", "CheckFailed", "Step", "Task", "ACTIONS", "load", "parse", "execute",
-           "add_parser", "run_cli", "EXIT_TASK_ERROR", "EXIT_FAULT", "EXIT_TIMEOUT", "EXIT_CHECK",
+__all__ = ["TaskError", "CheckFailed", "Step", "Task", "ACTIONS", "load", "parse", "execute", "prepare",
+           "run_on", "add_parser", "run_cli", "EXIT_TASK_ERROR", "EXIT_FAULT", "EXIT_TIMEOUT", "EXIT_CHECK",
            "EXIT_INTERRUPTED"]
 
 EXIT_ENV = cliargs.EXIT_ENV                  #: the bus could not be opened, the DBC is missing
@@ -516,6 +516,78 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run_cli, extra_args=True)
 
 
+def prepare(script: str, extra: Sequence[str]) -> Task | None:
+    """Check `script` before anything is sent: a task file is loaded and
+    validated (returns the Task), a Python script (``.py``, returns None)
+    compiled. Raises TaskError naming the file (and line, step, key)."""
+    if script.lower().endswith(".py"):
+        if not Path(script).is_file():
+            raise TaskError(f"{script}: no such file")
+        try:
+            compile(Path(script).read_text(encoding="utf-8"), script, "exec")
+        except SyntaxError as exc:
+            raise TaskError(f"{script}:{exc.lineno}: {exc.msg}") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise TaskError(f"{script}: cannot read: {exc}") from None
+        return None
+    if extra:
+        raise TaskError(f"{script}: a task file takes no extra arguments ({' '.join(extra)})")
+    return load(script)
+
+
+def run_on(ctl: Any, script: str, task: Task | None, extra: Sequence[str] = (), *, dry_run: bool = False,
+           progress: float = 1.0, on_interrupt: str = "abort", prog: str = "seamctl run",
+           err: IO[str] | None = None) -> int:
+    """Run the prepared `script` (`task` from :func:`prepare`) on the
+    connected `ctl`, reporting errors as one line on `err`; returns the exit
+    status (docs/tools.md). SIGTERM is taken as an interrupt while it runs
+    (in the main thread); `on_interrupt` (abort, stop, none) is sent then.
+    Closes `ctl`."""
+    from seamctl import api
+    err = err or sys.stderr
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        def on_term(signum: int, _frame: Any) -> None:
+            raise KeyboardInterrupt
+        previous = signal.signal(signal.SIGTERM, on_term)
+    code = 0
+    try:
+        if task is None:
+            run_script(script, ctl, extra)
+        else:
+            execute(task, ctl, sys.stdout, dry_run=dry_run, progress_every=progress)
+    except KeyboardInterrupt:
+        if on_interrupt != "none":
+            try:
+                getattr(ctl, on_interrupt)()
+                print(f"{prog}: interrupted: sent {on_interrupt.upper()}", file=err)
+            except busmod.SeamctlError as exc:
+                print(f"{prog}: interrupted; could not send {on_interrupt.upper()}: {exc}", file=err)
+        else:
+            print(f"{prog}: interrupted", file=err)
+        code = EXIT_INTERRUPTED
+    except api.ControllerFault as exc:
+        print(f"{prog}: {exc}", file=err)
+        code = EXIT_FAULT
+    except api.Timeout as exc:
+        print(f"{prog}: {exc}", file=err)
+        code = EXIT_TIMEOUT
+    except CheckFailed as exc:
+        print(f"{prog}: check failed: {exc}", file=err)
+        code = EXIT_CHECK
+    except (TaskError, busmod.FieldError, api.CommandError) as exc:
+        print(f"{prog}: {exc}", file=err)
+        code = EXIT_TASK_ERROR
+    except busmod.BusError as exc:
+        print(f"{prog}: {exc}", file=err)
+        code = EXIT_ENV
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+        ctl.close()
+    return code
+
+
 def run_cli(args: Any) -> int:
     from seamctl import api
     err = sys.stderr
@@ -523,30 +595,14 @@ def run_cli(args: Any) -> int:
     extra = list(getattr(args, "args", None) or [])
     if extra and extra[0] == "--":
         extra = extra[1:]
-    is_py = script.lower().endswith(".py")
-    task: Task | None = None
-    if is_py:
-        if not Path(script).is_file():
-            print(f"seamctl run: {script}: no such file", file=err)
-            return EXIT_TASK_ERROR
-        try:
-            compile(Path(script).read_text(encoding="utf-8"), script, "exec")
-        except SyntaxError as exc:
-            print(f"seamctl run: {script}:{exc.lineno}: {exc.msg}", file=err)
-            return EXIT_TASK_ERROR
-    else:
-        if extra:
-            print(f"seamctl run: {script}: a task file takes no extra arguments ({' '.join(extra)})", file=err)
-            return EXIT_TASK_ERROR
-        try:
-            task = load(script)
-        except TaskError as exc:
-            print(f"seamctl run: {exc}", file=err)
-            return EXIT_TASK_ERROR
-    if args.dry_run:
-        if is_py:
-            print(f"seamctl run: {script}: compiles; a Python script cannot be dry-run", file=err)
-            return 0
+    try:
+        task = prepare(script, extra)
+    except TaskError as exc:
+        print(f"seamctl run: {exc}", file=err)
+        return EXIT_TASK_ERROR
+    if args.dry_run and task is None:
+        print(f"seamctl run: {script}: compiles; a Python script cannot be dry-run", file=err)
+        return 0
     try:
         if args.dry_run:
             cfg: dict[str, Any] = {"channel": f"seamctl-dry-run-{id(args)}", "interface": "virtual"}
@@ -556,49 +612,5 @@ def run_cli(args: Any) -> int:
     except (busmod.BusError, busmod.DbcError) as exc:
         print(f"seamctl run: {exc}", file=err)
         return EXIT_ENV
-
-    interrupted = threading.Event()
-    previous = None
-    if threading.current_thread() is threading.main_thread():
-        def on_term(signum: int, _frame: Any) -> None:
-            raise KeyboardInterrupt
-        previous = signal.signal(signal.SIGTERM, on_term)
-    code = 0
-    try:
-        if is_py:
-            run_script(script, ctl, extra)
-        else:
-            assert task is not None
-            execute(task, ctl, sys.stdout, dry_run=args.dry_run, progress_every=args.progress)
-    except KeyboardInterrupt:
-        interrupted.set()
-        if args.on_interrupt != "none":
-            try:
-                getattr(ctl, args.on_interrupt)()
-                print(f"seamctl run: interrupted: sent {args.on_interrupt.upper()}", file=err)
-            except busmod.SeamctlError as exc:
-                print(f"seamctl run: interrupted; could not send {args.on_interrupt.upper()}: {exc}", file=err)
-        else:
-            print("seamctl run: interrupted", file=err)
-        code = EXIT_INTERRUPTED
-    except api.ControllerFault as exc:
-        print(f"seamctl run: {exc}", file=err)
-        code = EXIT_FAULT
-    except api.Timeout as exc:
-        print(f"seamctl run: {exc}", file=err)
-        code = EXIT_TIMEOUT
-    except CheckFailed as exc:
-        print(f"seamctl run: check failed: {exc}", file=err)
-        code = EXIT_CHECK
-    except (TaskError, busmod.FieldError, api.CommandError) as exc:
-        print(f"seamctl run: {exc}", file=err)
-        code = EXIT_TASK_ERROR
-    except busmod.BusError as exc:
-        print(f"seamctl run: {exc}", file=err)
-        code = EXIT_ENV
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
-        ctl.close()
-    return code
-
+    return run_on(ctl, script, task, extra, dry_run=args.dry_run, progress=args.progress,
+                  on_interrupt=args.on_interrupt)
