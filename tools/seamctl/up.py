@@ -375,7 +375,6 @@ class Session:
         for fh in self.files:
             fh.close()
         self.record["wall_s"] = round(time.monotonic() - self.t0, 2)
-        (self.dir / "up.json").write_text(json.dumps(self.record, indent=1) + "\n")
 
     def summary(self) -> str:
         parts = []
@@ -386,7 +385,7 @@ class Session:
             if f in ("bus.log", "truth.jsonl"):
                 with open(p, "rb") as fh:
                     n = sum(1 for _ in fh)
-                parts.append(f"{f} ({n} {'frames, candump -L' if f == 'bus.log' else 'steps'})")
+                parts.append(f"{f} ({n} {'frames, candump -L' if f == 'bus.log' else 'lines'})")
             else:
                 parts.append(f)
         return f"logs in {self.dir}/: " + ", ".join(parts)
@@ -434,6 +433,7 @@ def bring_up(plan: Plan, task: runmod.Task | None) -> int:
         if code == cliargs.EXIT_OK:
             code = cliargs.EXIT_FAILED
     s.record["code"] = code
+    (s.dir / "up.json").write_text(json.dumps(s.record, indent=1) + "\n")
     _say(s.summary())
     if (Path(plan.logdir) / "truth.jsonl").exists():
         d = Path(plan.logdir)
