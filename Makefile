@@ -222,6 +222,12 @@ test-tools-vcan: python $(ALL_TARGETS)
 	tools/vbus/vbus --timeout 900 -- $(VENV)/bin/python -m pytest -q tests/tools -k vcan
 TEST_TARGETS += test-tools test-tools-vcan
 
+## test-docs             the fast command blocks of README.md and docs/*.md, as written (the slow ones: test-integration)
+.PHONY: test-docs
+test-docs: python $(ALL_TARGETS)
+	$(VENV)/bin/python -m pytest -q tests/docs
+TEST_TARGETS += test-docs
+
 # ---- demo ------------------------------------------------------------------
 # The closed loop on a live vcan0 (tools/vbus): simulator (V-groove), controller,
 # candump logger and a python-can task: approach, slide 0.2 m at 20 mm/s pressing
