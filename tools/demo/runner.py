@@ -17,7 +17,6 @@ messages) are passed on at once to `echo` (default: stderr, flushed).
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import threading
@@ -33,22 +32,11 @@ sys.path.insert(0, str(HERE))
 import progress  # noqa: E402
 from scenarios import Scenario  # noqa: E402
 
-VBUS = ROOT / "tools/vbus/vbus"
 PYTHON = ROOT / ".venv/bin/python"
-SIM = ROOT / "build/sim/seamctl-sim"
-CTRL = ROOT / "build/bin/seamctl-controller"
+sys.path.insert(0, str(ROOT / "tools"))
+from seamctl.procs import CTRL, SIM, VBUS, vbus_path  # noqa: E402,F401  (SIM, CTRL: the demo's defaults)
 #: Lines of a group's output that are passed on to the user (the rest only go to its log).
 ECHO_PREFIXES = (progress.PREFIX, "task:", "vbus:")
-
-
-def vbus_path() -> str:
-    """``native`` or ``vm``: which path vbus takes here (``vbus --check``)."""
-    forced = os.environ.get("SEAMCTL_VBUS", "auto")
-    if forced in ("native", "vm"):
-        return forced
-    r = subprocess.run([str(VBUS), "--check"], capture_output=True, text=True)
-    text = (r.stdout + r.stderr).lower()
-    return "native" if "path: native" in text else "vm"
 
 
 def groups(scenarios: Sequence[Scenario], n: int) -> list[list[Scenario]]:
