@@ -255,12 +255,18 @@ class Watcher:
         self._thread.join(timeout=5.0)
 
     def _run(self) -> None:
+        # between events the thread polls with the phase of the last event it
+        # applied, never the script's newer one (still queued): lines stay in order
+        label: str | None = None
+        action: str | None = None
         while True:
             try:
                 ev = self._events.get(timeout=self.poll_s)
             except queue.Empty:
-                self.progress.update(self._label, self._action, self.latest())
+                if self._events.empty():   # events queued meanwhile go first
+                    self.progress.update(label, action, self.latest())
                 continue
             if ev is None:
                 return
+            label, action = ev[0], ev[1]
             self.progress.update(*ev)
