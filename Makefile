@@ -61,7 +61,8 @@ endef
 # $(call run_all,NAME,COMMANDS,PREFIX): runs PREFIX COMMAND for every command,
 # even after a failure, then names every one that failed and fails.
 define run_all
-fail=; n=0; for t in $(2); do n=$$((n + 1)); echo "== $$t"; $(3) $$t || fail="$$fail $$t"; done; \
+fail=; n=0; for t in $(2); do n=$$((n + 1)); echo "== $$t"; s0=$$(date +%s); \
+  $(3) $$t || fail="$$fail $$t"; echo "== $$t: $$(( $$(date +%s) - s0 )) s"; done; \
   if [ -n "$$fail" ]; then echo "$(1): FAILED:$$fail" >&2; exit 1; fi; \
   echo "$(1): all $$n passed"
 endef
@@ -229,7 +230,7 @@ test-tools: python
 	$(VENV)/bin/python -m pytest -q tests/tools
 # the same over a real vcan0, with the simulator and the controller (one boot)
 test-tools-vcan: python $(ALL_TARGETS)
-	tools/vbus/vbus --timeout 900 -- $(VENV)/bin/python -m pytest -q tests/tools -k vcan
+	tools/vbus/vbus --timeout 900 -- $(VENV)/bin/python -m pytest -q --durations=8 tests/tools -k vcan
 TEST_TARGETS += test-tools test-tools-vcan
 
 ## test-docs             the fast command blocks of README.md and docs/*.md, as written (the slow ones: test-integration)
@@ -249,7 +250,7 @@ demo: setup all
 # user's scenes in closed loop on vcan0 (about 5 minutes under emulation).
 .PHONY: test-integration
 test-integration: setup all
-	$(VENV)/bin/python -m pytest -q tests/integration
+	$(VENV)/bin/python -m pytest -q --durations=12 tests/integration
 TEST_TARGETS += test-integration
 
 compile_commands.json:
