@@ -49,7 +49,7 @@ $(eval $(call archive,$(PROTO_LIB),$(PROTO_OBJ_rel-d)))
 $(eval $(call archive,$(PROTO_LIB_F),$(PROTO_OBJ_rel-f)))
 
 # ---- tests -----------------------------------------------------------------
-PROTO_TEST_NAMES := test_e2e test_frames
+PROTO_TEST_NAMES := test_e2e test_frames test_cmac
 PROTO_STATUS_d := $(filter %/status.o,$(CORE_TEST_OBJ_d))
 PROTO_STATUS_f := $(filter %/status.o,$(CORE_TEST_OBJ_f))
 $(eval $(call compile_rule,$(BUILD)/tests/protocol/obj-d,tests/protocol,$(TEST_PROG_CFLAGS) -D_GNU_SOURCE \
@@ -82,20 +82,26 @@ PROTO_TESTS += $(PROTO_SCALE_TEST)
 PROTO_CODEC   := $(BUILD)/tests/protocol/proto_codec
 PROTO_CODEC_F := $(BUILD)/tests/protocol/proto_codec_f
 define proto_codec_rule
-$(1): $(BUILD)/tests/protocol/obj-$(2)/proto_codec.o $(PROTO_TEST_OBJ_$(2)) $(PORT_TEST_OBJ) $(PROTO_STATUS_$(2))
+$(1): $(BUILD)/tests/protocol/obj-$(2)/$(or $(3),proto_codec).o $(PROTO_TEST_OBJ_$(2)) $(PORT_TEST_OBJ) $(PROTO_STATUS_$(2))
 	@mkdir -p $$(@D)
 	$(CC) $(SAN) $$^ -lm -o $$@
 endef
 $(eval $(call proto_codec_rule,$(PROTO_CODEC),d))
 $(eval $(call proto_codec_rule,$(PROTO_CODEC_F),f))
+# cmac_codec: the C side of the AES-CMAC cross-check against Python's
+# cryptography (test_cmac_cross.py); the MAC does not depend on sc_real.
+PROTO_CMAC_CODEC := $(BUILD)/tests/protocol/cmac_codec
+$(eval $(call proto_codec_rule,$(PROTO_CMAC_CODEC),d,cmac_codec))
 
 .PHONY: test-protocol check-proto-symbols busload bench-protocol
 check-proto-symbols: $(PROTO_LIB) $(PROTO_LIB_F)
 	$(call check_symbols,check-proto-symbols,round memset memcpy,$^)
 
-test-protocol: $(BUILD)/.setup-system $(PROTO_TESTS) $(PROTO_CODEC) $(PROTO_CODEC_F) check-proto-symbols
+test-protocol: $(BUILD)/.setup-system $(PROTO_TESTS) $(PROTO_CODEC) $(PROTO_CODEC_F) $(PROTO_CMAC_CODEC) \
+               check-proto-symbols
 	@$(call run_all,test-protocol,$(PROTO_TESTS))
 	SEAMCTL_PROTO_CODEC=$(PROTO_CODEC) SEAMCTL_PROTO_CODEC_F=$(PROTO_CODEC_F) SC_CAN_IF=$(SC_CAN_IF) \
+	  SEAMCTL_CMAC_CODEC=$(PROTO_CMAC_CODEC) \
 	  $(VENV)/bin/python -m pytest -q tests/protocol
 
 busload: $(BUILD)/.proto-pydeps
