@@ -40,9 +40,7 @@ void sc_cmac_init(sc_cmac_key *k, const uint8_t key[16])
 void sc_cmac(const sc_cmac_key *k, const uint8_t *msg, size_t n, uint8_t mac[16])
 {
     uint32_t x[4] = {0u, 0u, 0u, 0u};
-    uint8_t last[16];
-    const uint8_t *sub;
-    size_t rest;
+    uint8_t pad[16];
     unsigned c;
     if (mac == NULL) {
         return;
@@ -51,32 +49,38 @@ void sc_cmac(const sc_cmac_key *k, const uint8_t *msg, size_t n, uint8_t mac[16]
         memset(mac, 0, SC_AES_BLOCK);
         return;
     }
-    /* every complete block but the last one */
-    while (n > SC_AES_BLOCK) {
+    /* one block per pass; the last one (n <= 16; n = 0 is one empty block)
+     * is xored with K1 when complete, else padded with 10^i and xored with
+     * K2 */
+    for (;;) {
+        const uint8_t *m = msg, *sub = NULL;
+        if (n <= SC_AES_BLOCK) {
+            sub = k->k1;
+            if (n < SC_AES_BLOCK) {
+                memset(pad, 0, sizeof pad);
+                for (c = 0; c < n; ++c) {
+                    pad[c] = msg[c];
+                }
+                pad[n] = 0x80u;
+                m = pad;
+                sub = k->k2;
+            }
+        }
         for (c = 0; c < 4u; ++c) {
-            x[c] ^= sc_le32_load(msg + 4u * c);
+            x[c] ^= sc_le32_load(m + 4u * c);
+        }
+        if (sub != NULL) {
+            for (c = 0; c < 4u; ++c) {
+                x[c] ^= sc_le32_load(sub + 4u * c);
+            }
         }
         sc_aes128_encrypt_words(&k->aes, x);
+        if (sub != NULL) {
+            break;
+        }
         msg += SC_AES_BLOCK;
         n -= SC_AES_BLOCK;
     }
-    /* the last block: complete (1..16 bytes = 16) with K1, else padded
-     * (10^i) with K2; n = 0 is one padded empty block */
-    rest = n;
-    memset(last, 0, sizeof last);
-    if (rest > 0u) {
-        memcpy(last, msg, rest);
-    }
-    if (rest == SC_AES_BLOCK) {
-        sub = k->k1;
-    } else {
-        last[rest] = 0x80u;
-        sub = k->k2;
-    }
-    for (c = 0; c < 4u; ++c) {
-        x[c] ^= sc_le32_load(last + 4u * c) ^ sc_le32_load(sub + 4u * c);
-    }
-    sc_aes128_encrypt_words(&k->aes, x);
     for (c = 0; c < 4u; ++c) {
         sc_le32_store(mac + 4u * c, x[c]);
     }
