@@ -153,6 +153,11 @@ $(TGT_GEN_CTRL): $(TGT_DIR)/host/obj/gen_ctrl_trace.o $(TGT_DIR)/host/obj/replay
 $(TGT_DIR)/trace_core.bin: tests/target/gen_core_trace.py
 	@mkdir -p $(@D)
 	$(PYTHON) tests/target/gen_core_trace.py --out $@
+# the message-authentication trace: random test keys and messages, the tags
+# from Python's cryptography (so the .venv)
+$(TGT_DIR)/trace_cmac.bin: tests/target/gen_cmac_trace.py | $(VENV)/.installed
+	@mkdir -p $(@D)
+	$(VENV)/bin/python tests/target/gen_cmac_trace.py --out $@
 $(TGT_DIR)/trace_ctrl.bin $(TGT_DIR)/expected_ctrl.bin &: $(TGT_GEN_CTRL) sim/tools/fork2.tool sim/tools/tripod3.tool
 	$(TGT_GEN_CTRL) $(TGT_DIR)/trace_ctrl.bin $(TGT_DIR)/expected_ctrl.bin
 
@@ -162,26 +167,29 @@ $(TGT_DIR)/trace_ctrl.bin $(TGT_DIR)/expected_ctrl.bin &: $(TGT_GEN_CTRL) sim/to
 # instruction (validated by the image's calibration loop; docs/firmware.md).
 TGT_ICOUNT  := 7
 TGT_TIMEOUT ?= 300
-TGT_TRACES  := $(TGT_DIR)/trace_core.bin $(TGT_DIR)/trace_ctrl.bin
+TGT_TRACES  := $(TGT_DIR)/trace_core.bin $(TGT_DIR)/trace_ctrl.bin $(TGT_DIR)/trace_cmac.bin
 TGT_QEMU_CMD = timeout $(TGT_TIMEOUT) $(TGT_QEMU) -M mps2-an386 -nographic -monitor none -serial none \
   -semihosting-config enable=on,target=native -icount shift=$(TGT_ICOUNT) -kernel $(TGT_ELF)
 # (the package check again: removing qemu-system-common, e.g. with
 # qemu-system-x86, takes qemu-system-arm with it after the stamp was made)
-$(TGT_DIR)/out_core.bin $(TGT_DIR)/out_ctrl.bin &: $(TGT_ELF) $(TGT_TRACES)
+$(TGT_DIR)/out_core.bin $(TGT_DIR)/out_ctrl.bin $(TGT_DIR)/out_cmac.bin &: $(TGT_ELF) $(TGT_TRACES)
 	@command -v $(TGT_QEMU) >/dev/null || bash scripts/setup-system.sh target
 	@rc=0; $(TGT_QEMU_CMD) -append "$(TGT_DIR)/trace_core.bin $(TGT_DIR)/out_core.bin \
-	  $(TGT_DIR)/trace_ctrl.bin $(TGT_DIR)/out_ctrl.bin" > $(TGT_DIR)/qemu.log 2>&1 || rc=$$?; \
+	  $(TGT_DIR)/trace_ctrl.bin $(TGT_DIR)/out_ctrl.bin \
+	  $(TGT_DIR)/trace_cmac.bin $(TGT_DIR)/out_cmac.bin" > $(TGT_DIR)/qemu.log 2>&1 || rc=$$?; \
 	  cat $(TGT_DIR)/qemu.log; \
 	  if [ $$rc -ne 0 ]; then echo "target: QEMU run failed (exit $$rc; 124 = timeout)" >&2; \
-	    rm -f $(TGT_DIR)/out_core.bin $(TGT_DIR)/out_ctrl.bin; exit 1; fi
+	    rm -f $(TGT_DIR)/out_core.bin $(TGT_DIR)/out_ctrl.bin $(TGT_DIR)/out_cmac.bin; exit 1; fi
 target-run: $(TGT_DIR)/out_core.bin
 $(TGT_DIR)/host_core.bin: $(TGT_HOST_REPLAY) $(TGT_DIR)/trace_core.bin
 	$(TGT_HOST_REPLAY) $(TGT_DIR)/trace_core.bin $@
+$(TGT_DIR)/host_cmac.bin: $(TGT_HOST_REPLAY) $(TGT_DIR)/trace_cmac.bin
+	$(TGT_HOST_REPLAY) $(TGT_DIR)/trace_cmac.bin $@
 $(TGT_DIR)/host_ctrl.bin: $(TGT_HOST_REPLAY) $(TGT_DIR)/trace_ctrl.bin
 	$(TGT_HOST_REPLAY) $(TGT_DIR)/trace_ctrl.bin $@
 
 TGT_RESULTS := $(TGT_DIR)/out_core.bin $(TGT_DIR)/out_ctrl.bin $(TGT_DIR)/host_core.bin $(TGT_DIR)/host_ctrl.bin \
-               $(TGT_DIR)/expected_ctrl.bin
+               $(TGT_DIR)/expected_ctrl.bin $(TGT_DIR)/out_cmac.bin $(TGT_DIR)/host_cmac.bin
 target-test: target target-noheap-check $(TGT_RESULTS) $(VENV)/.installed
 	SC_TARGET_DIR=$(TGT_DIR) SC_TARGET_ICOUNT=$(TGT_ICOUNT) $(VENV)/bin/python -m pytest -q tests/target
 	$(PYTHON) src/target/report.py budget --dir $(TGT_DIR) --icount $(TGT_ICOUNT) --out $(TGT_DIR)/budget.json

@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <string.h>
 #include "replay.h"
+#include "seamctl/cmac.h"
 #include "seamctl/force.h"
 #include "seamctl/general.h"
 #include "seamctl/motion.h"
@@ -616,6 +617,50 @@ static int replay_ctrl_record(const sc_replay_io *io, uint8_t tag, sc_replay_res
     }
 }
 
+/* ---- message authentication (SC_REPLAY_CMAC) ------------------------------- */
+
+static int replay_cmac_record(const sc_replay_io *io, sc_replay_result *res)
+{
+    uint8_t in[2u + 16u + SC_REPLAY_CMAC_MSG_MAX + 16u];
+    uint8_t rec[1u + 4u + 16u + 16u + 16u];
+    uint8_t block[16];
+    const uint8_t *key = in + 2, *msg = in + 18, *tag = in + 18 + SC_REPLAY_CMAC_MSG_MAX;
+    sc_cmac_key k;
+    uint32_t t0, ticks[4];
+    int valid;
+    if (!get(io, in, sizeof in)) {
+        return SC_REPLAY_ERR_TRUNCATED;
+    }
+    if (in[0] > SC_REPLAY_CMAC_MSG_MAX || in[1] < SC_CMAC_TAG_MIN || in[1] > SC_CMAC_TAG_MAX) {
+        return SC_REPLAY_ERR_TAG;
+    }
+    t0 = ticks_begin(io);
+    sc_cmac_init(&k, key);
+    ticks[0] = ticks_end(io, t0);
+    t0 = ticks_begin(io);
+    sc_aes128_encrypt(&k.aes, msg, block);
+    ticks[1] = ticks_end(io, t0);
+    t0 = ticks_begin(io);
+    sc_cmac(&k, msg, in[0], rec + 21);
+    ticks[2] = ticks_end(io, t0);
+    t0 = ticks_begin(io);
+    valid = sc_cmac_verify(&k, msg, in[0], tag, in[1]);
+    ticks[3] = ticks_end(io, t0);
+    memset(&k, 0, sizeof k);
+    rec[0] = 'A';
+    rec[1] = in[0];
+    rec[2] = in[1];
+    rec[3] = (uint8_t)valid;
+    rec[4] = 0u;
+    wr_u32(rec + 5, ticks[0]);
+    wr_u32(rec + 9, ticks[1]);
+    wr_u32(rec + 13, ticks[2]);
+    wr_u32(rec + 17, ticks[3]);
+    memcpy(rec + 37, block, sizeof block);
+    ++res->steps;
+    return put(io, rec, sizeof rec) ? SC_REPLAY_OK : SC_REPLAY_ERR_WRITE;
+}
+
 /* ---- driver -------------------------------------------------------------- */
 
 int sc_replay_run(const sc_replay_io *io, sc_replay_result *result)
@@ -629,7 +674,7 @@ int sc_replay_run(const sc_replay_io *io, sc_replay_result *result)
         return SC_REPLAY_ERR_HEADER;
     }
     kind = rd_u32(hdr + 8);
-    if (kind != (uint32_t)SC_REPLAY_CORE && kind != (uint32_t)SC_REPLAY_CTRL) {
+    if (kind != (uint32_t)SC_REPLAY_CORE && kind != (uint32_t)SC_REPLAY_CTRL && kind != (uint32_t)SC_REPLAY_CMAC) {
         return SC_REPLAY_ERR_HEADER;
     }
     result->kind = (int)kind;
@@ -647,6 +692,8 @@ int sc_replay_run(const sc_replay_io *io, sc_replay_result *result)
         ++result->records;
         if (kind == (uint32_t)SC_REPLAY_CORE) {
             rc = (tag == 'T' || tag == 'H') ? replay_core_record(io, tag, result) : SC_REPLAY_ERR_TAG;
+        } else if (kind == (uint32_t)SC_REPLAY_CMAC) {
+            rc = (tag == 'M') ? replay_cmac_record(io, result) : SC_REPLAY_ERR_TAG;
         } else {
             rc = replay_ctrl_record(io, tag, result);
         }

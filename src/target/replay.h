@@ -39,6 +39,16 @@
  *     then n_frames x (u32 id, u8 len, u8 flags, u8 data[64])
  * and 'N' u32 init status after 'I'.
  *
+ * SC_REPLAY_CMAC: the message authentication (include/seamctl/cmac.h), one
+ * record per key/message, 'M':
+ *     u8 len (0..SC_REPLAY_CMAC_MSG_MAX), u8 tag_len (1..16), u8 key[16],
+ *     u8 msg[SC_REPLAY_CMAC_MSG_MAX] (bytes beyond len ignored), u8 tag[16]
+ * timed one by one: sc_cmac_init(key), sc_aes128_encrypt() of msg[0..16),
+ * sc_cmac() of msg[0..len), sc_cmac_verify() of tag[0..tag_len). Output 'A':
+ *     u8 len, u8 tag_len, u8 valid (the verify's answer), u8 reserved,
+ *     u32 ticks_init, u32 ticks_block, u32 ticks_mac, u32 ticks_verify,
+ *     u8 mac[16], u8 block[16] (the encrypted msg[0..16))
+ *
  * Both kinds end with 'E'. The output starts with the same header and ends
  * with 'E'. Every record has a fixed size for its tag, so a reader needs no
  * lengths. Cost: O(trace length); storage: one sc_ctrl (static) and the
@@ -55,7 +65,9 @@
 /** Trace format version. */
 #define SC_REPLAY_VERSION 1u
 /** Trace kinds. */
-enum { SC_REPLAY_CORE = 1, SC_REPLAY_CTRL = 2 };
+enum { SC_REPLAY_CORE = 1, SC_REPLAY_CTRL = 2, SC_REPLAY_CMAC = 3 };
+/** Longest message of an 'M' record (bytes): the largest CAN FD payload plus 16. */
+#define SC_REPLAY_CMAC_MSG_MAX 80u
 /** Force-loop gain of the core workload's twist_cmd (m/s per N). */
 #define SC_REPLAY_FORCE_GAIN ((sc_real)0.001)
 /** Largest number of config values in an 'I' record. */
@@ -77,9 +89,9 @@ typedef struct {
 /** Result of a replay. */
 typedef struct {
     uint32_t records;      /**< input records processed */
-    uint32_t steps;        /**< steps run (core cycles or sc_ctrl_step calls) */
+    uint32_t steps;        /**< steps run (core cycles, sc_ctrl_step calls or MAC records) */
     uint32_t bad_status;   /**< core cycles with a status other than SC_OK */
-    int kind;              /**< SC_REPLAY_CORE or SC_REPLAY_CTRL */
+    int kind;              /**< SC_REPLAY_CORE, SC_REPLAY_CTRL or SC_REPLAY_CMAC */
 } sc_replay_result;
 
 /** Replay errors (negative), 0 on success. */
@@ -87,7 +99,7 @@ enum {
     SC_REPLAY_OK = 0,
     SC_REPLAY_ERR_HEADER = -1,   /**< not a trace, or another version/kind */
     SC_REPLAY_ERR_TRUNCATED = -2,/**< the trace ended inside a record or without 'E' */
-    SC_REPLAY_ERR_TAG = -3,      /**< an unknown or misplaced record tag */
+    SC_REPLAY_ERR_TAG = -3,      /**< an unknown or misplaced record tag, or a length out of range */
     SC_REPLAY_ERR_WRITE = -4,    /**< the output could not be written */
     SC_REPLAY_ERR_CONFIG = -5    /**< an 'I' record of the wrong size */
 };

@@ -15,7 +15,8 @@ Subcommands (stdlib only; run by src/target/module.mk):
               what stack-size requires.
   budget      build/target/budget.json from the replay outputs: per-cycle
               instruction counts of the two- and three-point steps on the
-              emulated Cortex-M4F, flash, RAM and stack, and the method.
+              emulated Cortex-M4F, the cost of AES-CMAC per block and per
+              message, flash, RAM and stack, and the method.
 
 docs/firmware.md explains the numbers.
 """
@@ -53,7 +54,7 @@ STACK_FAULT_ROOT = "hardfault_handler"
 # Known targets of the replay's indirect calls (the sc_replay_io callbacks of main.c).
 INDIRECT_TARGETS = ["io_read", "io_write", "io_ticks_begin", "io_ticks_end"]
 BUDGET = {"two_point_max_instructions": 10000, "max_over_median": 1.1,
-          "flash_bytes": 64 * 1024, "ram_bytes": 16 * 1024}
+          "flash_bytes": 64 * 1024, "ram_bytes": 16 * 1024, "aes_block_max_instructions": 700}
 
 
 # ---------------------------------------------------------------- sizes -----
@@ -495,6 +496,7 @@ def cmd_size_stack(args: argparse.Namespace) -> int:
 CORE_REC = 28 + 8 * 44
 CTRL_HEAD = 153
 CTRL_FRAME = 70
+CMAC_REC = 53
 
 
 def read_output(path: str) -> dict:
@@ -534,6 +536,13 @@ def read_output(path: str) -> dict:
                          "ticks_rx": ticks_rx, "ticks_encode": ticks_encode, "status": st, "mode": mode, "basis_n": basis_n,
                          "contacts": contacts, "values": vals, "frames": frames})
             pos = p
+        elif tag == b"A":
+            n, tag_len, valid = data[pos + 1], data[pos + 2], data[pos + 3]
+            t_init, t_block, t_mac, t_verify = struct.unpack_from("<4I", data, pos + 5)
+            recs.append({"len": n, "tag_len": tag_len, "valid": valid, "ticks_init": t_init,
+                         "ticks_block": t_block, "ticks_mac": t_mac, "ticks_verify": t_verify,
+                         "mac": bytes(data[pos + 21:pos + 37]), "block": bytes(data[pos + 37:pos + 53])})
+            pos += CMAC_REC
         elif tag == b"N":
             init.append(struct.unpack_from("<i", data, pos + 4)[0])
             pos += 8
@@ -560,6 +569,16 @@ def ticks_per_instruction(cal: dict) -> float:
     return (t2 - t1) / (4.0 * (i2 - i1))
 
 
+def instructions_of(cal: dict):
+    """ticks -> instructions of one measured interval (less the counter reads), 0.1 resolution."""
+    tpi = ticks_per_instruction(cal)
+    overhead = cal["empty_ticks"] / tpi
+
+    def insns(ticks: int) -> float:
+        return round(ticks / tpi - overhead, 1)
+    return insns
+
+
 def stats(values: List[float]) -> dict:
     if not values:
         return {"count": 0}
@@ -577,6 +596,35 @@ def hook_frame(objdir: str) -> int:
     return 0
 
 
+def cmac_budget(out: dict, insns, per_object: Dict[str, Dict[str, int]]) -> dict:
+    """Instructions of the message authentication (the SC_REPLAY_CMAC trace), per call."""
+    recs = out["records"]
+
+    def of(key: str, n: Optional[int] = None, tag_len: Optional[int] = None) -> dict:
+        return stats([insns(r[key]) for r in recs
+                      if (n is None or r["len"] == n) and (tag_len is None or r["tag_len"] == tag_len)])
+
+    blocks: Dict[int, List[float]] = {}
+    for r in recs:
+        blocks.setdefault(max(1, (r["len"] + 15) // 16), []).append(insns(r["ticks_mac"]))
+    cmac32, cmac48, verify48 = of("ticks_mac", 32), of("ticks_mac", 48), of("ticks_verify", 48, 8)
+    return {
+        "aes_block_instr": of("ticks_block")["max"],
+        "cmac_init_instr": of("ticks_init")["max"],
+        "cmac32_instr": cmac32["max"],
+        "cmac48_instr": cmac48["max"],
+        "verify48_tag8_instr": verify48["max"],
+        "cycle_sign32_verify48_instr": round(cmac32["max"] + verify48["max"], 1),
+        "cmac_by_blocks_instr": {str(b): max(v) for b, v in sorted(blocks.items())},
+        "detail": {"aes_block": of("ticks_block"), "cmac_init": of("ticks_init"), "cmac32": cmac32,
+                   "cmac48": cmac48, "verify48_tag8": verify48},
+        "flash_bytes": {o: per_object.get(o, {}).get("flash", 0) for o in ("aes128.o", "cmac.o")},
+        "records": len(recs),
+        "note": "max over the trace's random keys and messages (tests/target/gen_cmac_trace.py); the count "
+                "depends on the length only (tested); not yet part of the controller cycle",
+    }
+
+
 def cmd_budget(args: argparse.Namespace) -> int:
     d = args.dir
     core = read_output(os.path.join(d, "out_core.bin"))
@@ -586,9 +634,7 @@ def cmd_budget(args: argparse.Namespace) -> int:
     tpi = ticks_per_instruction(cal)
     expected_tpi = (2 ** args.icount) / 40.0
     overhead = cal["empty_ticks"] / tpi
-
-    def insns(ticks: int) -> float:
-        return round(ticks / tpi - overhead, 1)
+    insns = instructions_of(cal)
 
     core_two = [insns(r["ticks"]) for r in core["records"] if r["n"] == 2]
     core_three = [insns(r["ticks"]) for r in core["records"] if r["n"] == 3]
@@ -672,6 +718,9 @@ def cmd_budget(args: argparse.Namespace) -> int:
                        "python3 src/target/report.py budget --dir build/target --icount %d)" % args.icount,
         },
     }
+    cmac_path = os.path.join(d, "out_cmac.bin")
+    if os.path.exists(cmac_path):
+        result["cmac"] = cmac_budget(read_output(cmac_path), insns, size["per_object"])
     t = two
     result["targets"] = BUDGET
     result["pass"] = {
@@ -684,6 +733,9 @@ def cmd_budget(args: argparse.Namespace) -> int:
         "flash_app": size["app_flash_bytes"] <= BUDGET["flash_bytes"],
         "ram_app": size["app_ram_static_bytes"] + size["stack_reserved_bytes"] <= BUDGET["ram_bytes"],
     }
+    if "cmac" in result:
+        result["pass"]["aes_block_instructions"] = result["cmac"]["aes_block_instr"] <= \
+            BUDGET["aes_block_max_instructions"]
     with open(args.out, "w", encoding="utf-8") as fh:
         json.dump(result, fh, indent=2)
     print("budget (%s):" % result["workload"])
@@ -699,6 +751,13 @@ def cmd_budget(args: argparse.Namespace) -> int:
         for k in ("two_point", "three_point"):
             s = result["detail"]["core_workload"][k]
             print("  core workload %-14s min %8.1f  median %8.1f  max %8.1f" % (k, s["min"], s["median"], s["max"]))
+    if "cmac" in result:
+        c = result["cmac"]
+        print("  cmac: AES block %.1f, init %.1f, CMAC 32 B %.1f, 48 B %.1f, verify 48 B (8 B tag) %.1f, "
+              "sign 32 + verify 48 %.1f instructions; flash %s" % (
+                  c["aes_block_instr"], c["cmac_init_instr"], c["cmac32_instr"], c["cmac48_instr"],
+                  c["verify48_tag8_instr"], c["cycle_sign32_verify48_instr"],
+                  ", ".join("%s %d B" % kv for kv in c["flash_bytes"].items())))
     print("  flash %d B, RAM %d B, step stack %s B (static), %s B (measured)" % (
         result["flash_bytes"], result["ram_bytes"], stack_step, measured_step))
     print("  pass: %s" % ", ".join("%s=%s" % kv for kv in result["pass"].items()))

@@ -87,7 +87,7 @@ def test_little_endian_ieee_host():
     assert struct.pack("<d", 1.0) == struct.pack("=d", 1.0)
 
 
-@pytest.mark.parametrize("kind", ["core", "ctrl"])
+@pytest.mark.parametrize("kind", ["core", "ctrl", "cmac"])
 def test_target_output_complete(kind: str):
     t = report.read_output(path("out_%s.bin" % kind))
     h = report.read_output(path("host_%s.bin" % kind))
@@ -373,6 +373,87 @@ def test_application_uses_no_software_double():
         callers = json.load(fh)["stack"]["soft_double_callers"]
     app = {obj: funcs for obj, funcs in callers.items() if obj not in report.HARNESS_OBJECTS}
     assert not app, "application code calls software double precision: %s" % app
+
+
+# ---- message authentication (AES-128, AES-CMAC) ----------------------------------
+
+def read_cmac_trace(p: str) -> List[dict]:
+    """The 'M' records of trace_cmac.bin (src/target/replay.h)."""
+    with open(p, "rb") as fh:
+        data = fh.read()
+    assert data[:4] == b"SCTR" and struct.unpack_from("<I", data, 8)[0] == 3
+    recs, pos = [], 12
+    while data[pos:pos + 1] == b"M":
+        n, tag_len = data[pos + 1], data[pos + 2]
+        key = data[pos + 3:pos + 19]
+        msg = data[pos + 19:pos + 99]
+        tag = data[pos + 99:pos + 99 + tag_len]
+        recs.append({"key": key, "msg": msg[:n], "block_in": msg[:16], "tag": tag})
+        pos += 1 + 2 + 16 + 80 + 16
+    assert data[pos:] == b"E"
+    return recs
+
+
+@pytest.fixture(scope="module")
+def cmac_runs() -> Tuple[dict, dict, List[dict]]:
+    return report.read_output(path("out_cmac.bin")), report.read_output(path("host_cmac.bin")), \
+        read_cmac_trace(path("trace_cmac.bin"))
+
+
+def test_cmac_target_matches_cryptography(cmac_runs):
+    """MAC, block and verdict of every record, on the target and on the host, equal Python's
+    cryptography (OpenSSL); the trace holds right and wrong tags of every length 0..80."""
+    from cryptography.hazmat.primitives.ciphers import Cipher, algorithms, modes
+    from cryptography.hazmat.primitives.cmac import CMAC
+    tgt, host, trace = cmac_runs
+    assert len(tgt["records"]) == len(host["records"]) == len(trace) > 0
+    valid_seen = set()
+    for i, (t, h, r) in enumerate(zip(tgt["records"], host["records"], trace)):
+        c = CMAC(algorithms.AES(r["key"]))
+        c.update(r["msg"])
+        mac = c.finalize()
+        enc = Cipher(algorithms.AES(r["key"]), modes.ECB()).encryptor()
+        block = enc.update(r["block_in"]) + enc.finalize()
+        valid = int(r["tag"] == mac[:len(r["tag"])])
+        valid_seen.add(valid)
+        for who, o in (("target", t), ("host", h)):
+            assert (o["len"], o["tag_len"]) == (len(r["msg"]), len(r["tag"])), "record %d" % i
+            assert o["mac"] == mac, "%s record %d: MAC %s, cryptography %s" % (who, i, o["mac"].hex(), mac.hex())
+            assert o["block"] == block, "%s record %d: AES block" % (who, i)
+            assert o["valid"] == valid, "%s record %d: verify said %d" % (who, i, o["valid"])
+    assert valid_seen == {0, 1}
+    assert {len(r["msg"]) for r in trace} == set(range(81))
+
+
+def test_cmac_cost_depends_on_length_only(cmac_runs):
+    """On the target every AES block, every key set-up and every MAC and verification of one
+    length (and tag length) executes the same number of instructions whatever the key, the
+    data and the verdict: no data-dependent branch. The counter resolves 1/3.2 instruction;
+    two readings of the same count differ by at most one tick."""
+    tgt = cmac_runs[0]["records"]
+    groups: Dict[Tuple, List[int]] = {}
+    for r in tgt:
+        groups.setdefault(("block",), []).append(r["ticks_block"])
+        groups.setdefault(("init",), []).append(r["ticks_init"])
+        groups.setdefault(("mac", r["len"]), []).append(r["ticks_mac"])
+        groups.setdefault(("verify", r["len"], r["tag_len"]), []).append(r["ticks_verify"])
+    spread = {k: max(v) - min(v) for k, v in groups.items() if len(v) > 1}
+    assert spread[("mac", 32)] <= 1 and spread[("verify", 48, 8)] <= 1
+    wide = {k: v for k, v in spread.items() if v > 1}
+    assert not wide, "instruction count varies with the data (ticks max - min): %s" % wide
+    # and the verify groups of 32 and 48 bytes hold both verdicts
+    verdicts = {r["valid"] for r in tgt if r["len"] in (32, 48)}
+    assert verdicts == {0, 1}
+
+
+def test_cmac_cost_within_target(cmac_runs):
+    """AES block <= report.BUDGET's aes_block_max_instructions on the target (docs/firmware.md)."""
+    insns = report.instructions_of(report.read_output(path("out_core.bin"))["trailer"]["calibration"])
+    c = report.cmac_budget(cmac_runs[0], insns, {})
+    assert 0 < c["aes_block_instr"] <= report.BUDGET["aes_block_max_instructions"]
+    # one more block costs one AES block and the chaining, nothing that grows
+    steps = [c["cmac_by_blocks_instr"][str(k + 1)] - c["cmac_by_blocks_instr"][str(k)] for k in range(2, 5)]
+    assert max(steps) - min(steps) < 2 and c["aes_block_instr"] - 50 < steps[0] < c["aes_block_instr"] + 50
 
 
 # ---- the replay refuses a broken trace -------------------------------------------
