@@ -1,11 +1,14 @@
 /* bench_protocol: cost of encode and decode of every message (release build,
- * double), best of 7 runs of 20000 calls each, written as JSON.
+ * double), and of AES-128 and AES-CMAC (cmac.h: one block, the MAC of 32 and
+ * 48 bytes, the verification of 48 bytes with an 8-byte tag), best of 7 runs
+ * of 20000 calls each, written as JSON.
  *   build/bench/bench_protocol build/bench/protocol.json */
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
 
+#include "seamctl/cmac.h"
 #include "seamctl/protocol.h"
 
 static double now_ns(void)
@@ -16,6 +19,39 @@ static double now_ns(void)
 }
 
 static volatile uint32_t sink;
+
+/* ns per call of one MAC operation (op 0 AES block, 1 MAC of n bytes,
+ * 2 verification of n bytes with an 8-byte tag), best of `runs` */
+static double time_mac(const sc_cmac_key *k, int op, size_t n, int calls, int runs)
+{
+    uint8_t msg[48], mac[16];
+    double best = 1e300;
+    int run, i;
+    for (i = 0; i < (int)sizeof msg; ++i) {
+        msg[i] = (uint8_t)(i * 31 + 7);
+    }
+    sc_cmac(k, msg, n, mac);
+    for (run = 0; run < runs; ++run) {
+        const double t0 = now_ns();
+        for (i = 0; i < calls; ++i) {
+            msg[0] = (uint8_t)i;
+            if (op == 0) {
+                sc_aes128_encrypt(&k->aes, msg, mac);
+                sink += mac[0];
+            } else if (op == 1) {
+                sc_cmac(k, msg, n, mac);
+                sink += mac[0];
+            } else {
+                sink += (uint32_t)sc_cmac_verify(k, msg, n, mac, 8u);
+            }
+        }
+        const double per_call = (now_ns() - t0) / calls;
+        if (per_call < best) {
+            best = per_call;
+        }
+    }
+    return best;
+}
 
 int main(int argc, char **argv)
 {
@@ -64,7 +100,20 @@ int main(int argc, char **argv)
         printf("%-12s %2u bytes  encode %6.1f ns  decode %6.1f ns\n", sc_proto_msg_info(m.kind)->name,
                (unsigned)f.len, best_enc, best_dec);
     }
-    fprintf(out, "  }\n}\n");
+    {
+        static const uint8_t key[16] = {0x2b, 0x7e, 0x15, 0x16, 0x28, 0xae, 0xd2, 0xa6,
+                                        0xab, 0xf7, 0x15, 0x88, 0x09, 0xcf, 0x4f, 0x3c}; /* RFC 4493's */
+        sc_cmac_key ck;
+        double t[4];
+        sc_cmac_init(&ck, key);
+        t[0] = time_mac(&ck, 0, 16u, CALLS, RUNS);
+        t[1] = time_mac(&ck, 1, 32u, CALLS, RUNS);
+        t[2] = time_mac(&ck, 1, 48u, CALLS, RUNS);
+        t[3] = time_mac(&ck, 2, 48u, CALLS, RUNS);
+        fprintf(out, "  },\n  \"cmac\": {\"aes_block\": %.1f, \"cmac32\": %.1f, \"cmac48\": %.1f, "
+                     "\"verify48_tag8\": %.1f}\n}\n", t[0], t[1], t[2], t[3]);
+        printf("AES block %.1f ns  CMAC 32 B %.1f ns  48 B %.1f ns  verify 48 B %.1f ns\n", t[0], t[1], t[2], t[3]);
+    }
     if (out != stdout) {
         fclose(out);
     }
