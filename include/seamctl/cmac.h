@@ -41,8 +41,10 @@
  *   operations (Bernstein 2005, Osvik-Shamir-Tromer 2006): on such a
  *   machine this code protects against a bus attacker, not against another
  *   process on the same CPU.
- * - Nothing here clears key material from memory on its own: the caller
- *   owns the key structs and zeroes them (memset) when done.
+ * - Key material: the caller owns the key structs and zeroes them when
+ *   done. Intermediate values on the stack (L, the chaining value, the MAC
+ *   inside sc_cmac_verify) are not reliably cleared (a compiler may drop a
+ *   dead store); this code does not defend against reading the stack.
  *
  * Failures: none, except a NULL pointer, which each function documents
  * (the outputs are then zeroed, or the answer is "not equal"/"invalid").
