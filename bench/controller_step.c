@@ -47,6 +47,7 @@
 #include "recording.h"
 #include "seamctl/controller.h"
 #include "seamctl/kvconf.h"
+#include "seamctl/proc.h"
 
 #define DEFAULT_STEPS 100000u
 #define DEFAULT_COUNT_STEPS 300u
@@ -458,7 +459,11 @@ int main(int argc, char **argv)
             bench_die("missing value of", argv[a]);
         }
         if (strcmp(argv[a], "--steps") == 0) {
-            steps = (unsigned)strtoul(argv[a + 1u], NULL, 10);
+            uint64_t n = 0;
+            if (sc_proc_opt_u64("controller_step", argv[a], argv[a + 1u], 0u, 1u, 100000000u, &n) != SC_EXIT_OK) {
+                return SC_EXIT_USAGE;
+            }
+            steps = (unsigned)n;
         } else if (strcmp(argv[a], "--out") == 0) {
             out = argv[a + 1u];
         } else {

@@ -9,6 +9,7 @@
 
 #include "seamctl/kinematics.h"
 #include "seamctl/port_loopback.h"
+#include "seamctl/proc.h"
 #include "bus.h"
 #include "ik.h"
 #include "scene.h"
@@ -74,7 +75,12 @@ int main(int argc, char **argv)
         if (strcmp(argv[i], "--json") == 0 && i + 1 < argc) {
             json = argv[++i];
         } else if (strcmp(argv[i], "--steps") == 0 && i + 1 < argc) {
-            steps = (unsigned)strtoul(argv[++i], NULL, 10);
+            uint64_t n = 0;
+            if (sc_proc_opt_u64("seamctl-sim-bench", argv[i], argv[i + 1], 0u, 1u, 100000000u, &n) != SC_EXIT_OK) {
+                return SC_EXIT_USAGE;
+            }
+            steps = (unsigned)n;
+            ++i;
         } else if (argv[i][0] == '-') {
             fprintf(stderr, "usage: seamctl-sim-bench [--steps N] [--json FILE] SCENE...\n");
             return 2;

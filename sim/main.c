@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "seamctl/number.h"
 #include "seamctl/port_socketcan.h"
 #include "seamctl/proc.h"
 #include "bus.h"
@@ -33,7 +34,8 @@ static void usage(FILE *f)
           "  --realtime             step on the wall clock at the scene's period with the latest command\n"
           "  --steps N              stop after N steps (default 0: until SIGTERM/SIGINT)\n"
           "  --cmd-timeout-ms T     lockstep: longest wait for a step's command (default 100)\n"
-          "  --start-timeout-ms T   lockstep: longest wait for the first command (default 30000, 0 = forever)\n"
+          "  --start-timeout-ms T   lockstep: longest wait for the first command (default 30000,\n"
+          "                         0 = forever, at most 86400000 = a day)\n"
           "  --watchdog-steps N     drives stop after N consecutive steps without a fresh command\n"
           "                         (default 10; 0 = never); a fresh STOP command re-enables them\n"
           "  --sensor-seed S        override the scene's sensor noise seed\n"
@@ -62,61 +64,42 @@ static void usage(FILE *f)
           f);
 }
 
-static int parse_u64(const char *s, uint64_t *out)
-{
-    char *end;
-    unsigned long long v;
-    if (s == NULL || *s == '\0' || *s == '-') {
-        return -1;
-    }
-    errno = 0;
-    v = strtoull(s, &end, 10);
-    if (*end != '\0' || errno != 0) {
-        return -1;
-    }
-    *out = (uint64_t)v;
-    return 0;
-}
+#define PROG "seamctl-sim"
+/* the longest --start-timeout-ms (a day): its value in ns must fit uint64_t */
+#define START_TIMEOUT_MS_MAX 86400000u
 
-static int parse_rate(const char *s, double *out)
-{
-    char *end;
-    double v;
-    if (s == NULL) {
-        return -1;
-    }
-    v = strtod(s, &end);
-    if (*end != '\0' || end == s || !(v >= 0.0 && v <= 1.0)) {
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
-/* A comma-separated list of at most `cap` unsigned numbers, each <= `max`
- * (strtoull `base`: 10, or 0 for 0x-prefixed hex too), into out[0..*n).
- * Empty items, a trailing comma, signs and overflow are refused (-1; *n is
- * then unspecified). */
-static int parse_u64_list(const char *s, int base, uint64_t max, uint64_t *out, unsigned cap, unsigned *n)
+/* A comma-separated list of at most `cap` unsigned numbers in [0, max]
+ * (sc_num_u64 with `flags`), into out[0..*n). Empty items, a trailing comma
+ * and too many items are refused with a one-line message naming the
+ * option. Returns SC_EXIT_OK or SC_EXIT_USAGE. */
+static int parse_u64_list(const char *opt, const char *s, unsigned flags, uint64_t max, uint64_t *out,
+                          unsigned cap, unsigned *n)
 {
     const char *p = s;
     *n = 0;
     while (*p != '\0') {
-        char *end;
-        unsigned long long x;
-        if (*n >= cap || *p < '0' || *p > '9') {
-            return -1;
+        char item[32];
+        const char *comma = strchr(p, ',');
+        const size_t len = comma != NULL ? (size_t)(comma - p) : strlen(p);
+        int rc;
+        if (*n >= cap || len == 0u || len >= sizeof item || (comma != NULL && comma[1] == '\0')) {
+            fprintf(stderr, PROG ": bad value for %s: '%.64s' is not a list of 1 to %u numbers a,b,c (see --help)\n",
+                    opt, s, cap);
+            return SC_EXIT_USAGE;
         }
-        errno = 0;
-        x = strtoull(p, &end, base);
-        if (errno != 0 || end == p || x > max || (*end != ',' && *end != '\0') ||
-            (*end == ',' && end[1] == '\0')) {
-            return -1;
+        memcpy(item, p, len);
+        item[len] = '\0';
+        rc = sc_proc_opt_u64(PROG, opt, item, flags, 0u, max, &out[*n]);
+        if (rc != SC_EXIT_OK) {
+            return rc;
         }
-        out[(*n)++] = (uint64_t)x;
-        p = *end == ',' ? end + 1 : end;
+        ++*n;
+        p += len;
+        if (*p == ',') {
+            ++p;
+        }
     }
-    return 0;
+    return SC_EXIT_OK;
 }
 
 typedef struct {
@@ -135,13 +118,13 @@ typedef struct {
 
 static int bad_arg(const char *opt, const char *val)
 {
-    fprintf(stderr, "seamctl-sim: bad value for %s: '%s' (see --help)\n", opt, val != NULL ? val : "");
-    return 2;
+    fprintf(stderr, PROG ": bad value for %s: '%.64s' (see --help)\n", opt, val != NULL ? val : "");
+    return SC_EXIT_USAGE;
 }
 
 static int parse_args(int argc, char **argv, options *o)
 {
-    int i;
+    int i, rc;
     memset(o, 0, sizeof *o);
     sim_bus_config_default(&o->bus);
     o->cmd_timeout_ms = 100;
@@ -160,6 +143,23 @@ static int parse_args(int argc, char **argv, options *o)
             return 2;                                                          \
         }                                                                      \
         ++i;                                                                   \
+    } while (0)
+/* a number option into `field`, in [lo, hi] */
+#define U64_OPT(field, lo, hi)                                       \
+    do {                                                             \
+        NEEDS_VALUE();                                               \
+        rc = sc_proc_opt_u64(PROG, a, v, 0u, (lo), (hi), &(field)); \
+        if (rc != SC_EXIT_OK) {                                      \
+            return rc;                                               \
+        }                                                            \
+    } while (0)
+#define REAL_OPT(field, lo, hi)                                   \
+    do {                                                          \
+        NEEDS_VALUE();                                            \
+        rc = sc_proc_opt_real(PROG, a, v, (lo), (hi), &(field)); \
+        if (rc != SC_EXIT_OK) {                                   \
+            return rc;                                            \
+        }                                                         \
     } while (0)
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage(stdout);
@@ -182,81 +182,43 @@ static int parse_args(int argc, char **argv, options *o)
         } else if (strcmp(a, "--quiet") == 0) {
             o->quiet = 1;
         } else if (strcmp(a, "--steps") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->steps) != 0) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->steps, 0u, UINT64_MAX);
         } else if (strcmp(a, "--cmd-timeout-ms") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->cmd_timeout_ms) != 0 || o->cmd_timeout_ms > 60000u) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->cmd_timeout_ms, 0u, 60000u);
         } else if (strcmp(a, "--start-timeout-ms") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->start_timeout_ms) != 0) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->start_timeout_ms, 0u, START_TIMEOUT_MS_MAX);
         } else if (strcmp(a, "--watchdog-steps") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->watchdog) != 0 || o->watchdog > 1000000u) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->watchdog, 0u, 1000000u);
         } else if (strcmp(a, "--sensor-seed") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->sensor_seed) != 0) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->sensor_seed, 0u, UINT64_MAX);
             o->have_sensor_seed = 1;
         } else if (strcmp(a, "--fault-seed") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->fault_seed) != 0) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->fault_seed, 0u, UINT64_MAX);
         } else if (strcmp(a, "--fault-from-step") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->fault_from) != 0) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->fault_from, 0u, UINT64_MAX);
         } else if (strcmp(a, "--fault-until-step") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->fault_until) != 0 || o->fault_until == 0u) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->fault_until, 1u, UINT64_MAX);
         } else if (strcmp(a, "--fault-ids") == 0) {
             uint64_t ids[SIM_FAULT_MAX_IDS];
             unsigned k;
             NEEDS_VALUE();
-            if (parse_u64_list(v, 0, 0x7FFu, ids, SIM_FAULT_MAX_IDS, &o->fault_id_count) != 0) {
-                return bad_arg(a, v);
+            rc = parse_u64_list(a, v, SC_NUM_HEX, 0x7FFu, ids, SIM_FAULT_MAX_IDS, &o->fault_id_count);
+            if (rc != SC_EXIT_OK) {
+                return rc;
             }
             for (k = 0; k < o->fault_id_count; ++k) {
                 o->fault_ids[k] = (uint32_t)ids[k];
             }
         } else if (strcmp(a, "--drop") == 0) {
-            NEEDS_VALUE();
-            if (parse_rate(v, &o->drop) != 0) {
-                return bad_arg(a, v);
-            }
+            REAL_OPT(o->drop, 0.0, 1.0);
         } else if (strcmp(a, "--duplicate") == 0) {
-            NEEDS_VALUE();
-            if (parse_rate(v, &o->duplicate) != 0) {
-                return bad_arg(a, v);
-            }
+            REAL_OPT(o->duplicate, 0.0, 1.0);
         } else if (strcmp(a, "--corrupt") == 0) {
-            NEEDS_VALUE();
-            if (parse_rate(v, &o->corrupt) != 0) {
-                return bad_arg(a, v);
-            }
+            REAL_OPT(o->corrupt, 0.0, 1.0);
         } else if (strcmp(a, "--delay") == 0) {
-            NEEDS_VALUE();
-            if (parse_u64(v, &o->delay) != 0 || o->delay < 1u || o->delay > 100000u) {
-                return bad_arg(a, v);
-            }
+            U64_OPT(o->delay, 1u, 100000u);
         } else if (strcmp(a, "--delay-rate") == 0) {
-            NEEDS_VALUE();
-            if (parse_rate(v, &o->delay_rate) != 0) {
-                return bad_arg(a, v);
-            }
+            REAL_OPT(o->delay_rate, 0.0, 1.0);
             o->have_delay_rate = 1;
         } else if (strcmp(a, "--fault-dir") == 0) {
             NEEDS_VALUE();
@@ -271,16 +233,12 @@ static int parse_args(int argc, char **argv, options *o)
             }
         } else if (strcmp(a, "--spike-steps") == 0) {
             NEEDS_VALUE();
-            if (parse_u64_list(v, 10, UINT64_MAX, o->bus.spike_step, SIM_BUS_MAX_SPIKES, &o->bus.spike_count) != 0) {
-                return bad_arg(a, v);
+            rc = parse_u64_list(a, v, 0u, UINT64_MAX, o->bus.spike_step, SIM_BUS_MAX_SPIKES, &o->bus.spike_count);
+            if (rc != SC_EXIT_OK) {
+                return rc;
             }
         } else if (strcmp(a, "--spike-size") == 0) {
-            char *end;
-            NEEDS_VALUE();
-            o->bus.spike_size = strtod(v, &end);
-            if (*end != '\0' || end == v || !(o->bus.spike_size > -1e4 && o->bus.spike_size < 1e4)) {
-                return bad_arg(a, v);
-            }
+            REAL_OPT(o->bus.spike_size, -1e4, 1e4);
         } else if (strcmp(a, "--spike-axis") == 0) {
             static const char *const axes[] = {"fx", "fy", "fz", "mx", "my", "mz"};
             unsigned k;
@@ -292,16 +250,22 @@ static int parse_args(int argc, char **argv, options *o)
             }
             o->bus.spike_axis = k;
         } else if (strcmp(a, "--stuck-joint") == 0) {
-            unsigned long j;
-            uint64_t s;
-            char *end;
+            char joint[8];
+            const char *colon;
+            uint64_t j = 0, s = 0;
             NEEDS_VALUE();
-            j = strtoul(v, &end, 10);
-            if (end == v || *end != ':' || j < 1u || j > 6u) {
+            colon = strchr(v, ':');
+            if (colon == NULL || (size_t)(colon - v) >= sizeof joint) {
                 return bad_arg(a, v);
             }
-            if (parse_u64(end + 1, &s) != 0) {
-                return bad_arg(a, v);
+            memcpy(joint, v, (size_t)(colon - v));
+            joint[colon - v] = '\0';
+            rc = sc_proc_opt_u64(PROG, "--stuck-joint J", joint, 0u, 1u, 6u, &j);
+            if (rc == SC_EXIT_OK) {
+                rc = sc_proc_opt_u64(PROG, "--stuck-joint :S", colon + 1, 0u, 0u, UINT64_MAX, &s);
+            }
+            if (rc != SC_EXIT_OK) {
+                return rc;
             }
             o->bus.stuck_joint = (int)j - 1;
             o->bus.stuck_step = s;
@@ -309,6 +273,8 @@ static int parse_args(int argc, char **argv, options *o)
             fprintf(stderr, "seamctl-sim: unknown option '%s' (see --help)\n", a);
             return 2;
         }
+#undef REAL_OPT
+#undef U64_OPT
 #undef NEEDS_VALUE
     }
     if (o->scene == NULL) {

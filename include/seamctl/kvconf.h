@@ -3,7 +3,9 @@
  * @brief A small key/value configuration parser for scene, tool and
  *        controller files.
  *
- * Format (one statement per line, lines up to ::SC_KV_MAX_LINE characters):
+ * Format (one statement per line, a line at most ::SC_KV_MAX_LINE - 1
+ * characters without its newline, a file at most ::SC_KV_MAX_FILE bytes, no
+ * NUL byte anywhere):
  *
  *     # a comment: '#' starts a comment anywhere on a line
  *     top_level_key = 1
@@ -15,8 +17,13 @@
  * Keys and section names consist of letters, digits and `_ . -`; a key is
  * addressed as "section.key" (or "key" before the first section). A key may
  * appear once; values are everything after '=' up to a comment, trimmed.
- * Numbers are C decimal or exponent notation (strtod, "C" locale); NaN and
- * infinities are refused.
+ * Numbers are read by seamctl/number.h: reals in C decimal or exponent
+ * notation (strtod, "C" locale), integers in decimal; NaN, infinities and
+ * underflows (`1e-400`) are refused, and a value too large for its type
+ * (`1e999`, a 23-digit integer) is reported as outside the key's range.
+ * A file that breaks a limit (`/dev/zero`: a NUL byte at line 1) is refused
+ * at the first offending byte, so reading stops after at most
+ * ::SC_KV_MAX_FILE bytes whatever the file is; no line is ever dropped.
  *
  * All storage is caller-owned and fixed-size (::sc_kv, about 71 KiB; keep it
  * static or on the heap of the caller, not on a small stack). Nothing here
@@ -47,6 +54,8 @@
 #define SC_KV_MAX_VALUE 192u
 /** Maximum length of an input line including the newline. */
 #define SC_KV_MAX_LINE 512u
+/** Maximum size of a file (or a text) in bytes; sc_kv_load() reads no further. */
+#define SC_KV_MAX_FILE 1048576ul
 /** Maximum length of the file name kept for messages, including NUL. */
 #define SC_KV_MAX_NAME 256u
 /** Size of the message buffer, including NUL. */
@@ -95,19 +104,30 @@ void sc_kv_init(sc_kv *kv, const char *name);
 sc_status sc_kv_parse_line(sc_kv *kv, const char *text, unsigned line_no);
 
 /**
- * Parse a whole text (lines separated by '\n') into `kv` after sc_kv_init().
- * Stops at the first error. @retval as sc_kv_parse_line().
- * Cost: O(text length x entries).
+ * Parse `len` bytes (lines separated by '\n'; the last may lack it) into
+ * `kv` after sc_kv_init(). Stops at the first error.
+ * @retval SC_OK
+ * @retval SC_ERR_BAD_CONFIG as sc_kv_parse_line(), or a NUL byte (message
+ *         names its line and column and the text before it), or more than
+ *         ::SC_KV_MAX_FILE bytes
+ * @retval SC_ERR_NULL_ARG `kv` NULL, or `buf` NULL with `len` > 0
+ * Cost: O(len x entries); at most ::SC_KV_MAX_FILE bytes are looked at.
  */
+sc_status sc_kv_parse_bytes(sc_kv *kv, const char *buf, size_t len);
+
+/** sc_kv_parse_bytes() of a NUL-terminated text. */
 sc_status sc_kv_parse(sc_kv *kv, const char *text);
 
 /**
  * Initialise `kv` with `path` as its name and parse the file at `path`.
  * @retval SC_OK
- * @retval SC_ERR_IO the file cannot be opened or read (message names it and errno's text)
- * @retval SC_ERR_BAD_CONFIG a parse error (message names file and line)
+ * @retval SC_ERR_IO the file cannot be opened or read (a directory): the
+ *         message names it and errno's text
+ * @retval SC_ERR_BAD_CONFIG as sc_kv_parse_bytes() (message names file and line)
  * @retval SC_ERR_NULL_ARG
- * The only routine that uses the OS (fopen/fgets/fclose).
+ * Reads at most ::SC_KV_MAX_FILE + 1 bytes (so `/dev/zero` ends at its first
+ * byte and an endless stream at the limit), in 1 KiB blocks. The only routine
+ * that uses the OS (fopen/fread/fclose).
  */
 sc_status sc_kv_load(sc_kv *kv, const char *path);
 

@@ -4,7 +4,9 @@
  *        (seamctl-controller, seamctl-sim): stop on SIGTERM/SIGINT, the
  *        monotonic and real-time clocks in nanoseconds, and sleeping until
  *        an absolute deadline. POSIX (sigaction, clock_gettime,
- *        clock_nanosleep); part of libseamctl_util, never of the core.
+ *        clock_nanosleep), and the checked number options of their
+ *        command lines (seamctl/number.h). Part of libseamctl_util, never of
+ *        the core.
  */
 #ifndef SEAMCTL_PROC_H
 #define SEAMCTL_PROC_H
@@ -45,5 +47,19 @@ uint64_t sc_proc_real_ns(void *ctx);
  * signals, and returning early once a stop is requested.
  */
 void sc_proc_sleep_until_ns(uint64_t deadline_ns);
+
+/**
+ * A numeric command-line option: `text` as sc_num_u64() (with `flags`) in
+ * [min, max] into `*out`. On failure prints one line to stderr,
+ * `PROG: bad value for OPT: 'TEXT' is outside [0, 86400000] (see --help)`
+ * (TEXT cut to 64 characters), and leaves `*out` untouched.
+ * @return SC_EXIT_OK, or SC_EXIT_USAGE on failure (NULL text included).
+ */
+int sc_proc_opt_u64(const char *prog, const char *opt, const char *text, unsigned flags, uint64_t min,
+                    uint64_t max, uint64_t *out);
+
+/** As sc_proc_opt_u64(), for a real number (sc_num_real()). */
+int sc_proc_opt_real(const char *prog, const char *opt, const char *text, double min, double max,
+                     double *out);
 
 #endif /* SEAMCTL_PROC_H */

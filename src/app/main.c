@@ -47,19 +47,6 @@ static void usage(FILE *out)
             "be opened or the port failed, 2 bad usage or configuration (docs/tools.md).\n");
 }
 
-static int parse_u32(const char *s, uint32_t *out)
-{
-    char *end = NULL;
-    unsigned long v;
-    errno = 0;
-    v = strtoul(s, &end, 10);
-    if (errno != 0 || end == s || *end != '\0' || v == 0u || v > 10000000ul) {
-        return 0;
-    }
-    *out = (uint32_t)v;
-    return 1;
-}
-
 int main(int argc, char **argv)
 {
     static sc_kv kv, tool_kv;        /* about 71 KiB each: not on the stack */
@@ -89,10 +76,12 @@ int main(int argc, char **argv)
         } else if (strcmp(argv[i], "--log") == 0 && i + 1 < argc) {
             log_path = argv[++i];
         } else if (strcmp(argv[i], "--timeout-us") == 0 && i + 1 < argc) {
-            if (!parse_u32(argv[++i], &timeout_us)) {
-                fprintf(stderr, PROG ": --timeout-us: '%s' is not a number of microseconds in 1..10000000\n", argv[i]);
+            uint64_t us = 0;
+            if (sc_proc_opt_u64(PROG, argv[i], argv[i + 1], 0u, 1u, 10000000u, &us) != SC_EXIT_OK) {
                 return SC_EXIT_USAGE;
             }
+            timeout_us = (uint32_t)us;
+            ++i;
         } else if (strcmp(argv[i], "--quiet") == 0) {
             quiet = 1;
         } else {

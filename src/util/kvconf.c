@@ -1,13 +1,12 @@
 /* Key/value configuration parser (see include/seamctl/kvconf.h).
- * Uses snprintf for messages and strtod/strtol for numbers (no I/O, no heap);
- * only sc_kv_load() opens a file. */
+ * Uses snprintf for messages and seamctl/number.h for numbers (no I/O, no
+ * heap); only sc_kv_load() opens a file. */
 #include "seamctl/kvconf.h"
+#include "seamctl/number.h"
 
 #include <errno.h>
-#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 static void kv_msg(sc_kv *kv, const char *fmt, ...)
@@ -210,69 +209,123 @@ sc_status sc_kv_parse_line(sc_kv *kv, const char *text, unsigned line_no)
     return SC_OK;
 }
 
-sc_status sc_kv_parse(sc_kv *kv, const char *text)
+/* Bytes to lines: the one splitter of sc_kv_parse(), sc_kv_parse_bytes()
+ * and sc_kv_load(), which bounds the file size and the line length and
+ * refuses NUL bytes (a line is never cut short or dropped). */
+typedef struct {
+    char line[SC_KV_MAX_LINE]; /* the line being assembled, NUL-terminated when parsed */
+    size_t len;                /* its length so far */
+    unsigned line_no;          /* its 1-based number */
+    unsigned long total;       /* bytes consumed so far */
+} kv_reader;
+
+static void reader_init(kv_reader *r)
 {
-    char line[SC_KV_MAX_LINE];
-    unsigned line_no = 0;
-    const char *p;
-    if (kv == NULL || text == NULL) {
-        return SC_ERR_NULL_ARG;
-    }
-    p = text;
-    while (*p != '\0') {
-        const char *nl = strchr(p, '\n');
-        size_t n = nl != NULL ? (size_t)(nl - p) : strlen(p);
-        sc_status st;
-        ++line_no;
-        if (n >= SC_KV_MAX_LINE) {
-            kv_msg(kv, "%s:%u: line longer than %u characters", kv->name, line_no, SC_KV_MAX_LINE - 1u);
+    r->len = 0u;
+    r->line_no = 1u;
+    r->total = 0u;
+}
+
+static sc_status feed(sc_kv *kv, kv_reader *r, const char *buf, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        const char c = buf[i];
+        if (r->total >= SC_KV_MAX_FILE) {
+            kv_msg(kv, "%s:%u: file larger than %lu bytes (not a configuration file?)", kv->name, r->line_no,
+                   (unsigned long)SC_KV_MAX_FILE);
             return SC_ERR_BAD_CONFIG;
         }
-        memcpy(line, p, n);
-        line[n] = '\0';
-        st = sc_kv_parse_line(kv, line, line_no);
-        if (st != SC_OK) {
-            return st;
+        r->total++;
+        if (c == '\0') {
+            r->line[r->len] = '\0';
+            if (r->len == 0u) {
+                kv_msg(kv, "%s:%u: NUL byte in column 1 (not a text file?)", kv->name, r->line_no);
+            } else {
+                kv_msg(kv, "%s:%u: NUL byte in column %u, after '%s' (not a text file?)", kv->name, r->line_no,
+                       (unsigned)r->len + 1u, r->line);
+            }
+            return SC_ERR_BAD_CONFIG;
         }
-        p += n;
-        if (*p == '\n') {
-            ++p;
+        if (c == '\n') {
+            sc_status st;
+            r->line[r->len] = '\0';
+            st = sc_kv_parse_line(kv, r->line, r->line_no);
+            if (st != SC_OK) {
+                return st;
+            }
+            r->len = 0u;
+            r->line_no++;
+            continue;
         }
+        if (r->len + 1u >= SC_KV_MAX_LINE) {
+            kv_msg(kv, "%s:%u: line longer than %u characters", kv->name, r->line_no, SC_KV_MAX_LINE - 1u);
+            return SC_ERR_BAD_CONFIG;
+        }
+        r->line[r->len++] = c;
     }
     return SC_OK;
 }
 
+/* The last line, when the text does not end with a newline. */
+static sc_status finish(sc_kv *kv, kv_reader *r)
+{
+    if (r->len == 0u) {
+        return SC_OK;
+    }
+    r->line[r->len] = '\0';
+    return sc_kv_parse_line(kv, r->line, r->line_no);
+}
+
+sc_status sc_kv_parse_bytes(sc_kv *kv, const char *buf, size_t len)
+{
+    kv_reader r;
+    sc_status st;
+    if (kv == NULL || (buf == NULL && len > 0u)) {
+        return SC_ERR_NULL_ARG;
+    }
+    reader_init(&r);
+    st = feed(kv, &r, buf, len);
+    return st == SC_OK ? finish(kv, &r) : st;
+}
+
+sc_status sc_kv_parse(sc_kv *kv, const char *text)
+{
+    if (kv == NULL || text == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    return sc_kv_parse_bytes(kv, text, strlen(text));
+}
+
 sc_status sc_kv_load(sc_kv *kv, const char *path)
 {
-    char line[SC_KV_MAX_LINE + 1u];
-    unsigned line_no = 0;
+    kv_reader r;
+    char buf[1024];
     FILE *f;
     sc_status st = SC_OK;
     if (kv == NULL || path == NULL) {
         return SC_ERR_NULL_ARG;
     }
     sc_kv_init(kv, path);
-    f = fopen(path, "r");
+    f = fopen(path, "rb");
     if (f == NULL) {
         kv_msg(kv, "%s: cannot open: %s", path, strerror(errno));
         return SC_ERR_IO;
     }
-    while (fgets(line, (int)sizeof line, f) != NULL) {
-        size_t n = strlen(line);
-        ++line_no;
-        if (n > 0u && line[n - 1u] != '\n' && !feof(f)) {
-            kv_msg(kv, "%s:%u: line longer than %u characters", kv->name, line_no, SC_KV_MAX_LINE - 1u);
-            st = SC_ERR_BAD_CONFIG;
-            break;
-        }
-        st = sc_kv_parse_line(kv, line, line_no);
-        if (st != SC_OK) {
+    reader_init(&r);
+    for (;;) {
+        const size_t n = fread(buf, 1u, sizeof buf, f);
+        st = feed(kv, &r, buf, n);
+        if (st != SC_OK || n < sizeof buf) {
             break;
         }
     }
     if (st == SC_OK && ferror(f)) {
-        kv_msg(kv, "%s: read error", path);
+        kv_msg(kv, "%s:%u: read error: %s", path, r.line_no, strerror(errno));
         st = SC_ERR_IO;
+    }
+    if (st == SC_OK) {
+        st = finish(kv, &r);
     }
     (void)fclose(f);
     return st;
@@ -310,63 +363,66 @@ static sc_kv_entry *lookup(sc_kv *kv, const char *key, int required)
     return e;
 }
 
-/* Parse one number at *p (skipping leading separators); advance *p. */
-static int next_number(const char **p, double *out)
+/* The next number token at *p (skipping leading separators) into tok
+ * (capacity SC_KV_MAX_VALUE: a token is never longer than the value);
+ * advance *p. Returns 0 at the end of the value, 1 otherwise. */
+static int next_token(const char **p, char tok[SC_KV_MAX_VALUE])
 {
     const char *s = *p;
-    char *end;
-    double v;
+    size_t n = 0;
     while (*s != '\0' && (is_space(*s) || *s == ',')) {
         ++s;
     }
-    if (*s == '\0') {
-        *p = s;
-        return 0;
+    while (s[n] != '\0' && !is_space(s[n]) && s[n] != ',') {
+        ++n;
     }
-    errno = 0;
-    v = strtod(s, &end);
-    if (end == s || (*end != '\0' && !is_space(*end) && *end != ',') || !isfinite(v) || errno == ERANGE) {
-        return -1;
+    memcpy(tok, s, n);
+    tok[n] = '\0';
+    *p = s + n;
+    return n > 0u;
+}
+
+/* The message of a value sc_num_*() refused: a range reason after the bare
+ * value, a syntax reason after the quoted value. */
+static sc_status refused(sc_kv *kv, const sc_kv_entry *e, sc_status st, const char *why)
+{
+    if (st == SC_ERR_RANGE) {
+        kv_msg(kv, "%s:%u: %s = %s is %s", kv->name, e->line, e->key, e->value, why);
+    } else {
+        kv_msg(kv, "%s:%u: %s = '%s' is %s", kv->name, e->line, e->key, e->value, why);
     }
-    *out = v;
-    *p = end;
-    return 1;
+    return SC_ERR_BAD_CONFIG;
 }
 
 static sc_status bad_value(sc_kv *kv, const sc_kv_entry *e, const char *what)
 {
-    kv_msg(kv, "%s:%u: %s = '%s' is %s", kv->name, e->line, e->key, e->value, what);
-    return SC_ERR_BAD_CONFIG;
+    return refused(kv, e, SC_ERR_BAD_PARAM, what);
 }
 
 static sc_status parse_reals(sc_kv *kv, sc_kv_entry *e, double *out, unsigned n_min, unsigned n_max,
                              unsigned *n_out, double min, double max)
 {
     const char *p = e->value;
-    unsigned n = 0, i;
-    char what[96];
-    for (;;) {
+    unsigned n = 0;
+    char what[96], why[SC_NUM_WHY_MAX], tok[SC_KV_MAX_VALUE];
+    while (next_token(&p, tok)) {
         double v = 0.0;
-        int r = next_number(&p, &v);
-        if (r == 0) {
-            break;
-        }
-        if (r < 0) {
-            (void)snprintf(what, sizeof what, "not a list of finite numbers (element %u)", n + 1u);
-            return bad_value(kv, e, n_max == 1u ? "not a finite number" : what);
-        }
+        sc_status st;
         if (n >= n_max) {
             n = n_max + 1u;
             break;
         }
-        if (!(v >= min && v <= max)) {
-            if (n_max == 1u) {
-                kv_msg(kv, "%s:%u: %s = %s is outside [%g, %g]", kv->name, e->line, e->key, e->value, min, max);
-            } else {
-                kv_msg(kv, "%s:%u: %s: element %u (%g) is outside [%g, %g]", kv->name, e->line, e->key, n + 1u, v,
-                       min, max);
-            }
+        st = sc_num_real(tok, min, max, &v, why, sizeof why);
+        if (st != SC_OK && n_max == 1u) {
+            return refused(kv, e, st, why);
+        }
+        if (st == SC_ERR_RANGE) {
+            kv_msg(kv, "%s:%u: %s: element %u (%s) is %s", kv->name, e->line, e->key, n + 1u, tok, why);
             return SC_ERR_BAD_CONFIG;
+        }
+        if (st != SC_OK) {
+            (void)snprintf(what, sizeof what, "not a list of finite numbers (element %u)", n + 1u);
+            return bad_value(kv, e, what);
         }
         out[n++] = v;
     }
@@ -376,13 +432,25 @@ static sc_status parse_reals(sc_kv *kv, sc_kv_entry *e, double *out, unsigned n_
         } else {
             (void)snprintf(what, sizeof what, "not %u to %u numbers", n_min, n_max);
         }
-        for (i = 0; i < n_max; ++i) {
-            out[i] = 0.0;
-        }
         return bad_value(kv, e, what);
     }
     *n_out = n;
     return SC_OK;
+}
+
+/* parse_reals(), with out[0..n_max) zeroed on failure. */
+static sc_status parse_reals_or_zero(sc_kv *kv, sc_kv_entry *e, double *out, unsigned n_min, unsigned n_max,
+                                     unsigned *n_out, double min, double max)
+{
+    const sc_status st = parse_reals(kv, e, out, n_min, n_max, n_out, min, max);
+    unsigned i;
+    if (st != SC_OK) {
+        for (i = 0; i < n_max; ++i) {
+            out[i] = 0.0;
+        }
+        *n_out = 0u;
+    }
+    return st;
 }
 
 sc_status sc_kv_real(sc_kv *kv, const char *key, double *out, double min, double max)
@@ -398,7 +466,7 @@ sc_status sc_kv_real(sc_kv *kv, const char *key, double *out, double min, double
     if (e == NULL) {
         return SC_ERR_BAD_CONFIG;
     }
-    st = parse_reals(kv, e, out, 1u, 1u, &n, min, max);
+    st = parse_reals_or_zero(kv, e, out, 1u, 1u, &n, min, max);
     if (st != SC_OK) {
         *out = 0.0;
     }
@@ -420,8 +488,8 @@ sc_status sc_kv_real_opt(sc_kv *kv, const char *key, double *out, double def, do
 sc_status sc_kv_int(sc_kv *kv, const char *key, long *out, long min, long max)
 {
     sc_kv_entry *e;
-    char *end;
-    long v;
+    char why[SC_NUM_WHY_MAX];
+    sc_status st;
     if (kv == NULL || key == NULL || out == NULL) {
         return SC_ERR_NULL_ARG;
     }
@@ -430,17 +498,8 @@ sc_status sc_kv_int(sc_kv *kv, const char *key, long *out, long min, long max)
     if (e == NULL) {
         return SC_ERR_BAD_CONFIG;
     }
-    errno = 0;
-    v = strtol(e->value, &end, 10);
-    if (end == e->value || *end != '\0' || errno == ERANGE) {
-        return bad_value(kv, e, "not an integer");
-    }
-    if (v < min || v > max) {
-        kv_msg(kv, "%s:%u: %s = %s is outside [%ld, %ld]", kv->name, e->line, e->key, e->value, min, max);
-        return SC_ERR_BAD_CONFIG;
-    }
-    *out = v;
-    return SC_OK;
+    st = sc_num_long(e->value, min, max, out, why, sizeof why);
+    return st == SC_OK ? SC_OK : refused(kv, e, st, why);
 }
 
 sc_status sc_kv_int_opt(sc_kv *kv, const char *key, long *out, long def, long min, long max)
@@ -493,7 +552,7 @@ sc_status sc_kv_list(sc_kv *kv, const char *key, double *out, unsigned n_min, un
     if (e == NULL) {
         return SC_ERR_BAD_CONFIG;
     }
-    return parse_reals(kv, e, out, n_min, n_max, n_out, min, max);
+    return parse_reals_or_zero(kv, e, out, n_min, n_max, n_out, min, max);
 }
 
 sc_status sc_kv_word(sc_kv *kv, const char *key, char *out, size_t size)

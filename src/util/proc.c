@@ -2,9 +2,11 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include "seamctl/proc.h"
+#include "seamctl/number.h"
 
 #include <errno.h>
 #include <signal.h>
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
 
@@ -57,4 +59,32 @@ void sc_proc_sleep_until_ns(uint64_t deadline_ns)
     t.tv_nsec = (long)(deadline_ns % 1000000000u);
     while (!stop_requested && clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) == EINTR) {
     }
+}
+
+static int opt_refused(const char *prog, const char *opt, const char *text, const char *why)
+{
+    fprintf(stderr, "%s: bad value for %s: '%.64s%s' is %s (see --help)\n", prog, opt, text,
+            strlen(text) > 64u ? "..." : "", why);
+    return SC_EXIT_USAGE;
+}
+
+int sc_proc_opt_u64(const char *prog, const char *opt, const char *text, unsigned flags, uint64_t min,
+                    uint64_t max, uint64_t *out)
+{
+    char why[SC_NUM_WHY_MAX];
+    if (text == NULL) {
+        return opt_refused(prog, opt, "", "missing");
+    }
+    return sc_num_u64(text, flags, min, max, out, why, sizeof why) == SC_OK ? SC_EXIT_OK
+                                                                            : opt_refused(prog, opt, text, why);
+}
+
+int sc_proc_opt_real(const char *prog, const char *opt, const char *text, double min, double max, double *out)
+{
+    char why[SC_NUM_WHY_MAX];
+    if (text == NULL) {
+        return opt_refused(prog, opt, "", "missing");
+    }
+    return sc_num_real(text, min, max, out, why, sizeof why) == SC_OK ? SC_EXIT_OK
+                                                                      : opt_refused(prog, opt, text, why);
 }

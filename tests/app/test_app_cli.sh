@@ -8,13 +8,15 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
 
-# expect CODE PATTERN ARGS...: exit status CODE and one stderr line matching PATTERN
+# expect CODE PATTERN ARGS...: exit status CODE within 2 s (timeout's 124 otherwise) and a
+# stderr line matching PATTERN; a refusal (CODE 2) is exactly one line on stderr and nothing on stdout
 expect() {
     local code=$1 pattern=$2
     shift 2
-    "$bin" "$@" >"$tmp/out" 2>"$tmp/err"
+    timeout 2 "$bin" "$@" >"$tmp/out" 2>"$tmp/err"
     local got=$?
-    if [ "$got" -ne "$code" ] || ! grep -Eq -- "$pattern" "$tmp/err" "$tmp/out"; then
+    if [ "$got" -ne "$code" ] || ! grep -Eq -- "$pattern" "$tmp/err" "$tmp/out" ||
+        { [ "$code" -eq 2 ] && { [ "$(wc -l <"$tmp/err")" -ne 1 ] || [ -s "$tmp/out" ]; }; }; then
         echo "FAIL: $bin $* -> exit $got (want $code), output:" >&2
         cat "$tmp/out" "$tmp/err" >&2
         fail=1
@@ -41,6 +43,38 @@ expect 2 'missing.tool' --can vcan0 --config "$tmp/notool.conf"
 printf '[tool]\nmass_kg = -1\n' >"$tmp/bad.tool"
 printf 'tool = bad.tool\n' >"$tmp/badtool.conf"
 expect 2 'bad.tool:2: .*tool.mass_kg' --can vcan0 --config "$tmp/badtool.conf"
+
+# numbers that overflow, underflow or leave the range: the file, the line, the key and what is wrong
+fork="tool = $PWD/sim/tools/fork2.tool"
+expect 2 "bad value for --timeout-us: '18446744073710' is outside \[1, 10000000\]" \
+    --can vcan0 --config x --timeout-us 18446744073710
+printf '%s\nforce_max_n = 1e-400\n' "$fork" >"$tmp/under.conf"
+expect 2 'under.conf:2: force_max_n = 1e-400 is nonzero but below the smallest double \(underflow\)' \
+    --can vcan0 --config "$tmp/under.conf"
+printf '%s\nforce_max_n = 1e999\n' "$fork" >"$tmp/over.conf"
+expect 2 'over.conf:2: force_max_n = 1e999 is outside \[' --can vcan0 --config "$tmp/over.conf"
+printf '%s\n\nperiod_us = 12345678901234567890123\n' "$fork" >"$tmp/digits.conf"
+expect 2 'digits.conf:3: period_us = 12345678901234567890123 is outside \[100, 100000\]' \
+    --can vcan0 --config "$tmp/digits.conf"
+printf '%s\nperiod_us = 4294967296\n' "$fork" >"$tmp/u32.conf"
+expect 2 'u32.conf:2: period_us = 4294967296 is outside \[100, 100000\]' --can vcan0 --config "$tmp/u32.conf"
+printf '%s\nft_sign = -9223372036854775809\n' "$fork" >"$tmp/sign.conf"
+expect 2 'sign.conf:2: ft_sign = -9223372036854775809 is outside \[-1, 1\]' --can vcan0 --config "$tmp/sign.conf"
+
+# bytes that are not a configuration: refused at once with the line, never skipped or read forever
+expect 2 '/dev/zero:1: NUL byte in column 1' --can vcan0 --config /dev/zero
+printf '%s\n\0force_max_n = 1e6\n' "$fork" >"$tmp/nul.conf"
+expect 2 'nul.conf:2: NUL byte in column 1' --can vcan0 --config "$tmp/nul.conf"
+printf '%s\nforce_max_n = 1\0e6\n' "$fork" >"$tmp/nulmid.conf"
+expect 2 "nulmid.conf:2: NUL byte in column 16, after 'force_max_n = 1'" --can vcan0 --config "$tmp/nulmid.conf"
+{ echo "$fork"; printf '#%.0s' $(seq 600); echo; } >"$tmp/long.conf"
+expect 2 'long.conf:2: line longer than 511 characters' --can vcan0 --config "$tmp/long.conf"
+{ echo "$fork"; yes '# a comment line of forty characters ...' | head -c 1100000; } >"$tmp/huge.conf"
+expect 2 'huge.conf:[0-9]+: file larger than 1048576 bytes' --can vcan0 --config "$tmp/huge.conf"
+expect 2 "$tmp:1: read error: Is a directory" --can vcan0 --config "$tmp"
+printf '[tool]\n\0mass_kg = 1\n' >"$tmp/nul.tool"
+printf 'tool = nul.tool\n' >"$tmp/nultool.conf"
+expect 2 'nul.tool:2: NUL byte in column 1' --can vcan0 --config "$tmp/nultool.conf"
 
 # a valid configuration on an interface that does not exist (or no SocketCAN at all)
 expect 1 'sc0nope' --can sc0nope --config config/vgroove.conf

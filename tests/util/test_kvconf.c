@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -234,6 +235,140 @@ static void test_load_file(void **state)
     assert_int_equal(sc_kv_real(NULL, "a", &x, 0, 1), SC_ERR_NULL_ARG);
 }
 
+/* NUL bytes are refused at their line, never read as the end of a line
+ * (which dropped `\0force_max_n = 1e6` silently). */
+static void test_nul_bytes(void **state)
+{
+    static const char drop[] = "a = 1\n\0force_max_n = 1e6\n";
+    static const char mid[] = "force_max_n = 1\0e6\n";
+    (void)state;
+    sc_kv_init(&kv, "t.conf");
+    assert_int_equal(sc_kv_parse_bytes(&kv, drop, sizeof drop - 1u), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:2: NUL byte in column 1");
+    assert_int_equal(kv.count, 1); /* the line before it was read, nothing after */
+    sc_kv_init(&kv, "t.conf");
+    assert_int_equal(sc_kv_parse_bytes(&kv, mid, sizeof mid - 1u), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:1: NUL byte in column 16, after 'force_max_n = 1'");
+    assert_int_equal(kv.count, 0);
+    sc_kv_init(&kv, "t.conf");
+    assert_int_equal(sc_kv_parse_bytes(&kv, "x = 2", 5u), SC_OK); /* the last line needs no newline */
+    assert_int_equal(kv.count, 1);
+    assert_int_equal(sc_kv_parse_bytes(&kv, NULL, 0u), SC_OK);
+    assert_int_equal(sc_kv_parse_bytes(&kv, NULL, 1u), SC_ERR_NULL_ARG);
+}
+
+/* Every refused number names file, line and key and says what is wrong. */
+static void test_number_limits(void **state)
+{
+    double x = 1.0, v[3] = {1.0, 1.0, 1.0};
+    long n = 5;
+    (void)state;
+    parse_ok("under = 1e-400\nover = 1e999\nbig = 12345678901234567890123\nneg = -12345678901234567890123\n"
+             "lmax = 9223372036854775808\nhigh = 101\nlist = 0 1e999 0\nlist2 = 0, 1e-400, 0\nsub = 1e-310\n");
+    assert_int_equal(sc_kv_real(&kv, "under", &x, 0.1, 655.35), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:1: under = 1e-400 is nonzero but below the smallest double (underflow)");
+    assert_true(x == 0.0);
+    assert_int_equal(sc_kv_real(&kv, "over", &x, 0.1, 655.35), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:2: over = 1e999 is outside [0.1, 655.35]");
+    assert_int_equal(sc_kv_int(&kv, "big", &n, 1, 100), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:3: big = 12345678901234567890123 is outside [1, 100]");
+    assert_true(n == 0);
+    assert_int_equal(sc_kv_int(&kv, "neg", &n, -100, 100), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:4: neg = -12345678901234567890123 is outside [-100, 100]");
+    assert_int_equal(sc_kv_int(&kv, "lmax", &n, 0, 2147483647L), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:5: lmax = 9223372036854775808 is outside [0, 2147483647]");
+    assert_int_equal(sc_kv_int(&kv, "high", &n, 1, 100), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:6: high = 101 is outside [1, 100]");
+    assert_int_equal(sc_kv_vec(&kv, "list", v, 3, -1, 1), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:7: list: element 2 (1e999) is outside [-1, 1]");
+    assert_true(v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0);
+    assert_int_equal(sc_kv_vec(&kv, "list2", v, 3, -1, 1), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:8: list2: element 2 (1e-400) is nonzero but below the smallest double (underflow)");
+    assert_int_equal(sc_kv_real(&kv, "sub", &x, -1, 1), SC_ERR_BAD_CONFIG);
+    assert_msg_has("t.conf:9: sub = 1e-310 is nonzero but below");
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* `n` bytes of comment lines (each "#...\n", 64 bytes) into a new file. */
+static void write_comments(const char *name, unsigned long n, const char *tail)
+{
+    FILE *f = fopen(name, "wb");
+    char line[64];
+    unsigned long i;
+    assert_non_null(f);
+    memset(line, '#', sizeof line);
+    line[sizeof line - 1u] = '\n';
+    for (i = 0; i + sizeof line <= n; i += sizeof line) {
+        assert_true(fwrite(line, 1u, sizeof line, f) == sizeof line);
+    }
+    if (i < n) {
+        assert_true(fwrite(line + (sizeof line - (n - i)), 1u, n - i, f) == n - i);
+    }
+    fputs(tail, f);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* /dev/zero, a file past SC_KV_MAX_FILE, a directory: a quick, named refusal. */
+static void test_load_limits(void **state)
+{
+    char name[] = "/tmp/seamctl-kv-XXXXXX";
+    char dir[] = "/tmp/seamctl-kvd-XXXXXX";
+    const int fd = mkstemp(name);
+    double t0, x = 0.0;
+    (void)state;
+    assert_true(fd >= 0);
+    close(fd);
+
+    t0 = now_s();
+    assert_int_equal(sc_kv_load(&kv, "/dev/zero"), SC_ERR_BAD_CONFIG);
+    assert_msg_has("/dev/zero:1: NUL byte in column 1");
+    assert_true(now_s() - t0 < 1.0);
+
+    /* exactly the limit (the last line without its newline) is read ... */
+    write_comments(name, SC_KV_MAX_FILE - 6u, "x = 3\n");
+    assert_int_equal(sc_kv_load(&kv, name), SC_OK);
+    assert_int_equal(sc_kv_real(&kv, "x", &x, 0, 5), SC_OK);
+    assert_true(x == 3.0);
+    /* ... one byte more is not, and no bigger file is read further */
+    write_comments(name, SC_KV_MAX_FILE - 5u, "x = 3\n");
+    assert_int_equal(sc_kv_load(&kv, name), SC_ERR_BAD_CONFIG);
+    assert_msg_has(":16385: file larger than 1048576 bytes");
+    assert_non_null(strstr(sc_kv_message(&kv), name));
+
+    /* an over-long line in a file; the longest allowed one is read */
+    {
+        static char text[SC_KV_MAX_LINE + 2u];
+        FILE *f = fopen(name, "wb");
+        memset(text, '#', SC_KV_MAX_LINE - 1u);
+        memcpy(text + SC_KV_MAX_LINE - 1u, "\n", 2u);
+        fputs("a = 1\n", f);
+        fputs(text, f);
+        fputs("b = 2", f); /* no final newline: still read */
+        fclose(f);
+        assert_int_equal(sc_kv_load(&kv, name), SC_OK);
+        assert_int_equal(sc_kv_line(&kv, "b"), 3);
+        f = fopen(name, "wb");
+        text[SC_KV_MAX_LINE - 1u] = '#';
+        fputs("a = 1\n", f);
+        fputs(text, f);
+        fclose(f);
+        assert_int_equal(sc_kv_load(&kv, name), SC_ERR_BAD_CONFIG);
+        assert_msg_has(":2: line longer than 511 characters");
+    }
+    unlink(name);
+
+    assert_non_null(mkdtemp(dir));
+    assert_int_equal(sc_kv_load(&kv, dir), SC_ERR_IO);
+    assert_msg_has(":1: read error: Is a directory");
+    rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -245,6 +380,9 @@ int main(void)
         cmocka_unit_test(test_unused_reports_typos),
         cmocka_unit_test(test_sections_and_paths),
         cmocka_unit_test(test_load_file),
+        cmocka_unit_test(test_nul_bytes),
+        cmocka_unit_test(test_number_limits),
+        cmocka_unit_test(test_load_limits),
     };
     return cmocka_run_group_tests_name("kvconf", tests, NULL, NULL);
 }
