@@ -54,6 +54,54 @@ line=$(grep -n '^angel_deg' "$tmp/typo2.scene" | cut -d: -f1)
 [ $rc -eq 2 ] && grep -q "typo2.scene:$line: unknown key 'surface.groove.angel_deg'" "$tmp/err" && ok \
     || bad "unknown key: rc=$rc $(cat "$tmp/err")"
 
+# refuse CODE PATTERN ARGS...: exit CODE within 2 s (timeout's 124 otherwise), exactly one
+# stderr line and it matches PATTERN, nothing on stdout
+refuse() {
+    local code=$1 pattern=$2
+    shift 2
+    timeout 2 "$SIM" "$@" > "$tmp/out" 2> "$tmp/err"; rc=$?
+    if [ $rc -eq "$code" ] && [ "$(wc -l < "$tmp/err")" -eq 1 ] && [ ! -s "$tmp/out" ] &&
+        grep -Eq -- "$pattern" "$tmp/err"; then ok; else bad "$* -> rc=$rc $(cat "$tmp/out" "$tmp/err")"; fi
+}
+
+# scenes that are not text, or break the limits: refused at once with file and line, never read forever
+refuse 2 '^seamctl-sim: /dev/zero:1: NUL byte in column 1' --scene /dev/zero --check
+sed "s#\.\./tools/fork2.tool#$PWD/sim/tools/fork2.tool#" sim/scenes/vgroove.scene > "$tmp/ok.scene"
+line=$(grep -n '^angle_deg' "$tmp/ok.scene" | cut -d: -f1)
+sed "${line}s/^/\x00/" "$tmp/ok.scene" > "$tmp/nul.scene"   # dropping this line would still load
+refuse 2 "nul.scene:$line: NUL byte in column 1" --scene "$tmp/nul.scene" --check
+{ cat "$tmp/ok.scene"; printf '#%.0s' $(seq 600); echo; } > "$tmp/long.scene"
+refuse 2 "long.scene:$(($(wc -l < "$tmp/ok.scene") + 1)): line longer than 511 characters" --scene "$tmp/long.scene" --check
+{ cat "$tmp/ok.scene"; yes '# forty characters of comment, and more' | head -c 1100000; } > "$tmp/huge.scene"
+refuse 2 'huge.scene:[0-9]+: file larger than 1048576 bytes' --scene "$tmp/huge.scene" --check
+# numbers that underflow, overflow or leave the range name the key and its line
+for v in 1e-400 1e999 12345678901234567890123; do
+    sed "s/^angle_deg    = 90 /angle_deg    = $v /" "$tmp/ok.scene" > "$tmp/num.scene"
+    case $v in 1e-400) why='nonzero but below the smallest double \(underflow\)' ;; *) why='outside \[10, 170\]' ;; esac
+    refuse 2 "num.scene:$line: surface.groove.angle_deg = $v is $why" --scene "$tmp/num.scene" --check
+done
+sed 's/^seed *=.*/seed = 99999999999999999999999/' "$tmp/ok.scene" > "$tmp/seed.scene"
+refuse 2 "seed.scene:[0-9]+: sensor.seed = 99999999999999999999999 is outside \[0, 2147483647\]" \
+    --scene "$tmp/seed.scene" --check
+
+# numeric options: one line naming the option, the value and the range (the overflow of
+# --start-timeout-ms in ns)
+refuse 2 "bad value for --start-timeout-ms: '18446744073710' is outside \[0, 86400000\]" \
+    --can vcan0 --scene sim/scenes/plane.scene --start-timeout-ms 18446744073710
+refuse 2 "bad value for --steps: '99999999999999999999999' is outside \[0, 18446744073709551615\]" \
+    --can vcan0 --scene sim/scenes/plane.scene --steps 99999999999999999999999
+refuse 2 "bad value for --steps: '-1' is outside" --can vcan0 --scene sim/scenes/plane.scene --steps -1
+refuse 2 "bad value for --drop: '1e-400' is nonzero but below the smallest double" \
+    --can vcan0 --scene sim/scenes/plane.scene --drop 1e-400
+refuse 2 "bad value for --corrupt: 'nan' is not a finite number" --can vcan0 --scene sim/scenes/plane.scene --corrupt nan
+refuse 2 "bad value for --spike-size: '1e999' is outside" --can vcan0 --scene sim/scenes/plane.scene --spike-size 1e999
+refuse 2 "bad value for --cmd-timeout-ms: '60001' is outside \[0, 60000\]" \
+    --can vcan0 --scene sim/scenes/plane.scene --cmd-timeout-ms 60001
+refuse 2 "bad value for --stuck-joint :S: '1x' is not an integer" \
+    --can vcan0 --scene sim/scenes/plane.scene --stuck-joint 2:1x
+refuse 2 "bad value for --spike-steps: '99999999999999999999999' is outside" \
+    --can vcan0 --scene sim/scenes/plane.scene --spike-steps 5,99999999999999999999999
+
 # usage errors: exit 2
 "$SIM" --scene sim/scenes/plane.scene > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "missing --can"
 "$SIM" --can vcan0 > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "missing --scene"

@@ -9,6 +9,7 @@ import gzip
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import can
@@ -194,3 +195,85 @@ def test_status_times_are_finite(channel, capsys, option):
 def test_numbers_are_checked_by_one_validator(capsys, argv):
     code, _, err = run(argv, capsys)
     assert code == cliargs.EXIT_USAGE and "expected" in one_line(err)
+
+
+# ---- input files: kvconf's limits (issue 15) -----------------------------------------------------
+
+PLANE_TASK = (ROOT / "tools/examples/plane.task").read_text()
+
+
+def test_dev_zero_is_refused_at_once(capsys):
+    # first in a process of its own, so that a reader that never ends fails the test instead of hanging it
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "tools"))
+    proc = subprocess.run([sys.executable, "-m", "seamctl.cli", "run", "/dev/zero", "--dry-run"], env=env,
+                          capture_output=True, text=True, timeout=20)
+    assert proc.returncode == cliargs.EXIT_USAGE and "/dev/zero:1: NUL byte" in one_line(proc.stderr)
+    t0 = time.monotonic()
+    code, out, err = run(["run", "/dev/zero", "--dry-run"], capsys)
+    assert code == cliargs.EXIT_USAGE and out == ""
+    assert one_line(err) == "seamctl run: /dev/zero:1: NUL byte in column 1 (not a text file?)"
+    code, out, err = run(["model", "--input", "/dev/zero"], capsys)
+    assert code == cliargs.EXIT_USAGE and out == ""
+    assert one_line(err) == "seamctl model: /dev/zero:1: NUL byte in column 1 (not a text file?)"
+    assert time.monotonic() - t0 < 2.0
+
+
+@pytest.mark.parametrize("name, content, message", [
+    # a NUL byte at the start of a line must not drop the line
+    ("nul.task", PLANE_TASK.replace("\nforce_max = 40", "\n\0force_max = 1e6"),
+     f":{PLANE_TASK[:PLANE_TASK.index('force_max = 40')].count(chr(10)) + 1}: NUL byte in column 1"),
+    ("mid.task", "[task]\nname = \"a\0b\"\n", ":2: NUL byte in column 10"),
+    ("huge.task", PLANE_TASK + "# a comment line\n" * 70000, ": file larger than 1048576 bytes"),
+    ("nul.py", "print('hi')\n\0\n", ":2: NUL byte in column 1"),
+])
+def test_a_task_file_that_is_not_text(tmp_path, capsys, name, content, message):
+    task = tmp_path / name
+    task.write_bytes(content.encode())
+    code, out, err = run(["run", str(task), "--dry-run"], capsys)
+    assert code == cliargs.EXIT_USAGE and out == ""
+    assert one_line(err).startswith(f"seamctl run: {task}{message}")
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("force_max = 40", "force_max = 1e999", "step 2 (configure): force_max: 1e999 is too large for a double (overflow)"),
+    ("force_max = 40", "force_max = 1e-400",
+     "step 2 (configure): force_max: 1e-400 is nonzero but below the smallest double (underflow)"),
+    ("forces = [6]", "forces = [6, -5e-324]",
+     "step 2 (configure): forces[1]: -5e-324 is nonzero but below the smallest double (underflow)"),
+    ("model = 1", "model = 12345678901234567890123",
+     "step 2 (configure): model: 12345678901234567890123 is outside [-9223372036854775808, 9223372036854775807]"),
+    ("timeout = 30", "timeout = 1E+999", "task.timeout: 1E+999 is too large for a double (overflow)"),
+])
+def test_task_numbers_that_do_not_fit(tmp_path, capsys, old, new, message):
+    assert old in PLANE_TASK
+    task = tmp_path / "n.task"
+    task.write_text(PLANE_TASK.replace(old, new, 1))
+    code, out, err = run(["run", str(task), "--dry-run"], capsys)
+    assert code == cliargs.EXIT_USAGE and out == ""      # refused before the first step
+    assert one_line(err).startswith(f"seamctl run: {task}: {message}")
+
+
+def test_json_task_and_model_numbers_that_do_not_fit(tmp_path, capsys):
+    task = tmp_path / "t.json"
+    task.write_text('{"step": [{"do": "hold", "duration": 1e-400}]}')
+    code, out, err = run(["run", str(task), "--dry-run"], capsys)
+    assert code == cliargs.EXIT_USAGE and out == ""
+    assert one_line(err) == (f"seamctl run: {task}: step 1 (hold): duration: 1e-400 is nonzero but below the "
+                             "smallest double (underflow)")
+    doc = tmp_path / "m.json"
+    doc.write_text('{"contacts": [{"point": [0, 0, 0], "normal": [0, 0, 1]},\n'
+                   ' {"point": [1e999, 0, 0], "normal": [1, 0, 0]}]}')
+    code, out, err = run(["model", "--input", str(doc)], capsys)
+    assert code == cliargs.EXIT_USAGE and out == ""
+    assert one_line(err) == "seamctl model: contacts[1].point[0]: 1e999 is too large for a double (overflow)"
+    doc.write_bytes(b'{"contacts": []}' + b" " * (cliargs.MAX_INPUT_BYTES))
+    code, out, err = run(["model", "--input", str(doc)], capsys)
+    assert code == cliargs.EXIT_USAGE and one_line(err) == (f"seamctl model: {doc}: file larger than "
+                                                            f"{cliargs.MAX_INPUT_BYTES} bytes (not a text input?)")
+
+
+def test_a_huge_number_option_is_shown_cut(capsys):
+    code, out, err = run(["model", "--indent", "9" * 5000], capsys)
+    line = one_line(err)
+    assert code == cliargs.EXIT_USAGE and out == "" and len(line) < 200
+    assert line.startswith("seamctl model: --indent: expected a number of spaces from 0 to 16, got '999")

@@ -79,16 +79,9 @@ examples:
 def _cmd_model(args: argparse.Namespace) -> int:
     err: TextIO = sys.stderr
     try:
-        if args.input in (None, "-"):
-            text = sys.stdin.read()
-        else:
-            with open(args.input, encoding="utf-8") as fh:
-                text = fh.read()
-    except OSError as exc:
-        print(f"{PROG} model: --input: cannot read {args.input}: {exc.strerror}", file=err)
-        return model_mod.EXIT_BAD_INPUT
-    except UnicodeDecodeError as exc:
-        print(f"{PROG} model: input: not UTF-8 text: {exc.reason}", file=err)
+        text = cliargs.read_input(args.input)
+    except cliargs.InputFileError as exc:
+        print(f"{PROG} model: {exc}", file=err)
         return model_mod.EXIT_BAD_INPUT
     try:
         doc, code = model_mod.run(model_mod.loads(text))

@@ -16,6 +16,10 @@
   ``~/.canrc``, ...) where the command line says nothing.
 - :func:`atomic_output`: an output file that appears only complete (written
   to a temporary file next to it, renamed on success, removed on failure).
+- :func:`read_input` and :func:`checked_number`: a whole input file (a task,
+  a model's JSON) read with kvconf's limits (at most :data:`MAX_INPUT_BYTES`,
+  no NUL byte: ``/dev/zero`` is refused at once), and its number literals
+  checked for overflow, underflow and integers beyond 64 bits.
 
 Nothing here imports python-can at import time (``seamctl model`` starts fast).
 """
@@ -34,7 +38,8 @@ from typing import IO, Any, NoReturn
 
 __all__ = ["EXIT_OK", "EXIT_ENV", "EXIT_USAGE", "EXIT_FAILED", "EXIT_TIMEOUT", "EXIT_CHECK",
            "EXIT_INTERRUPTED", "EXIT_BROKEN_PIPE", "EXIT_STATUS_TEXT", "Parser", "seconds", "integer",
-           "output_file", "output_dir", "add_bus_arguments", "bus_config", "atomic_output"]
+           "output_file", "output_dir", "add_bus_arguments", "bus_config", "atomic_output", "MAX_INPUT_BYTES",
+           "InputFileError", "read_input", "checked_float", "checked_number"]
 
 # ---- exit statuses ----------------------------------------------------------------------------
 
@@ -76,6 +81,11 @@ def _named(fn: Callable[[str], Any], name: str) -> Callable[[str], Any]:
     return fn
 
 
+def _shown(text: str) -> str:
+    """`text` for a message: quoted, cut to 64 characters."""
+    return repr(text) if len(text) <= 64 else repr(text[:64]) + "..."
+
+
 def seconds(*, zero: bool = False, maximum: float | None = None) -> Callable[[str], float]:
     """A finite number of seconds, > 0 (``zero``: >= 0), at most `maximum`."""
     what = "a number of seconds >= 0" if zero else "a positive number of seconds"
@@ -88,7 +98,7 @@ def seconds(*, zero: bool = False, maximum: float | None = None) -> Callable[[st
         except ValueError:
             v = math.nan
         if not math.isfinite(v) or v < 0 or (v == 0 and not zero) or (maximum is not None and v > maximum):
-            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"expected {what}, got {_shown(text)}")
         return v
     return _named(parse, "seconds")
 
@@ -103,7 +113,7 @@ def integer(minimum: int, maximum: int | None = None, what: str = "an integer") 
         except ValueError:
             v = None
         if v is None or v < minimum or (maximum is not None and v > maximum):
-            raise argparse.ArgumentTypeError(f"expected {what} {bounds}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"expected {what} {bounds}, got {_shown(text)}")
         return v
     return _named(parse, "integer")
 
@@ -206,3 +216,90 @@ def atomic_output(path: str, *, encoding: str = "utf-8", newline: str | None = "
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+# ---- input files ------------------------------------------------------------------------------------
+
+#: The largest input file read whole (a task file, a model's JSON), in bytes: kvconf's SC_KV_MAX_FILE.
+MAX_INPUT_BYTES = 1 << 20
+
+
+class InputFileError(ValueError):
+    """An input file that cannot be read as text; the message names the file (and line and column)."""
+
+
+def read_input(path: str | None) -> str:
+    """The UTF-8 text of `path` ('-' or None: stdin), read in at most
+    MAX_INPUT_BYTES + 1 bytes, so that ``/dev/zero`` or an endless pipe ends at
+    once. Raises InputFileError: cannot read, larger than MAX_INPUT_BYTES, a
+    NUL byte (with its line and column), not UTF-8."""
+    name = "<stdin>" if path in (None, "-") else str(path)
+    try:
+        if path in (None, "-"):
+            data = sys.stdin.buffer.read(MAX_INPUT_BYTES + 1)
+        else:
+            with open(str(path), "rb") as fh:
+                data = fh.read(MAX_INPUT_BYTES + 1)
+    except OSError as exc:
+        raise InputFileError(f"{name}: cannot read: {exc.strerror}") from None
+    nul = data.find(b"\0", 0, MAX_INPUT_BYTES)
+    if nul >= 0:
+        line = data.count(b"\n", 0, nul) + 1
+        column = nul - (data.rfind(b"\n", 0, nul) + 1) + 1
+        raise InputFileError(f"{name}:{line}: NUL byte in column {column} (not a text file?)")
+    if len(data) > MAX_INPUT_BYTES:
+        raise InputFileError(f"{name}: file larger than {MAX_INPUT_BYTES} bytes (not a text input?)")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise InputFileError(f"{name}:{line}: not UTF-8 text: {exc.reason}") from None
+
+
+class _Unrepresentable:
+    """A number literal no float holds (returned by :func:`checked_float`, found by :func:`checked_number`)."""
+    __slots__ = ("text", "why")
+
+    def __init__(self, text: str, why: str) -> None:
+        self.text = text
+        self.why = why
+
+
+def checked_float(text: str) -> Any:
+    """``parse_float`` for json and tomllib: the float of `text`, or a marker
+    that :func:`checked_number` reports when it overflows (``1e999``) or
+    underflows (``1e-400``: nonzero, below the smallest double)."""
+    v = float(text)
+    if text.lstrip("+-").lower() in ("inf", "nan"):
+        return v                               # TOML's own literals: the readers refuse them as non-finite
+    if math.isinf(v):
+        return _Unrepresentable(text, "too large for a double (overflow)")
+    mantissa = text.lower().split("e")[0]
+    if (v == 0.0 and any(c in "123456789" for c in mantissa)) or (v != 0.0 and abs(v) < sys.float_info.min):
+        return _Unrepresentable(text, "nonzero but below the smallest double (underflow)")
+    return v
+
+
+_INT64 = (-(1 << 63), (1 << 63) - 1)
+
+
+def checked_number(doc: Any, path: tuple[Any, ...] = ()) -> tuple[tuple[Any, ...], str] | None:
+    """The first number in a decoded document (parsed with :func:`checked_float`)
+    that does not fit: its key path and what is wrong; None when all fit.
+    Integers must fit 64 bits (TOML's integers; the bus carries less)."""
+    if isinstance(doc, _Unrepresentable):
+        return path, f"{doc.text} is {doc.why}"
+    if isinstance(doc, int) and not isinstance(doc, bool) and not _INT64[0] <= doc <= _INT64[1]:
+        shown = str(doc) if abs(doc) < 10 ** 64 else f"an integer of {doc.bit_length()} bits"
+        return path, f"{shown} is outside [{_INT64[0]}, {_INT64[1]}] (64 bits)"
+    if isinstance(doc, Mapping):
+        items: Any = doc.items()
+    elif isinstance(doc, list):
+        items = enumerate(doc)
+    else:
+        return None
+    for key, value in items:
+        found = checked_number(value, (*path, key))
+        if found is not None:
+            return found
+    return None

@@ -262,21 +262,33 @@ def _check_step(do: str, a: Mapping[str, Any], where: str) -> None:
         _need(isinstance(a.get("text"), str), f"{where}: text", "expected a string")
 
 
+def _key_path(doc: Any, path: tuple[Any, ...]) -> str:
+    """A key path of a task document as the messages of :func:`parse` name it:
+    ``step 2 (configure): forces[1]``, ``task.timeout``."""
+    head, rest = "", list(path)
+    if len(rest) >= 2 and rest[0] == "step" and isinstance(rest[1], int):
+        st = doc["step"][rest[1]]
+        head = f"step {rest[1] + 1}" + (f" ({st['do']})" if isinstance(st, Mapping) and "do" in st else "")
+        rest = rest[2:]
+    tail = ""
+    for k in rest:
+        tail += f"[{k}]" if isinstance(k, int) else (f".{k}" if tail else str(k))
+    return f"{head}: {tail}" if head and tail else head or tail
+
+
 def load(path: str | Path) -> Task:
     """Read and validate a task file (TOML; ``.json``: JSON). TaskError
     names the file, the line (syntax) or the step and key."""
     p = Path(path)
     try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise TaskError(f"{p}: cannot read: {exc.strerror}") from None
+        text = cliargs.read_input(str(p))
+    except cliargs.InputFileError as exc:
+        raise TaskError(str(exc)) from None
     try:
         if p.suffix.lower() == ".json":
-            doc = json.loads(raw.decode("utf-8"))
+            doc = json.loads(text, parse_float=cliargs.checked_float)
         else:
-            doc = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise TaskError(f"{p}: not UTF-8 text: {exc.reason}") from None
+            doc = tomllib.loads(text, parse_float=cliargs.checked_float)
     except json.JSONDecodeError as exc:
         raise TaskError(f"{p}:{exc.lineno}: invalid JSON: {exc.msg}") from None
     except tomllib.TOMLDecodeError as exc:
@@ -285,6 +297,9 @@ def load(path: str | Path) -> Task:
         raise TaskError(f"{p}: nested too deeply (a task file is a table of steps)") from None
     except ValueError as exc:   # e.g. an integer literal longer than Python's digit limit
         raise TaskError(f"{p}: invalid {'JSON' if p.suffix.lower() == '.json' else 'TOML'}: {exc}") from None
+    bad = cliargs.checked_number(doc)
+    if bad is not None:
+        raise TaskError(f"{p}: {_key_path(doc, bad[0])}: {bad[1]}")
     return parse(doc, str(p))
 
 
@@ -524,11 +539,11 @@ def prepare(script: str, extra: Sequence[str]) -> Task | None:
         if not Path(script).is_file():
             raise TaskError(f"{script}: no such file")
         try:
-            compile(Path(script).read_text(encoding="utf-8"), script, "exec")
+            compile(cliargs.read_input(script), script, "exec")
         except SyntaxError as exc:
             raise TaskError(f"{script}:{exc.lineno}: {exc.msg}") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise TaskError(f"{script}: cannot read: {exc}") from None
+        except cliargs.InputFileError as exc:
+            raise TaskError(str(exc)) from None
         return None
     if extra:
         raise TaskError(f"{script}: a task file takes no extra arguments ({' '.join(extra)})")
