@@ -1,11 +1,12 @@
 # ---- host utilities (src/util/, include/seamctl/kvconf.h) -------------------
 # kvconf: the key/value configuration parser of scene, tool and controller
-# files. Pure C99 (snprintf for messages, strtod/strtol for numbers, no
-# heap); only sc_kv_load() opens a file.
+# files; number: the checked number parser of kvconf and of the programs'
+# options. Pure C99 (snprintf for messages, strtod for reals, no heap); only
+# sc_kv_load() opens a file.
 # Exports:
 #   UTIL_LIB        build/lib/libseamctl_util.a, release build
 #   UTIL_TEST_OBJ   sanitized (ASan + UBSan) objects for test programs
-## test-util             kvconf tests (tests/util/), ASan + UBSan
+## test-util             kvconf and number-parser tests (tests/util/), ASan + UBSan
 
 UTIL_SRC := $(sort $(wildcard src/util/*.c))
 UTIL_OBJ      := $(patsubst src/util/%.c,$(BUILD)/util/rel/%.o,$(UTIL_SRC))

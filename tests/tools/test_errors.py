@@ -214,7 +214,7 @@ def test_dev_zero_is_refused_at_once(capsys):
     assert one_line(err) == "seamctl run: /dev/zero:1: NUL byte in column 1 (not a text file?)"
     code, out, err = run(["model", "--input", "/dev/zero"], capsys)
     assert code == cliargs.EXIT_USAGE and out == ""
-    assert one_line(err) == "seamctl model: /dev/zero:1: NUL byte in column 1 (not a text file?)"
+    assert one_line(err) == "seamctl model: --input: /dev/zero:1: NUL byte in column 1 (not a text file?)"
     assert time.monotonic() - t0 < 2.0
 
 
@@ -253,22 +253,18 @@ def test_task_numbers_that_do_not_fit(tmp_path, capsys, old, new, message):
     assert one_line(err).startswith(f"seamctl run: {task}: {message}")
 
 
-def test_json_task_and_model_numbers_that_do_not_fit(tmp_path, capsys):
+def test_json_task_numbers_and_a_huge_model_input(tmp_path, capsys):
     task = tmp_path / "t.json"
     task.write_text('{"step": [{"do": "hold", "duration": 1e-400}]}')
     code, out, err = run(["run", str(task), "--dry-run"], capsys)
     assert code == cliargs.EXIT_USAGE and out == ""
     assert one_line(err) == (f"seamctl run: {task}: step 1 (hold): duration: 1e-400 is nonzero but below the "
                              "smallest double (underflow)")
+    # (seamctl model hands 1e999 to the core on purpose, which answers SC_ERR_NONFINITE_INPUT: tests/py)
     doc = tmp_path / "m.json"
-    doc.write_text('{"contacts": [{"point": [0, 0, 0], "normal": [0, 0, 1]},\n'
-                   ' {"point": [1e999, 0, 0], "normal": [1, 0, 0]}]}')
-    code, out, err = run(["model", "--input", str(doc)], capsys)
-    assert code == cliargs.EXIT_USAGE and out == ""
-    assert one_line(err) == "seamctl model: contacts[1].point[0]: 1e999 is too large for a double (overflow)"
     doc.write_bytes(b'{"contacts": []}' + b" " * (cliargs.MAX_INPUT_BYTES))
     code, out, err = run(["model", "--input", str(doc)], capsys)
-    assert code == cliargs.EXIT_USAGE and one_line(err) == (f"seamctl model: {doc}: file larger than "
+    assert code == cliargs.EXIT_USAGE and one_line(err) == (f"seamctl model: --input: {doc}: file larger than "
                                                             f"{cliargs.MAX_INPUT_BYTES} bytes (not a text input?)")
 
 

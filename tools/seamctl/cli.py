@@ -81,7 +81,7 @@ def _cmd_model(args: argparse.Namespace) -> int:
     try:
         text = cliargs.read_input(args.input)
     except cliargs.InputFileError as exc:
-        print(f"{PROG} model: {exc}", file=err)
+        print(f"{PROG} model: {'' if args.input in (None, '-') else '--input: '}{exc}", file=err)
         return model_mod.EXIT_BAD_INPUT
     try:
         doc, code = model_mod.run(model_mod.loads(text))

@@ -16,10 +16,11 @@
   ``~/.canrc``, ...) where the command line says nothing.
 - :func:`atomic_output`: an output file that appears only complete (written
   to a temporary file next to it, renamed on success, removed on failure).
-- :func:`read_input` and :func:`checked_number`: a whole input file (a task,
-  a model's JSON) read with kvconf's limits (at most :data:`MAX_INPUT_BYTES`,
-  no NUL byte: ``/dev/zero`` is refused at once), and its number literals
-  checked for overflow, underflow and integers beyond 64 bits.
+- :func:`read_input`: a whole input file (a task, a model's JSON) read with
+  kvconf's limits (at most :data:`MAX_INPUT_BYTES`, no NUL byte:
+  ``/dev/zero`` is refused at once); :func:`checked_float` and
+  :func:`checked_number`: a task's number literals checked for overflow,
+  underflow and integers beyond 64 bits.
 
 Nothing here imports python-can at import time (``seamctl model`` starts fast).
 """

@@ -44,7 +44,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from seamctl import _core as core
-from seamctl import cliargs
 
 __all__ = ["InputError", "Request", "parse", "compute", "run", "loads", "dumps",
            "EXIT_OK", "EXIT_MODEL_FAILED", "EXIT_BAD_INPUT"]
@@ -251,18 +250,13 @@ def _assert_finite(obj: Any, path: str) -> None:
 def loads(text: str) -> Any:
     """Decode JSON text (NaN and Infinity accepted); InputError if it is not JSON."""
     try:
-        doc = json.loads(text, parse_float=cliargs.checked_float)
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError("input", f"invalid JSON: {exc}") from None
     except RecursionError:
         raise InputError("input", "invalid JSON: nested too deeply") from None
     except ValueError as exc:   # e.g. an integer literal longer than Python's digit limit
         raise InputError("input", f"invalid JSON: {exc}") from None
-    bad = cliargs.checked_number(doc)
-    if bad is not None:
-        path = "".join(f"[{k}]" if isinstance(k, int) else f".{k}" for k in bad[0]).lstrip(".")
-        raise InputError(path or "input", bad[1])
-    return doc
 
 
 def dumps(doc: Any, indent: int | None = 2) -> str:
