@@ -273,3 +273,21 @@ def test_a_huge_number_option_is_shown_cut(capsys):
     line = one_line(err)
     assert code == cliargs.EXIT_USAGE and out == "" and len(line) < 200
     assert line.startswith("seamctl model: --indent: expected a number of spaces from 0 to 16, got '999")
+
+
+def test_a_text_log_or_truth_log_that_never_ends(db, tmp_path, capsys):
+    zero = tmp_path / "zero.log"
+    zero.symlink_to("/dev/zero")
+    out = tmp_path / "z.csv"
+    t0 = time.monotonic()
+    code, _, err = run(["decode", str(zero), "-o", str(out)], capsys)
+    assert code == cliargs.EXIT_USAGE and not out.exists()
+    assert one_line(err).startswith(f"seamctl decode: {zero}:1: line longer than 4096 characters")
+    log = tmp_path / "a.log"
+    write_log(log, db)
+    truth = tmp_path / "zero.truth.jsonl"
+    truth.symlink_to("/dev/zero")
+    code, _, err = run(["plot", str(log), "--truth", str(truth), "-o", str(tmp_path / "plots")], capsys)
+    assert code == cliargs.EXIT_USAGE
+    assert f"{truth}:1: line longer than 16384 characters" in one_line(err)
+    assert time.monotonic() - t0 < 2.0

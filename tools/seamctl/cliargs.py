@@ -40,7 +40,7 @@ from typing import IO, Any, NoReturn
 __all__ = ["EXIT_OK", "EXIT_ENV", "EXIT_USAGE", "EXIT_FAILED", "EXIT_TIMEOUT", "EXIT_CHECK",
            "EXIT_INTERRUPTED", "EXIT_BROKEN_PIPE", "EXIT_STATUS_TEXT", "Parser", "seconds", "integer",
            "output_file", "output_dir", "add_bus_arguments", "bus_config", "atomic_output", "MAX_INPUT_BYTES",
-           "InputFileError", "read_input", "checked_float", "checked_number"]
+           "InputFileError", "read_input", "bounded_lines", "checked_float", "checked_number"]
 
 # ---- exit statuses ----------------------------------------------------------------------------
 
@@ -255,6 +255,21 @@ def read_input(path: str | None) -> str:
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         raise InputFileError(f"{name}:{line}: not UTF-8 text: {exc.reason}") from None
+
+
+def bounded_lines(fh: IO[str], max_chars: int, name: str) -> Iterator[str]:
+    """The lines of `fh`, each read in at most `max_chars` + 1 characters:
+    InputFileError names the first line longer than `max_chars` (``/dev/zero``
+    or a binary file ends there instead of filling the memory)."""
+    no = 0
+    while True:
+        line = fh.readline(max_chars + 1)
+        if not line:
+            return
+        no += 1
+        if len(line) > max_chars and not line.endswith("\n"):
+            raise InputFileError(f"{name}:{no}: line longer than {max_chars} characters (not a text file?)")
+        yield line
 
 
 class _Unrepresentable:

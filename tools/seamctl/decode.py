@@ -153,13 +153,18 @@ def _candump_problem(text: str) -> str | None:
     return None
 
 
+#: The longest line of a text log (a candump -L line of a CAN FD frame is under 200 characters).
+MAX_LOG_LINE = 4096
+
+
 class _Lines:
     """The lines of a text log, counted; candump lines that python-can would
     misread are held back in `bad`. :meth:`push_blank` makes the next line an
     empty one (a resumed reader skips it as a blank line or a CSV header)."""
 
-    def __init__(self, fh: IO[str], candump: bool) -> None:
+    def __init__(self, fh: IO[str], candump: bool, name: str) -> None:
         self.fh = fh
+        self._it = cliargs.bounded_lines(fh, MAX_LOG_LINE, name)
         self.line = 0
         self.text = ""
         self.bad: list[BadLine] = []
@@ -174,7 +179,10 @@ class _Lines:
             self._blank = False
             return "\n"
         while True:
-            text = next(self.fh)
+            try:
+                text = next(self._it)
+            except cliargs.InputFileError as exc:
+                raise LogError(str(exc)) from None
             self.line += 1
             self.text = text
             problem = _candump_problem(text) if self._candump else ("not UTF-8 text" if "\ufffd" in text else None)
@@ -250,7 +258,7 @@ class LogFile:
             fh = gzip.open(p, "rt", encoding="utf-8", errors="replace")
         else:
             fh = open(p, encoding="utf-8", errors="replace")
-        lines = _Lines(fh, candump=suffix == ".log")
+        lines = _Lines(fh, candump=suffix == ".log", name=self.name)
         failed_at = -1
         try:
             while True:

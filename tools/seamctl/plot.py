@@ -173,6 +173,10 @@ class Truth:
     vertex: list[dict[int, tuple[tuple[float, float, float], str | None, bool, float]]] = field(default_factory=list)
 
 
+#: The longest truth record: SIM_TRUTH_MAX of sim/truth.h.
+MAX_TRUTH_LINE = 16384
+
+
 def load_truth(path: str) -> Truth:
     """Read a seamctl-sim ``--truth`` log (JSON lines: a header, then one
     record per step). PlotError names the file and line of a bad line; a
@@ -182,7 +186,9 @@ def load_truth(path: str) -> Truth:
         raise PlotError(f"{path}: is a directory, not a truth log")
     try:
         with p.open(encoding="utf-8") as fh:
-            lines = fh.readlines()
+            lines = list(cliargs.bounded_lines(fh, MAX_TRUTH_LINE, path))
+    except cliargs.InputFileError as exc:
+        raise PlotError(f"{exc}: not a truth log") from None
     except OSError as exc:
         raise PlotError(f"{path}: cannot read the truth log: {exc.strerror}") from None
     except UnicodeDecodeError as exc:
