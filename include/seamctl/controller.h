@@ -258,6 +258,7 @@ typedef struct {
     uint32_t stale_total;                /**< cycles with a missing or stale sensor frame */
     uint32_t late_total;                 /**< late cycles */
     uint32_t exec_ns;                    /**< last reported execution time (ns) */
+    uint32_t rx_dropped;                 /**< last reported kernel receive drops (sc_ctrl_report_rx_dropped) */
     int tared;                           /**< bias tared since the last ARM */
 } sc_ctrl_diag;
 
@@ -349,6 +350,7 @@ typedef struct {
     uint32_t crc_errors, counter_errors, range_errors; /**< error totals since init/RESET */
     uint32_t stale_total, late_total;    /**< saturating totals */
     uint32_t exec_ns;                    /**< last reported execution time */
+    uint32_t rx_dropped;                 /**< last reported kernel receive drops (cumulative; survives RESET) */
     sc_ctrl_diag diag;                   /**< diagnostics of the last step */
 
     /* scratch of one step (kept here, not on the step's stack) */
@@ -471,6 +473,16 @@ void sc_ctrl_bus_error(sc_ctrl *ctrl, sc_status status);
  * Cannot fail (NULL ignored). O(1).
  */
 void sc_ctrl_report_exec(sc_ctrl *ctrl, uint32_t exec_ns);
+
+/**
+ * Report the frames the port's receive queue lost (the host: the kernel's
+ * SO_RXQ_OVFL count of the controller's socket, cumulative since it was
+ * opened): shown in the next CTRL_STATUS snapshot's rx_dropped (saturating at
+ * 65535). The core never asks the OS; the caller passes the port's count,
+ * typically once per step. Never reset (RESET keeps it). Cannot fail (NULL
+ * or an uninitialised controller ignored). O(1).
+ */
+void sc_ctrl_report_rx_dropped(sc_ctrl *ctrl, uint32_t dropped);
 
 /**
  * A JOINT_CMD with mode STOP and zero velocities answering the last joint

@@ -234,6 +234,7 @@ typedef struct {
     uint16_t late;        /**< cycles whose computation overran the budget */
     sc_real exec_us;      /**< execution time of the last cycle (us), [0, 6553.5], resolution 0.1 */
     sc_real travel_m;     /**< distance travelled in the current approach (m), [0, 6.5535], resolution 1e-4 */
+    uint16_t rx_dropped;  /**< frames the kernel dropped for the controller's socket (SO_RXQ_OVFL), cumulative, saturating at 65535 */
 } sc_proto_ctrl_status;
 
 /** CTRL_MODEL (0x210, 48 bytes, CTRL -> SCRIPT, every 10 ms): diagnostics for logs and plots. */

@@ -14,35 +14,11 @@ void sc_app_init(sc_app *app, sc_ctrl *ctrl, sc_can_port *port, uint64_t (*now_n
     app->clock_ctx = clock_ctx;
     app->timeout_us = timeout_us;
     app->last_step_ns = now_ns(clock_ctx);
+    app->log_flushed_ns = app->last_step_ns;
+    app->log_flush_ns = 10000000u;
     app->ifname = "can";
     app->last_state = SC_CTRL_STATE_IDLE;
     app->last_fault = SC_CTRL_FAULT_NONE;
-}
-
-void sc_app_log_frame(FILE *log, const char *ifname, uint64_t time_ns, const sc_can_frame *f)
-{
-    unsigned i;
-    if (log == NULL || f == NULL) {
-        return;
-    }
-    fprintf(log, "(%010" PRIu64 ".%06" PRIu64 ") %s ", time_ns / 1000000000u, (time_ns / 1000u) % 1000000u, ifname);
-    if ((f->flags & SC_CAN_FLAG_ERR) != 0u) {
-        fprintf(log, "%08" PRIX32 "#", (uint32_t)(f->id | 0x20000000u));
-        for (i = 0; i < f->len && i < 8u; ++i) {
-            fprintf(log, "%02X", f->data[i]);
-        }
-    } else if ((f->flags & SC_CAN_FLAG_FD) != 0u) {
-        fprintf(log, "%03" PRIX32 "##%X", f->id, (unsigned)((f->flags & SC_CAN_FLAG_BRS) ? 1u : 0u));
-        for (i = 0; i < f->len && i < SC_CAN_MAX_LEN; ++i) {
-            fprintf(log, "%02X", f->data[i]);
-        }
-    } else {
-        fprintf(log, "%03" PRIX32 "#", f->id);
-        for (i = 0; i < f->len && i < 8u; ++i) {
-            fprintf(log, "%02X", f->data[i]);
-        }
-    }
-    fputc('\n', log);
 }
 
 static uint64_t log_time(const sc_app *app)
@@ -55,7 +31,7 @@ static void send_frame(sc_app *app, const sc_can_frame *f)
     sc_status st = app->port->send(app->port, f);
     if (st == SC_OK) {
         if (app->log != NULL) {
-            sc_app_log_frame(app->log, app->ifname, log_time(app), f);
+            sc_app_log_frame(app->log, log_time(app), f);
         }
         return;
     }
@@ -101,7 +77,7 @@ sc_status sc_app_iterate(sc_app *app)
         if (st == SC_OK) {
             ++app->rx_frames;
             if (app->log != NULL) {
-                sc_app_log_frame(app->log, app->ifname, (f.timestamp_ns != 0u) ? f.timestamp_ns : log_time(app), &f);
+                sc_app_log_frame(app->log, (f.timestamp_ns != 0u) ? f.timestamp_ns : log_time(app), &f);
             }
             if (sc_ctrl_rx(app->ctrl, &f) != SC_OK) {
                 ++app->rx_rejected;
@@ -123,6 +99,9 @@ sc_status sc_app_iterate(sc_app *app)
         if (!sc_ctrl_ready(app->ctrl)) {
             ++app->timeout_steps;
         }
+        if (app->rx_dropped != NULL) {
+            sc_ctrl_report_rx_dropped(app->ctrl, *app->rx_dropped);
+        }
         (void)sc_ctrl_step(app->ctrl, &out);
         t1 = app->now_ns(app->clock_ctx);
         sc_ctrl_report_exec(app->ctrl, (t1 - t0 > UINT32_MAX) ? UINT32_MAX : (uint32_t)(t1 - t0));
@@ -132,6 +111,11 @@ sc_status sc_app_iterate(sc_app *app)
         }
         app->last_step_ns = t1;
         report_change(app);
+        now = t1;
+    }
+    if (app->log != NULL && now - app->log_flushed_ns >= app->log_flush_ns) {
+        (void)sc_app_log_flush(app->log); /* a failure is reported and counted by the log */
+        app->log_flushed_ns = now;
     }
     return SC_OK;
 }
@@ -143,7 +127,7 @@ sc_status sc_app_send_stop(sc_app *app)
     if (st == SC_OK) {
         st = app->port->send(app->port, &f);
         if (st == SC_OK) {
-            sc_app_log_frame(app->log, app->ifname, log_time(app), &f);
+            sc_app_log_frame(app->log, log_time(app), &f);
         }
     }
     return st;

@@ -7,9 +7,11 @@
  * sc_ctrl_ready() or the deadline has passed, run sc_ctrl_step(), time it
  * with the clock hook (CLOCK_MONOTONIC in the process) and report the time
  * back (sc_ctrl_report_exec), then send the step's frames. A bus-off from
- * the port goes to sc_ctrl_bus_error(). Optionally every frame received and
- * sent is written to a log in candump -L format (python-can and can-utils
- * read it), so a session can be replayed through sc_ctrl_step().
+ * the port goes to sc_ctrl_bus_error(), the port's kernel drop count (if
+ * any) to sc_ctrl_report_rx_dropped() before every step. Optionally every
+ * frame received and sent is written to a log in candump -L format
+ * (ctrl_log.h; python-can and can-utils read it), flushed at least every
+ * log_flush_ns, so a session can be replayed through sc_ctrl_step().
  */
 #ifndef SEAMCTL_APP_H
 #define SEAMCTL_APP_H
@@ -18,6 +20,7 @@
 #include <stdio.h>
 #include "seamctl/controller.h"
 #include "seamctl/port.h"
+#include "ctrl_log.h"
 
 /** The loop's state. */
 typedef struct {
@@ -28,8 +31,11 @@ typedef struct {
     uint64_t (*log_now_ns)(void *ctx); /**< clock of the log's time stamps (the process: CLOCK_REALTIME, like the kernel's receive stamps); NULL = now_ns */
     uint32_t timeout_us;             /**< step anyway this long after the last step */
     uint64_t last_step_ns;           /**< time of the last step */
-    FILE *log;                       /**< candump -L log, or NULL */
-    const char *ifname;              /**< interface name written in the log */
+    sc_app_log *log;                 /**< candump -L log (open), or NULL */
+    uint64_t log_flush_ns;           /**< write the log's buffer at least this often (the CTRL_STATUS period) */
+    uint64_t log_flushed_ns;         /**< time of its last flush */
+    const uint32_t *rx_dropped;      /**< the port's count of frames the kernel dropped (sc_socketcan.rx_dropped), or NULL */
+    const char *ifname;              /**< interface name of the messages */
     FILE *err;                       /**< state/fault change messages, or NULL */
     uint8_t last_state, last_fault;  /**< for the messages */
     uint64_t steps;                  /**< steps run */
@@ -54,7 +60,5 @@ sc_status sc_app_iterate(sc_app *app);
 /** Send one JOINT_CMD STOP (clean exit). @retval the port's status. */
 sc_status sc_app_send_stop(sc_app *app);
 
-/** Write one frame to the log in candump -L format (`(sec.usec) IF ID##FDATA`). */
-void sc_app_log_frame(FILE *log, const char *ifname, uint64_t time_ns, const sc_can_frame *f);
 
 #endif

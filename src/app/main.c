@@ -30,14 +30,20 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: " PROG " --can IFACE --config FILE [--log FILE] [--timeout-us N] [--quiet]\n"
+            "usage: " PROG " --can IFACE --config FILE [--log FILE] [--log-max-bytes N] [--timeout-us N]\n"
+            "       [--quiet]\n"
             "\n"
             "The seamctl compliant-motion controller on a CAN FD interface (SocketCAN).\n"
             "\n"
             "  --can IFACE       CAN FD interface, e.g. vcan0 or can0\n"
             "  --config FILE     controller configuration (key = value; see docs/controller.md\n"
             "                    and config/*.conf); names the tool file\n"
-            "  --log FILE        write every frame received and sent in candump -L format\n"
+            "  --log FILE        write every frame received and sent in candump -L format, flushed\n"
+            "                    every report period (10 ms); a failed write is reported once on\n"
+            "                    stderr, its frames dropped and counted, the loop goes on\n"
+            "  --log-max-bytes N at N bytes FILE is renamed FILE.1 (replacing an older one) and a\n"
+            "                    new FILE begun: at most 2 N bytes on disk (default 268435456;\n"
+            "                    0: no cap; else at least 4096)\n"
             "  --timeout-us N    step without a fresh JOINT_STATE/FT_SENSOR pair after N us\n"
             "                    (default: 1.5 control periods); those cycles count as stale\n"
             "  --quiet           no state-change messages on stderr\n"
@@ -45,6 +51,22 @@ static void usage(FILE *out)
             "\n"
             "Exit status: 0 after SIGTERM/SIGINT (one STOP command sent), 1 the interface cannot\n"
             "be opened or the port failed, 2 bad usage or configuration (docs/tools.md).\n");
+}
+
+static int parse_u64(const char *s, uint64_t *out)
+{
+    char *end = NULL;
+    unsigned long long v;
+    errno = 0;
+    if (s[0] < '0' || s[0] > '9') {
+        return 0;
+    }
+    v = strtoull(s, &end, 10);
+    if (errno != 0 || end == s || *end != '\0') {
+        return 0;
+    }
+    *out = (uint64_t)v;
+    return 1;
 }
 
 static int parse_u32(const char *s, uint32_t *out)
@@ -68,6 +90,8 @@ int main(int argc, char **argv)
     static char tool_path[SC_CTRL_PATH_MAX];
     const char *ifname = NULL, *config = NULL, *log_path = NULL;
     uint32_t timeout_us = 0, ids[8];
+    uint64_t log_max_bytes = SC_APP_LOG_MAX_BYTES_DEFAULT;
+    static sc_app_log log;
     int quiet = 0, i, code = SC_EXIT_OK;
     sc_ctrl_params params;
     sc_ctrl_tool tool;
@@ -75,7 +99,7 @@ int main(int argc, char **argv)
     sc_can_port port;
     sc_socketcan_config scfg;
     sc_app app;
-    FILE *log = NULL;
+    int logging = 0;
     sc_status st;
 
     for (i = 1; i < argc; ++i) {
@@ -88,6 +112,13 @@ int main(int argc, char **argv)
             config = argv[++i];
         } else if (strcmp(argv[i], "--log") == 0 && i + 1 < argc) {
             log_path = argv[++i];
+        } else if (strcmp(argv[i], "--log-max-bytes") == 0 && i + 1 < argc) {
+            if (!parse_u64(argv[++i], &log_max_bytes) ||
+                (log_max_bytes != 0u && log_max_bytes < SC_APP_LOG_MAX_BYTES_MIN)) {
+                fprintf(stderr, PROG ": --log-max-bytes: '%s' is not 0 or a number of bytes >= %llu\n", argv[i],
+                        (unsigned long long)SC_APP_LOG_MAX_BYTES_MIN);
+                return SC_EXIT_USAGE;
+            }
         } else if (strcmp(argv[i], "--timeout-us") == 0 && i + 1 < argc) {
             if (!parse_u32(argv[++i], &timeout_us)) {
                 fprintf(stderr, PROG ": --timeout-us: '%s' is not a number of microseconds in 1..10000000\n", argv[i]);
@@ -148,19 +179,21 @@ int main(int argc, char **argv)
         return SC_EXIT_ENV;
     }
     if (log_path != NULL) {
-        log = fopen(log_path, "w");
-        if (log == NULL) {
+        if (sc_app_log_open(&log, log_path, ifname, log_max_bytes, stderr) != 0) {
             fprintf(stderr, PROG ": --log %s: %s\n", log_path, strerror(errno));
             port.close(&port);
             return SC_EXIT_USAGE;
         }
+        logging = 1;
     }
 
     sc_proc_catch_stop(); /* a signal ends the receive wait at once */
 
     sc_app_init(&app, &ctrl, &port, sc_proc_mono_ns, NULL, timeout_us);
     app.log_now_ns = sc_proc_real_ns;
-    app.log = log;
+    app.log = logging ? &log : NULL;
+    app.log_flush_ns = (uint64_t)params.period_us * SC_CTRL_REPORT_CYCLES * 1000u;
+    app.rx_dropped = &sock.rx_dropped;
     app.ifname = ifname;
     app.err = quiet ? NULL : stderr;
     if (!quiet) {
@@ -181,13 +214,20 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": %s: the final STOP could not be sent (%s)\n", ifname, sc_status_name(st));
         code = SC_EXIT_ENV;
     }
-    if (!quiet) {
-        fprintf(stderr, PROG ": stopped after %llu cycles (%llu on timeout), %llu frames received, %llu refused\n",
-                (unsigned long long)app.steps, (unsigned long long)app.timeout_steps,
-                (unsigned long long)app.rx_frames, (unsigned long long)app.rx_rejected);
+    if (logging) {
+        (void)sc_app_log_close(&log);
     }
-    if (log != NULL) {
-        fclose(log);
+    if (!quiet) {
+        fprintf(stderr, PROG ": stopped after %llu cycles (%llu on timeout), %llu frames received, %llu refused, "
+                "%lu dropped by the kernel\n",
+                (unsigned long long)app.steps, (unsigned long long)app.timeout_steps,
+                (unsigned long long)app.rx_frames, (unsigned long long)app.rx_rejected,
+                (unsigned long)sock.rx_dropped);
+    }
+    if (logging && (!quiet || log.dropped != 0u)) {
+        fprintf(stderr, PROG ": --log %s: %llu frames written, %llu dropped (%llu failed writes), %llu rotations\n",
+                log_path, (unsigned long long)log.frames, (unsigned long long)log.dropped,
+                (unsigned long long)log.write_errors, (unsigned long long)log.rotations);
     }
     port.close(&port);
     return code;

@@ -22,7 +22,7 @@ $(APP_BIN): $(patsubst src/app/%.c,$(BUILD)/app/rel/%.o,$(APP_SRC)) $(APP_LIBS)
 # test_app: app.c's loop against the controller tests' plant (tests/ctrl/harness.c)
 APP_TEST := $(BUILD)/tests/app/test_app
 $(eval $(call compile_rule,$(BUILD)/tests/app/obj,tests/app,$(CTRL_TEST_CFLAGS) -Isrc/app))
-$(APP_TEST): $(BUILD)/tests/app/obj/test_app.o $(BUILD)/app/test/app.o $(CTRL_TEST_SUPPORT_OBJ_d) $(CTRL_TEST_LINK_d)
+$(APP_TEST): $(BUILD)/tests/app/obj/test_app.o $(BUILD)/app/test/app.o $(BUILD)/app/test/ctrl_log.o $(CTRL_TEST_SUPPORT_OBJ_d) $(CTRL_TEST_LINK_d)
 	@mkdir -p $(@D)
 	$(CC) $(SAN) $^ -lcmocka -lm -o $@
 

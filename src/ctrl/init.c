@@ -174,3 +174,11 @@ void sc_ctrl_report_exec(sc_ctrl *c, uint32_t exec_ns)
         ++c->late_total;
     }
 }
+
+void sc_ctrl_report_rx_dropped(sc_ctrl *c, uint32_t dropped)
+{
+    if (c == NULL || !c->initialised) {
+        return;
+    }
+    c->rx_dropped = dropped;
+}

@@ -40,6 +40,7 @@ CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c)
     d->stale_total = c->stale_total;
     d->late_total = c->late_total;
     d->exec_ns = c->exec_ns;
+    d->rx_dropped = c->rx_dropped;
     cm_copy6(c->bias_sensor, d->bias_sensor);
 }
 static uint16_t sat16(uint32_t x)
@@ -68,6 +69,7 @@ static void status_snapshot(const sc_ctrl *c, sc_proto_ctrl_status *m)
     m->late = sat16(c->late_total);
     m->exec_us = cm_clamp((sc_real)c->exec_ns * (sc_real)1e-3, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_EXEC_US_SAFE_MAX);
     m->travel_m = cm_clamp(d->travel_m, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_TRAVEL_SAFE_MAX);
+    m->rx_dropped = sat16(c->rx_dropped);
 }
 
 /* The snapshot of CTRL_MODEL. */

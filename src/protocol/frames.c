@@ -306,7 +306,8 @@ sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_s
          DEC_SCALED(ctrl_status, f3, msg->force_n[2]) && DEC_SCALED(ctrl_status, residual, msg->residual_n) &&
          DEC_INT(ctrl_status, cycle, msg->cycle) && DEC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
          DEC_INT(ctrl_status, stale, msg->stale) && DEC_INT(ctrl_status, late, msg->late) &&
-         DEC_SCALED(ctrl_status, exec_us, msg->exec_us) && DEC_SCALED(ctrl_status, travel, msg->travel_m);
+         DEC_SCALED(ctrl_status, exec_us, msg->exec_us) && DEC_SCALED(ctrl_status, travel, msg->travel_m) &&
+         DEC_INT(ctrl_status, rx_dropped, msg->rx_dropped);
     DECODE_END();
 }
 
@@ -387,7 +388,8 @@ sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uin
     } else {
         ok = ENC_U16(ctrl_status, residual, msg->residual_n) && ENC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
              ENC_INT(ctrl_status, stale, msg->stale) && ENC_INT(ctrl_status, late, msg->late) &&
-             ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m);
+             ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m) &&
+             ENC_INT(ctrl_status, rx_dropped, msg->rx_dropped);
     }
     STAGE_END(ctrl_status, CTRL_STATUS, SC_PROTO_CTRL_STATUS_STAGES);
 }

@@ -83,6 +83,7 @@ static const int_spec ints[] = {
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, rx_errors, 65535u),
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, stale, 65535u),
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, late, 65535u),
+    I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, rx_dropped, 65535u),
     I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, command, 6u),
     I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, arg, 255u),
     I(SC_PROTO_TASK_CONFIG, sc_proto_task_config, model, 3u),
@@ -579,6 +580,7 @@ static void test_staged_reports_equal_the_encoder(void **state)
         s.rx_errors = (uint16_t)(r * 331u);
         s.stale = (uint16_t)(r * 7u);
         s.late = (uint16_t)(r * 3u);
+        s.rx_dropped = (uint16_t)(r * 13u);
         for (k = 0; k < 3u; ++k) {
             s.force_n[k] = (sc_real)(327.67 * t * (double)(k + 1u) / 3.0);
             m.force_setpoint_n[k] = (sc_real)(-327.68 * t * (double)(3u - k) / 3.0);
