@@ -8,6 +8,10 @@ tools/vbus microVM where the kernel has no SocketCAN:
   python-can's LogReader and by `python -m cantools decode`, and
   `python -m can.player --fd` replays it onto the bus (and, where can-utils
   is installed, candump -L sees the FD frames and canplayer replays the file);
+- `seamctl log --fail-on-loss` stopped (SIGSTOP) under a flood: the
+  kernel's drop count (SO_RXQ_OVFL / SO_MEMINFO) is reported while it runs
+  and in the summary, frames written + dropped = frames sent, the .blf left
+  by SIGHUP is complete, exit 3;
 - the scripting API over socketcan against the fake controller;
 - `seamctl status --once` as a process;
 - the closed loop (skipped when the binaries are not built): seamctl-sim and
@@ -93,6 +97,62 @@ def artifacts(tmp_path: Path) -> Path:
     d = Path(os.environ.get("SEAMCTL_VCAN_ARTIFACTS", str(tmp_path)))
     d.mkdir(parents=True, exist_ok=True)
     return d
+
+
+def _send_raw(n: int) -> None:
+    """n CAN FD frames (CTRL_MODEL's ID and length, the index in the first bytes) as fast as the socket takes them."""
+    import errno
+    import struct
+    s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+    s.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FD_FRAMES, 1)
+    s.bind((IFNAME,))
+    try:
+        for i in range(n):
+            cf = struct.pack("=IBB2x", 0x210, 48, 0x01) + i.to_bytes(4, "little") + bytes(60)
+            while True:
+                try:
+                    s.send(cf)
+                    break
+                except OSError as exc:
+                    if exc.errno != errno.ENOBUFS:
+                        raise
+                    time.sleep(0.0005)
+    finally:
+        s.close()
+
+
+def test_vcan_log_reports_kernel_drops(tmp_path):
+    import can
+    import re
+    out = tmp_path / "flood.blf"
+    proc = subprocess.Popen(seamctl_cmd("log", "--can", IFNAME, "-m", "CTRL_MODEL", "-o", str(out), "--fail-on-loss"),
+                            env=env(), stderr=subprocess.PIPE, text=True)
+    assert proc.stderr is not None
+    try:
+        first = proc.stderr.readline()
+        assert first.startswith("seamctl log: recording"), first
+        proc.send_signal(signal.SIGSTOP)   # the socket's queue fills, then overflows
+        _send_raw(20000)
+        proc.send_signal(signal.SIGCONT)
+        time.sleep(2.5)                    # it drains its queue and reports the loss
+        proc.send_signal(signal.SIGHUP)
+        err = first + proc.stderr.read()
+        code = proc.wait(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert code == 3, err
+    assert "frames lost so far" in err, err
+    summary = [line for line in err.splitlines() if " frames in " in line][-1]
+    assert "stopped by signal SIGHUP" in summary, err
+    written = int(summary.split("seamctl log: ")[1].split(" frames")[0])
+    dropped = int(re.search(r"lost (\d+) frames \((\d+) dropped by the kernel\)", summary).group(2))
+    assert dropped > 0 and written + dropped == 20000, summary
+    got = [m for m in can.LogReader(str(out))]
+    assert len(got) == written
+    idx = [int.from_bytes(bytes(m.data[:4]), "little") for m in got]
+    assert idx == sorted(idx) and len(set(idx)) == written
 
 
 def test_vcan_log_process_keeps_fd_and_interoperates(db, tmp_path):

@@ -5,6 +5,13 @@ vcan or a real controller never waits for it). One thread receives with a
 short timeout and hands each frame straight to the writer, so the loop stays
 tight: python-can's writers buffer (BLF compresses in blocks), and the
 kernel's socket buffer (enlarged to 4 MiB where allowed) absorbs bursts.
+There is no queue of our own between the socket and the writer: the
+socket's queue is the only one, and what overflows it the kernel counts
+(SO_RXQ_OVFL). python-can does not expose that count (its SocketCAN receive
+accepts one control message, the time stamp), so on a SocketCAN bus the
+frames are read here, from the bus's socket, with both control messages
+(:class:`KernelReceiver`). A frame that could not be written (the writer
+failed) is the other loss: counted, reported, and the recording stops.
 
 Formats, by the output file's suffix, all keeping CAN FD frames with their
 flags (``is_fd``, ``bitrate_switch``) and the frames' kernel timestamps:
@@ -22,8 +29,11 @@ python-can's CSV writer drops the FD flags, so ``.csv`` is refused here
 from __future__ import annotations
 
 import argparse
+import errno
+import select
 import signal
 import socket
+import struct
 import sys
 import threading
 import time
@@ -40,11 +50,33 @@ if TYPE_CHECKING:
     import can
     from cantools.database.can import Database
 
-__all__ = ["StopFlag", "LogStats", "open_writer", "record", "add_parser", "run_cli", "FORMATS"]
+__all__ = ["StopFlag", "LogStats", "KernelReceiver", "open_writer", "record", "add_parser", "run_cli", "FORMATS",
+           "STOP_SIGNALS"]
 
 #: Output suffixes and the python-can writer behind each.
 FORMATS = {".log": "CanutilsLogWriter (candump -L)", ".blf": "BLFWriter", ".asc": "ASCWriter"}
 RCVBUF_BYTES = 4 << 20
+#: The signals that stop a recording cleanly (the file is finalised).
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+#: After a stop signal, the frames still queued in the socket are written
+#: until it has been empty for DRAIN_IDLE_S (at most DRAIN_MAX_S).
+DRAIN_IDLE_S = 0.05
+DRAIN_MAX_S = 2.0
+#: A growing loss count is reported at most this often (s).
+LOSS_REPORT_S = 1.0
+
+SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40)
+SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)
+SO_MEMINFO = getattr(socket, "SO_MEMINFO", 55)
+_SK_MEMINFO_DROPS = 8            # index of the drop count in SO_MEMINFO's u32 array (Linux >= 4.18)
+_CANFD_MTU = 72
+_CAN_MTU = 16
+_CAN_EFF_FLAG, _CAN_RTR_FLAG, _CAN_ERR_FLAG = 0x80000000, 0x40000000, 0x20000000
+_CANFD_BRS, _CANFD_ESI = 0x01, 0x02
+_FRAME_HEAD = struct.Struct("=IBB2x")
+_TIMESPEC = struct.Struct("@ll")
+_U32 = struct.Struct("=I")
+_ANCILLARY = socket.CMSG_SPACE(_TIMESPEC.size) + socket.CMSG_SPACE(_U32.size)
 
 
 class LogFormatError(busmod.SeamctlError):
@@ -71,7 +103,103 @@ class LogStats:
     error_frames: int = 0
     started: float = 0.0      #: time.monotonic() at start
     seconds: float = 0.0      #: recording time
-    stopped_by: str = ""      #: "duration", "signal SIGTERM", "stop", "count"
+    stopped_by: str = ""      #: "duration", "signal SIGTERM", "stop", "count", "write error"
+    kernel_dropped: int | None = None  #: frames the kernel dropped for the socket (None: not known on this bus)
+    write_dropped: int = 0    #: frames received but not written (the writer failed)
+    write_error: str = ""     #: why the writer failed
+
+    @property
+    def lost(self) -> int:
+        """Every frame known lost: the kernel's and our own."""
+        return (self.kernel_dropped or 0) + self.write_dropped
+
+
+class KernelReceiver:
+    """Receives from a SocketCAN raw socket (python-can's SocketcanBus's
+    ``socket``) with the kernel's receive time stamp and its drop count
+    (SO_RXQ_OVFL: the frames the socket's queue had no room for, cumulative
+    since the socket was opened). ``recv(timeout)`` returns a ``can.Message``
+    or None; ``dropped`` is the count so far. The kernel attaches the count
+    to a frame queued after the drops, so :meth:`refresh` also asks for it
+    directly (SO_MEMINFO), when the bus is idle and at the end: drops after
+    the last frame are counted too. `sock` is anything with ``fileno``,
+    ``setsockopt`` and ``recvmsg`` (the tests pass a fake)."""
+
+    def __init__(self, sock: Any, channel: str) -> None:
+        self.sock = sock
+        self.channel = channel
+        self.dropped = 0
+        self._base: int | None = None
+        sock.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
+
+    def refresh(self) -> None:
+        """The socket's drop count now (SO_MEMINFO; unchanged where the kernel
+        has no such option)."""
+        try:
+            raw = self.sock.getsockopt(socket.SOL_SOCKET, SO_MEMINFO, 4 * (_SK_MEMINFO_DROPS + 1))
+        except (OSError, AttributeError):
+            return
+        if len(raw) >= 4 * (_SK_MEMINFO_DROPS + 1):
+            self.dropped = max(self.dropped, _U32.unpack_from(raw, 4 * _SK_MEMINFO_DROPS)[0])
+
+    def recv(self, timeout: float) -> can.Message | None:
+        """The next frame within `timeout` seconds, or None."""
+        import can
+        ready, _, _ = select.select([self.sock], [], [], max(timeout, 0.0))
+        if not ready:
+            return None
+        try:
+            cf, ancillary, flags, _addr = self.sock.recvmsg(_CANFD_MTU, _ANCILLARY, socket.MSG_DONTWAIT)
+        except (BlockingIOError, InterruptedError):
+            return None
+        except OSError as exc:
+            raise can.CanOperationError(f"Error receiving: {exc.strerror or exc}", exc.errno) from exc
+        stamp = None
+        for level, kind, data in ancillary:
+            if level != socket.SOL_SOCKET:
+                continue
+            if kind == SO_TIMESTAMPNS and len(data) >= _TIMESPEC.size:
+                sec, nsec = _TIMESPEC.unpack_from(data)
+                stamp = sec + nsec * 1e-9
+            elif kind == SO_RXQ_OVFL and len(data) >= _U32.size:
+                self.dropped = _U32.unpack_from(data)[0]  # cumulative; the kernel sends it only once non-zero
+        if len(cf) not in (_CAN_MTU, _CANFD_MTU):
+            return None
+        can_id, length, fd_flags = _FRAME_HEAD.unpack_from(cf)
+        is_fd = len(cf) == _CANFD_MTU
+        ext = bool(can_id & _CAN_EFF_FLAG)
+        return can.Message(
+            timestamp=stamp if stamp is not None else time.time(), channel=self.channel,
+            arbitration_id=can_id & (0x1FFFFFFF if ext else 0x7FF), is_extended_id=ext,
+            is_remote_frame=bool(can_id & _CAN_RTR_FLAG), is_error_frame=bool(can_id & _CAN_ERR_FLAG),
+            is_fd=is_fd, is_rx=not bool(flags & socket.MSG_DONTROUTE),
+            bitrate_switch=bool(is_fd and fd_flags & _CANFD_BRS),
+            error_state_indicator=bool(is_fd and fd_flags & _CANFD_ESI),
+            dlc=length, data=bytes(cf[8:8 + length]))
+
+
+class _BusReceiver:
+    """python-can's own receive (virtual and other interfaces): no drop count."""
+
+    dropped = None
+
+    def __init__(self, bus: can.BusABC) -> None:
+        self.recv = bus.recv
+
+    def refresh(self) -> None:
+        """Nothing to ask."""
+
+
+def kernel_receiver(bus: Any, channel: str) -> KernelReceiver | None:
+    """A :class:`KernelReceiver` on `bus`'s socket if it is python-can's
+    SocketCAN bus, else None (its own receive is used, drops unknown)."""
+    sock = getattr(bus, "socket", None)
+    if isinstance(sock, socket.socket) and sock.family == getattr(socket, "AF_CAN", -1):
+        try:
+            return KernelReceiver(sock, channel)
+        except OSError:
+            return None
+    return None
 
 
 def open_writer(path: str | Path, channel: str = "vcan0") -> Any:
@@ -153,50 +281,133 @@ class _StatusLine:
         per = ", ".join(f"{self.label(f)} {n}" for f, n in sorted(st.per_id.items()))
         secs = max(st.seconds, 1e-9)
         self.out.write(f"seamctl log: {st.frames} frames in {st.seconds:.1f} s ({st.frames / secs:.0f}/s)"
-                       f"{': ' + per if per else ''}; stopped by {st.stopped_by}; wrote {self.target}\n")
+                       f"{': ' + per if per else ''}; stopped by {st.stopped_by}; {loss_text(st)}; "
+                       f"wrote {self.target}\n")
         self.out.flush()
+
+
+def _loss_parts(st: LogStats) -> str:
+    parts = []
+    if st.kernel_dropped:
+        parts.append(f"{st.kernel_dropped} dropped by the kernel")
+    if st.write_dropped:
+        parts.append(f"{st.write_dropped} not written: {st.write_error}")
+    return ", ".join(parts)
+
+
+def loss_text(st: LogStats) -> str:
+    """``"lost 0 frames"``, ``"lost 12 frames (12 dropped by the kernel)"``, ..."""
+    parts = _loss_parts(st)
+    known = "" if st.kernel_dropped is not None else " (kernel drops not known on this interface)"
+    return f"lost {st.lost} frames" + (f" ({parts})" if parts else "") + known
+
+
+class _LossLine:
+    """One line on `out` when the loss count has grown, at most every
+    LOSS_REPORT_S (also with --quiet: a loss is never silent)."""
+
+    def __init__(self, out: IO[str] | None, target: str) -> None:
+        self.out = out
+        self.target = target
+        self.reported = 0
+        self.next = 0.0
+
+    def maybe(self, st: LogStats, now: float, force: bool = False) -> None:
+        """The line, if the count grew and (unless `force`) LOSS_REPORT_S has passed."""
+        lost = st.lost
+        if self.out is None or lost <= self.reported or (now < self.next and not force):
+            return
+        self.out.write(f"seamctl log: {now - st.started:.1f} s: {lost} frames lost so far "
+                       f"(+{lost - self.reported}): {_loss_parts(st)}\n")
+        self.out.flush()
+        self.reported = lost
+        self.next = now + LOSS_REPORT_S
 
 
 def record(bus: can.BusABC, path: str | Path, *, duration: float | None = None,
            count: int | None = None, stop: threading.Event | None = None,
            status: IO[str] | None = None, db: Database | None = None, channel: str = "vcan0",
-           on_frame: Callable[[can.Message], None] | None = None) -> LogStats:
+           on_frame: Callable[[can.Message], None] | None = None,
+           receiver: Any = None, losses: IO[str] | None = None) -> LogStats:
     """Record `bus` into `path` until `duration` seconds have passed, `count`
-    frames were written, or `stop` is set (the CLI sets it from SIGINT and
-    SIGTERM). `status`: the live status stream (None: quiet). The writer is
-    closed (BLF and ASC finalised) whatever ends the loop. Returns the stats."""
+    frames were written, or `stop` is set (the CLI sets it from SIGINT,
+    SIGTERM and SIGHUP; the frames still queued in the socket are written
+    first). `status`: the live status stream (None: quiet). `receiver`: what
+    to receive from (default: :func:`kernel_receiver` on a SocketCAN bus,
+    else the bus itself). `losses`: where a growing loss count is reported
+    (default: `status`). A writer that fails stops the recording
+    (``stopped_by`` "write error", the frame counted in ``write_dropped``).
+    The writer is closed (BLF and ASC finalised) whatever ends the loop.
+    Returns the stats."""
     writer = open_writer(path, channel)
     st = LogStats(started=time.monotonic())
     line = _StatusLine(status, db, str(path))
+    loss = _LossLine(losses if losses is not None else status, str(path))
     stop = stop if stop is not None else threading.Event()
     end = st.started + duration if duration is not None else None
-    recv = bus.recv
+    rx = receiver if receiver is not None else (kernel_receiver(bus, channel) or _BusReceiver(bus))
+    recv = rx.recv
+    next_refresh = 0.0
+    if rx.dropped is not None:
+        st.kernel_dropped = 0
+
+    def write(msg: can.Message) -> bool:
+        try:
+            writer.on_message_received(msg)
+        except (OSError, ValueError) as exc:
+            st.write_dropped += 1
+            st.write_error = f"{path}: {getattr(exc, 'strerror', None) or exc}"
+            st.stopped_by = "write error"
+            return False
+        st.frames += 1
+        if msg.is_error_frame:
+            st.error_frames += 1
+        else:
+            st.per_id[msg.arbitration_id] += 1
+        if on_frame is not None:
+            on_frame(msg)
+        return True
+
     try:
         while True:
             msg = recv(0.05)
             now = time.monotonic()
+            if msg is None or now >= next_refresh:
+                rx.refresh()
+                next_refresh = now + LOSS_REPORT_S / 2
+            if rx.dropped is not None:
+                st.kernel_dropped = rx.dropped
             if msg is not None:
-                writer.on_message_received(msg)
-                st.frames += 1
-                if msg.is_error_frame:
-                    st.error_frames += 1
-                else:
-                    st.per_id[msg.arbitration_id] += 1
-                if on_frame is not None:
-                    on_frame(msg)
+                if not write(msg):
+                    break
                 if count is not None and st.frames >= count:
                     st.stopped_by = "count"
                     break
             if stop.is_set():
                 st.stopped_by = getattr(stop, "reason", "") or "stop"
+                drain_end = now + DRAIN_MAX_S
+                while time.monotonic() < drain_end and (count is None or st.frames < count):
+                    msg = recv(DRAIN_IDLE_S)
+                    if msg is None or not write(msg):
+                        break
                 break
             if end is not None and now >= end:
                 st.stopped_by = "duration"
                 break
+            loss.maybe(st, now)
             line.maybe(st, now)
     finally:
         st.seconds = time.monotonic() - st.started
-        writer.stop()
+        rx.refresh()
+        if rx.dropped is not None:
+            st.kernel_dropped = rx.dropped
+        try:
+            writer.stop()
+        except (OSError, ValueError) as exc:
+            if not st.write_error:
+                st.write_error = f"{path}: {getattr(exc, 'strerror', None) or exc}"
+                st.stopped_by = st.stopped_by or "write error"
+    loss.maybe(st, time.monotonic(), force=True)
     line.finish(st)
     return st
 
@@ -215,8 +426,16 @@ and never slows the bus down). The format follows the output's suffix:
 All three keep CAN FD frames with their flags (FD, bit-rate switch) and the
 kernel's receive timestamps. A one-line status on stderr shows frame counts
 and rates per message (names from the DBC), refreshed about twice a second
-(--quiet turns it off). Stops on Ctrl-C / SIGINT, SIGTERM, --duration or
---count; the file is always closed cleanly."""
+(--quiet turns it off). Stops on Ctrl-C / SIGINT, SIGTERM, SIGHUP, --duration
+or --count; after a signal the frames already queued are written, and the
+file is always closed cleanly (complete and readable in every format).
+
+No loss is silent: on SocketCAN the kernel's count of frames dropped for the
+socket (SO_RXQ_OVFL: the socket's queue was full) is read with every frame;
+while it grows a line on stderr says so (at most once a second, also with
+--quiet), and the summary names it ("lost 0 frames"). A frame the writer
+could not write (disk full) stops the recording with exit 1.
+--fail-on-loss exits 3 if any frame was lost."""
 
 EPILOG = """\
 examples:
@@ -228,10 +447,11 @@ examples:
   then: seamctl decode run.blf -o run.csv;  seamctl plot run.log -o plots/
         python -m cantools decode src/protocol/seamctl.dbc < run.log
 
-exit status: 0 recorded (also after SIGINT/SIGTERM), 1 the interface cannot
-be opened (the message says why: no SocketCAN in this kernel, no such
-interface, not FD) or no DBC, 2 bad arguments (an unsupported suffix names
-the file)."""
+exit status: 0 recorded (also after SIGINT/SIGTERM/SIGHUP), 1 the interface
+cannot be opened (the message says why: no SocketCAN in this kernel, no such
+interface, not FD), no DBC, or the file could not be written, 2 bad
+arguments (an unsupported suffix names the file), 3 frames were lost and
+--fail-on-loss was given."""
 
 
 def add_parser(sub: Any) -> None:
@@ -246,7 +466,10 @@ def add_parser(sub: Any) -> None:
                    help="stop after N frames")
     p.add_argument("-m", "--messages", action="append", metavar="NAMES",
                    help="record only these messages (names or IDs, comma separated; kernel filters)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no status line and no summary")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no start line, status line or summary (losses are still reported)")
+    p.add_argument("--fail-on-loss", action="store_true",
+                   help="exit 3 if any frame was lost (dropped by the kernel or not written)")
     p.add_argument("--dbc", metavar="FILE", help="the DBC for message names (default: the repository's)")
     p.set_defaults(func=run_cli)
 
@@ -281,22 +504,36 @@ def run_cli(args: Any) -> int:
     except busmod.BusError as exc:
         print(f"seamctl log: {exc}", file=err)
         return cliargs.EXIT_ENV
+    import can
     _enlarge_rcvbuf(bus)
     stop = StopFlag()
     previous: dict[int, Any] = {}
     if threading.current_thread() is threading.main_thread():
         def handler(signum: int, _frame: Any) -> None:
             stop.request(f"signal {signal.Signals(signum).name}")
-        for s in (signal.SIGINT, signal.SIGTERM):
+        for s in STOP_SIGNALS:
             previous[s] = signal.signal(s, handler)
     try:
-        record(bus, args.output, duration=args.duration, count=args.count, stop=stop,
-                    status=None if args.quiet else err, db=db, channel=cfg["channel"])
+        if not args.quiet:
+            print(f"seamctl log: recording {cfg['channel']} -> {args.output} (stop: Ctrl-C, SIGTERM, SIGHUP)",
+                  file=err, flush=True)
+        st = record(bus, args.output, duration=args.duration, count=args.count, stop=stop,
+                    status=None if args.quiet else err, db=db, channel=cfg["channel"], losses=err)
     except LogFormatError as exc:
         print(f"seamctl log: {exc}", file=err)
         return cliargs.EXIT_USAGE
+    except can.CanError as exc:
+        print(f"seamctl log: {cfg['channel']}: receive failed: {exc}", file=err)
+        return cliargs.EXIT_ENV
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
         bus.shutdown()
+    if args.quiet and st.lost:
+        print(f"seamctl log: {loss_text(st)}; wrote {args.output}", file=err)
+    if st.write_error:
+        print(f"seamctl log: cannot write {st.write_error}; stopped after {st.frames} frames", file=err)
+        return cliargs.EXIT_ENV
+    if args.fail_on_loss and st.lost:
+        return cliargs.EXIT_FAILED
     return 0
