@@ -27,6 +27,9 @@ expect 0 'usage: seamctl-controller --can IFACE --config FILE' --help
 expect 2 'required' --can vcan0
 expect 2 "unknown or incomplete argument '--bogus'" --bogus
 expect 2 'timeout-us' --can vcan0 --config x --timeout-us abc
+expect 2 "log-max-bytes: '100' is not 0 or a number of bytes >= 4096" --can vcan0 --config x --log-max-bytes 100
+expect 2 "log-max-bytes: '-5'" --can vcan0 --config x --log-max-bytes -5
+expect 2 "log-max-bytes: '99999999999999999999999'" --can vcan0 --config x --log-max-bytes 99999999999999999999999
 expect 2 'nope.conf' --can vcan0 --config "$tmp/nope.conf"
 
 printf 'tool = ../sim/tools/fork2.tool\nforce_gain_mps_per_n = 7\n' >"$tmp/bad.conf"

@@ -63,7 +63,7 @@ def sealed(db: Any, name: str, counter: int, **values: float) -> can.Message:
 class FakeController(threading.Thread):
     def __init__(self, db: Any, channel: str, *, scenario: str | None = None, tare_s: float = 0.05,
                  approach_s: float = 0.1, retract_s: float = 0.08, report_s: float = 0.01,
-                 interface: str = "virtual") -> None:
+                 interface: str = "virtual", rx_dropped: int = 0) -> None:
         super().__init__(name="fake-controller", daemon=True)
         self.db = db
         if interface == "virtual":
@@ -87,6 +87,7 @@ class FakeController(threading.Thread):
         self.start_pending = False
         self.cycle = 0
         self.rx_errors = 0
+        self.rx_dropped = rx_dropped         # CTRL_STATUS.rx_dropped: what a real controller's socket lost
         self.last_counter: dict[int, int] = {}
         self.tx_counter = {"CTRL_STATUS": 0, "CTRL_MODEL": 0}
         self.reported: tuple[str, str] | None = None
@@ -266,7 +267,8 @@ class FakeController(threading.Thread):
         self.bus.send(sealed(self.db, "CTRL_STATUS", self.tx_counter["CTRL_STATUS"],
                              state=STATES.index(self.state), model=model, fault=FAULTS[self.fault],
                              contacts=contacts, f1=f[0], f2=f[1], f3=f[2], residual=0.1, cycle=self.cycle,
-                             rx_errors=self.rx_errors, stale=0, late=0, exec_us=2.5, travel=0.001))
+                             rx_errors=self.rx_errors, stale=0, late=0, exec_us=2.5, travel=0.001,
+                             rx_dropped=self.rx_dropped))
         self.tx_counter["CTRL_STATUS"] = (self.tx_counter["CTRL_STATUS"] + 1) % 256
         self.reported = (self.state, self.fault)
 

@@ -187,12 +187,13 @@ ctl.wait_for(state="CONTACT", timeout=3)
 
 
 def test_status_once_prints_json(fake, channel, capsys):
-    fake()
+    fake(rx_dropped=4321)
     assert cli.main(["status", "--interface", "virtual", "--can", channel, "--once"]) == 0
     snap = json.loads(capsys.readouterr().out)
     assert snap["status"]["state"] == "IDLE" and snap["status"]["fault"] == "NONE"
     assert set(snap["status"]) >= {"model", "contacts", "forces", "residual", "cycle", "rx_errors", "stale", "late",
-                                   "exec_us", "travel", "made", "age"}
+                                   "exec_us", "travel", "made", "age", "rx_dropped"}
+    assert snap["status"]["rx_dropped"] == 4321
     assert snap["model"]["setpoints"] == [5.0, 5.0, 5.0] and snap["channel"] == channel
 
 
@@ -204,13 +205,14 @@ def test_status_once_times_out(fake, channel, capsys):
 
 def test_status_render_lines(fake, ctl):
     from seamctl import status as statusmod
-    fake()
+    fake(rx_dropped=17)
     ctl.status(timeout=2)
     ctl.model_report(timeout=2)
     lines = statusmod.render(ctl, 100.0)
     text = "\n".join(lines)
     assert "state    IDLE" in text and "fault NONE" in text and "f1    0.00 N (set   5.00)" in text
     assert "sigma  90.00 deg" in text and "counters cycle" in text and "exec 2.5 us" in text
+    assert "rx_dropped 17" in text
 
 
 def test_status_live_redraws_in_place(fake, channel, capsys, monkeypatch):

@@ -130,6 +130,7 @@ class Status:
     late: int                       #: cycles that overran the budget
     exec_us: float                  #: execution time of the last cycle (us)
     travel: float                   #: approach travel (m)
+    rx_dropped: int                 #: frames the kernel dropped for the controller's socket (SO_RXQ_OVFL), saturating
     counter: int                    #: the frame's alive counter
     timestamp: float                #: bus timestamp (s since the epoch)
     received: float                 #: time.monotonic() when the frame was received
@@ -148,7 +149,7 @@ class Status:
         return (f"state {self.state}, fault {self.fault}, model {self.model}, contacts 0b{self.contacts:03b}, "
                 f"forces {self.forces[0]:.2f} {self.forces[1]:.2f} {self.forces[2]:.2f} N, "
                 f"residual {self.residual:.2f} N, cycle {self.cycle}, rx_errors {self.rx_errors}, "
-                f"stale {self.stale}, late {self.late} ({self.age():.2f} s ago)")
+                f"stale {self.stale}, late {self.late}, rx_dropped {self.rx_dropped} ({self.age():.2f} s ago)")
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready dict (``made`` and ``age`` added)."""
@@ -351,7 +352,7 @@ class Controller(can.Listener):
                 forces=(float(sig["f1"]), float(sig["f2"]), float(sig["f3"])), residual=float(sig["residual"]),
                 cycle=int(sig["cycle"]), rx_errors=int(sig["rx_errors"]), stale=int(sig["stale"]),
                 late=int(sig["late"]), exec_us=float(sig["exec_us"]), travel=float(sig["travel"]),
-                counter=int(sig["counter"]), timestamp=ts, received=recv)
+                rx_dropped=int(sig["rx_dropped"]), counter=int(sig["counter"]), timestamp=ts, received=recv)
             with self._cond:
                 self._status = st
                 self._seq += 1

@@ -41,7 +41,7 @@ __all__ = ["EXIT_OK", "EXIT_ENV", "EXIT_USAGE", "EXIT_FAILED", "EXIT_TIMEOUT", "
 EXIT_OK = 0             #: done
 EXIT_ENV = 1            #: the environment: the bus cannot be opened or failed, the DBC or the core library is missing
 EXIT_USAGE = 2          #: bad arguments or bad input (a file that cannot be read or parsed, an output that cannot be created)
-EXIT_FAILED = 3         #: the job ran and failed: a controller fault, a core failure status, bad frames with --strict
+EXIT_FAILED = 3         #: the job ran and failed: a controller fault, a core failure status, bad frames with --strict, frames lost with log --fail-on-loss
 EXIT_TIMEOUT = 4        #: a wait timed out, or the peer went silent
 EXIT_CHECK = 5          #: a check of a task failed
 EXIT_INTERRUPTED = 130  #: SIGINT or SIGTERM (128 + SIGINT)
@@ -52,7 +52,7 @@ EXIT_STATUS_TEXT = {
     EXIT_OK: "done",
     EXIT_ENV: "environment: the bus cannot be opened or failed, no DBC, no core library",
     EXIT_USAGE: "bad arguments or bad input (the message names the file, line or field)",
-    EXIT_FAILED: "the job ran and failed (controller fault, core failure status, --strict)",
+    EXIT_FAILED: "the job ran and failed (controller fault, core failure status, --strict, log --fail-on-loss)",
     EXIT_TIMEOUT: "a wait timed out or the controller went silent",
     EXIT_CHECK: "a task's check step failed",
     EXIT_INTERRUPTED: "interrupted (SIGINT, SIGTERM)",

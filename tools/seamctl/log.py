@@ -306,9 +306,8 @@ class _LossLine:
     """One line on `out` when the loss count has grown, at most every
     LOSS_REPORT_S (also with --quiet: a loss is never silent)."""
 
-    def __init__(self, out: IO[str] | None, target: str) -> None:
+    def __init__(self, out: IO[str] | None) -> None:
         self.out = out
-        self.target = target
         self.reported = 0
         self.next = 0.0
 
@@ -333,8 +332,9 @@ def record(bus: can.BusABC, path: str | Path, *, duration: float | None = None,
     frames were written, or `stop` is set (the CLI sets it from SIGINT,
     SIGTERM and SIGHUP; the frames still queued in the socket are written
     first). `status`: the live status stream (None: quiet). `receiver`: what
-    to receive from (default: :func:`kernel_receiver` on a SocketCAN bus,
-    else the bus itself). `losses`: where a growing loss count is reported
+    to receive from, an object with ``recv(timeout)``, ``dropped`` (int, or
+    None: not known) and ``refresh()`` (default: :func:`kernel_receiver` on a
+    SocketCAN bus, else the bus's own receive). `losses`: where a growing loss count is reported
     (default: `status`). A writer that fails stops the recording
     (``stopped_by`` "write error", the frame counted in ``write_dropped``).
     The writer is closed (BLF and ASC finalised) whatever ends the loop.
@@ -342,7 +342,7 @@ def record(bus: can.BusABC, path: str | Path, *, duration: float | None = None,
     writer = open_writer(path, channel)
     st = LogStats(started=time.monotonic())
     line = _StatusLine(status, db, str(path))
-    loss = _LossLine(losses if losses is not None else status, str(path))
+    loss = _LossLine(losses if losses is not None else status)
     stop = stop if stop is not None else threading.Event()
     end = st.started + duration if duration is not None else None
     rx = receiver if receiver is not None else (kernel_receiver(bus, channel) or _BusReceiver(bus))

@@ -65,19 +65,19 @@ def render(ctl: Any, rate: float, color: bool = False) -> list[str]:
     else:
         lines.append(f"travel   {st.travel * 1e3:.1f} mm   (no CTRL_MODEL yet)")
     rej = ", ".join(f"{k} {v}" for k, v in ctl.rx_rejected.items())
-    lines.append(f"counters cycle {st.cycle}  rx_errors {st.rx_errors}  stale {st.stale}  late {st.late}  "
-                 f"exec {st.exec_us:.1f} us" + (f"  (rejected here: {rej})" if rej else ""))
+    lines.append(f"counters cycle {st.cycle}  rx_errors {st.rx_errors}  rx_dropped {st.rx_dropped}  stale {st.stale}  "
+                 f"late {st.late}  exec {st.exec_us:.1f} us" + (f"  (rejected here: {rej})" if rej else ""))
     return lines
 
 
 DESCRIPTION = """\
 Show seamctl-controller live: state, active model, latched fault, contacts,
 forces against their set-points, seam geometry, basis rates, estimated
-normals, and the controller's counters (cycle, rx_errors, stale, late,
-execution time), from CTRL_STATUS and CTRL_MODEL (CRC and alive counter
+normals, and the controller's counters (cycle, rx_errors, rx_dropped: the
+frames the kernel dropped for its socket, stale, late, execution time), from CTRL_STATUS and CTRL_MODEL (CRC and alive counter
 checked). Redraws in place on a terminal; --once prints one JSON snapshot:
 {"channel", "status": {state, fault, model, contacts, forces, residual,
-cycle, rx_errors, stale, late, exec_us, travel, made, age, ...}, "model":
+cycle, rx_errors, rx_dropped, stale, late, exec_us, travel, made, age, ...}, "model":
 {sigma, d1, d2, rates, normals, setpoints, ...} or null, "frames_received",
 "rx_rejected"}."""
 
