@@ -22,7 +22,7 @@
 #include <stdio.h>
 #include "seamctl/port.h"
 
-/** The line buffer's size (bytes): ~40 lines of 64-byte frames. */
+/** The line buffer's size (bytes): about 100 lines of 64-byte frames. */
 #define SC_APP_LOG_BUF 16384u
 /** The longest line sc_app_log_format writes, with its newline. */
 #define SC_APP_LOG_LINE_MAX 192u

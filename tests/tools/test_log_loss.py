@@ -51,10 +51,17 @@ def test_stop_signal_leaves_complete_file(tmp_path, channel, monkeypatch, capsys
 
     monkeypatch.setattr(busmod, "open_bus", open_bus)
     escaped: list[int] = []  # the test's own handler: run_cli must replace it while it records
-    previous = signal.signal(signum, lambda s, _f: escaped.append(s))
+
+    def ours(s: int, _f: Any) -> None:
+        escaped.append(s)
+
+    previous = signal.signal(signum, ours)
 
     def sender() -> None:
         assert opened.wait(10)
+        end = time.monotonic() + 10  # run_cli installs its handlers just after opening the bus
+        while signal.getsignal(signum) is ours and time.monotonic() < end:
+            time.sleep(0.005)
         with can.Bus(interface="virtual", channel=channel, protocol=can.CanProtocol.CAN_FD) as tx:
             for i in range(N_FRAMES):
                 tx.send(_frame(i))
