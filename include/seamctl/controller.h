@@ -128,6 +128,21 @@
  *  remaining stage and the seal (docs/controller.md, "Report schedule"). The
  *  stop itself is on the change's step. */
 #define SC_CTRL_EVENT_REPORT_CYCLES SC_PROTO_CTRL_STATUS_STAGES
+/** Largest k of the reject window (reject_window_max): the window keeps the cycles of the last k rejects. */
+#define SC_CTRL_REJECT_WINDOW_MAX 32u
+
+/** Why a received frame of a consumed ID was rejected (CTRL_STATUS.reject_reason, ctrl_reject()). */
+typedef enum {
+    SC_CTRL_REJECT_NONE = 0,      /**< nothing rejected yet (or since CLEAR_DIAG) */
+    SC_CTRL_REJECT_LENGTH = 1,    /**< wrong length, or a classic frame where CAN FD is required */
+    SC_CTRL_REJECT_CRC = 2,       /**< E2E CRC mismatch */
+    SC_CTRL_REJECT_RANGE = 3,     /**< CRC valid, a signal out of its range (sensor streams) */
+    SC_CTRL_REJECT_COUNTER = 4,   /**< a repeated alive counter, or a skipped one of a sensor stream */
+    SC_CTRL_REJECT_MAC = 5,       /**< the authentication tag does not verify */
+    SC_CTRL_REJECT_FRESHNESS = 6, /**< the freshness value is stale or replayed */
+    SC_CTRL_REJECT_COUNT
+} sc_ctrl_reject_reason;
+
 /** Error-frame class bit of a bus-off (Linux CAN_ERR_BUSOFF), in sc_can_frame::id of an error frame. */
 #define SC_CTRL_CAN_ERR_BUSOFF 0x40u
 
@@ -203,10 +218,12 @@ typedef struct {
     sc_real tracking_error_max_radps;  /**< a joint velocity this far from the previous command ... [rad/s] */
     uint32_t tracking_cycles;          /**< ... for more cycles than this is a TRACKING fault (0: off) [cycles] */
     uint32_t stale_cycles;             /**< more cycles than this without a fresh JOINT_STATE / FT_SENSOR is a fault [cycles] */
-    uint32_t crc_errors_max;           /**< CRC (and bad-length) errors tolerated before the CRC fault [frames] */
-    uint32_t counter_errors_max;       /**< sensor-stream alive-counter errors tolerated before the COUNTER fault [frames] */
+    uint32_t reject_window_cycles;     /**< n of the reject window: rejected frames (length, CRC, range, counter, MAC, freshness) count for this many cycles ... [cycles] */
+    uint32_t reject_window_max;        /**< ... and k of them within the window latch the fault (CRC, or COUNTER when a counter error completes it) [frames] */
     int task_counter_strict;           /**< 1: a skipped TASK_* counter is a COUNTER fault too (otherwise it is only counted) */
     int lockstep;                      /**< 1: the F/T sample must carry the joint state's step number */
+    uint32_t task_timeout_ms;          /**< while APPROACH / CONTACT, no accepted TASK_* frame for this long is TASK_TIMEOUT; the motion is ramped to zero over its second half (0: off) [ms] */
+    int task_timeout_retract;          /**< 1: after the TASK_TIMEOUT stop, retract (then latch the fault) instead of holding */
     /* tare */
     uint32_t tare_cycles;              /**< samples averaged for the sensor bias at ARM [cycles] */
     sc_real tare_speed_max_radps;      /**< the arm counts as still below this joint speed [rad/s] */
@@ -252,9 +269,14 @@ typedef struct {
     sc_real travel_m;                    /**< approach travel (m) */
     sc_real sigma_rad, d1_m, d2_m;       /**< seam diagnostics (two/three-point) */
     uint32_t cycle;                      /**< steps since init */
-    uint32_t crc_errors;                 /**< CRC and bad-length frames of consumed IDs since init/RESET */
-    uint32_t counter_errors;             /**< alive-counter errors of consumed IDs since init/RESET */
+    uint32_t crc_errors;                 /**< CRC and bad-length frames of consumed IDs since init/CLEAR_DIAG (RESET keeps it) */
+    uint32_t counter_errors;             /**< alive-counter errors of consumed IDs since init/CLEAR_DIAG */
     uint32_t range_errors;               /**< CRC-valid frames with an out-of-range signal (ignored) */
+    uint32_t rejects;                    /**< rejected frames (every ::sc_ctrl_reject_reason) since init/CLEAR_DIAG */
+    uint32_t reject_id;                  /**< CAN ID of the last rejected frame (0: none) */
+    uint8_t reject_reason;               /**< ::sc_ctrl_reject_reason of the last rejected frame */
+    uint8_t reject_window;               /**< rejects within the last reject_window_cycles cycles */
+    uint8_t reset_refused;               /**< fault whose cause still held at the last refused RESET (0: the last RESET was not refused) */
     uint32_t stale_total;                /**< cycles with a missing or stale sensor frame */
     uint32_t late_total;                 /**< late cycles */
     uint32_t exec_ns;                    /**< last reported execution time (ns) */
@@ -346,8 +368,19 @@ typedef struct {
     unsigned rep_model_next;             /**< CTRL_MODEL pipeline: 0 empty, 1 snapshot and stage 0 due, k = 2..SC_PROTO_CTRL_MODEL_STAGES stage k - 1 due, then the seal */
     int rep_model_live;                  /**< the CTRL_MODEL frame is in the pipeline (0: failed stage, or none) */
     uint32_t cycle;                      /**< steps since init */
-    uint32_t crc_errors, counter_errors, range_errors; /**< error totals since init/RESET */
-    uint32_t stale_total, late_total;    /**< saturating totals */
+    uint32_t crc_errors, counter_errors, range_errors; /**< error totals since init/CLEAR_DIAG (RESET keeps them) */
+    uint32_t stale_total, late_total;    /**< saturating totals since init/CLEAR_DIAG */
+    uint32_t rejects;                    /**< rejected frames since init/CLEAR_DIAG, saturating */
+    uint32_t reject_id;                  /**< CAN ID of the last rejected frame */
+    uint8_t reject_reason;               /**< ::sc_ctrl_reject_reason of the last rejected frame */
+    uint8_t reset_refused;               /**< fault whose cause blocked the last RESET (0: none) */
+    uint32_t reject_cycle[SC_CTRL_REJECT_WINDOW_MAX]; /**< cycle (c->cycle) of the last rejects, a ring */
+    unsigned reject_head;                /**< next slot of reject_cycle */
+    unsigned reject_n;                   /**< valid entries of reject_cycle (<= reject_window_max) */
+    uint32_t causes;                     /**< bit f: the cause of fault f held at the last sensed step (ctrl_observe) */
+    uint32_t task_seen_cycle;            /**< cycle of the last accepted TASK_* frame (the task heartbeat) */
+    uint32_t task_timeout_cycles;        /**< params.task_timeout_ms in cycles, rounded up (0: off) */
+    int timeout_retract;                 /**< a TASK_TIMEOUT is retracting: RETRACTED latches the fault */
     uint32_t exec_ns;                    /**< last reported execution time */
     sc_ctrl_diag diag;                   /**< diagnostics of the last step */
 

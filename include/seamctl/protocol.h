@@ -85,7 +85,7 @@
 /** CTRL_STATUS: CTRL -> SCRIPT, state and heartbeat, 10 ms and on change. */
 #define SC_PROTO_CTRL_STATUS_ID 0x200u
 /** CTRL_STATUS payload length (bytes). */
-#define SC_PROTO_CTRL_STATUS_LEN 32u
+#define SC_PROTO_CTRL_STATUS_LEN 48u
 /** CTRL_MODEL: CTRL -> SCRIPT, contact-model diagnostics, 10 ms. */
 #define SC_PROTO_CTRL_MODEL_ID 0x210u
 /** CTRL_MODEL payload length (bytes). */
@@ -152,7 +152,8 @@ typedef enum {
     SC_CTRL_FAULT_ABORTED = 13,      /**< ABORT received */
     SC_CTRL_FAULT_TRACKING = 14,     /**< the arm does not follow the command */
     SC_CTRL_FAULT_SENSOR_FAULT = 15, /**< FT_SENSOR.sensor_status reports a fault */
-    SC_CTRL_FAULT_COMMAND = 16       /**< a TASK_CMD was invalid in the current state */
+    SC_CTRL_FAULT_COMMAND = 16,      /**< an accepted TASK_* frame was invalid (a field, or the command in the current state) */
+    SC_CTRL_FAULT_TASK_TIMEOUT = 17  /**< no TASK_* frame within task_timeout_ms while moving */
 } sc_ctrl_fault;
 
 /** TASK_CMD.command. */
@@ -163,7 +164,8 @@ typedef enum {
     SC_TASK_COMMAND_STOP = 3,    /**< controlled stop */
     SC_TASK_COMMAND_ABORT = 4,   /**< immediate stop, latches SC_CTRL_FAULT_ABORTED */
     SC_TASK_COMMAND_RESET = 5,   /**< FAULT -> IDLE */
-    SC_TASK_COMMAND_RETRACT = 6  /**< CONTACT -> RETRACT */
+    SC_TASK_COMMAND_RETRACT = 6, /**< CONTACT -> RETRACT */
+    SC_TASK_COMMAND_CLEAR_DIAG = 7 /**< clear the diagnostic counters (RESET keeps them) */
 } sc_task_command;
 
 /** TASK_CONFIG.motion_mode and TASK_MOTION.mode. */
@@ -220,7 +222,7 @@ typedef struct {
     uint8_t sensor_status;    /**< SC_SENSOR_* bits */
 } sc_proto_ft_sensor;
 
-/** CTRL_STATUS (0x200, 32 bytes, CTRL -> SCRIPT, every 10 ms and at once on a state or fault change). */
+/** CTRL_STATUS (0x200, 48 bytes, CTRL -> SCRIPT, every 10 ms and at once on a state or fault change). */
 typedef struct {
     uint8_t state;        /**< ::sc_ctrl_state, 0..5 */
     uint8_t model;        /**< active contact model: number of contacts, 0..3 */
@@ -234,6 +236,11 @@ typedef struct {
     uint16_t late;        /**< cycles whose computation overran the budget */
     sc_real exec_us;      /**< execution time of the last cycle (us), [0, 6553.5], resolution 0.1 */
     sc_real travel_m;     /**< distance travelled in the current approach (m), [0, 6.5535], resolution 1e-4 */
+    uint16_t rejects;     /**< frames rejected since start or CLEAR_DIAG (saturating is the sender's choice) */
+    uint16_t reject_id;   /**< CAN ID of the last rejected frame, 0..2047 */
+    uint8_t reject_reason; /**< why (the controller's sc_ctrl_reject_reason), 0..6 */
+    uint8_t reject_window; /**< rejected frames within the controller's reject window */
+    uint8_t reset_refused; /**< ::sc_ctrl_fault whose cause still held at the last refused RESET (0: none) */
 } sc_proto_ctrl_status;
 
 /** CTRL_MODEL (0x210, 48 bytes, CTRL -> SCRIPT, every 10 ms): diagnostics for logs and plots. */

@@ -88,6 +88,7 @@ typedef enum {
     CTRL_EV_TARED,       /**< the tare has averaged tare_cycles still samples */
     CTRL_EV_ALL_MADE,    /**< every expected contact is made */
     CTRL_EV_RETRACTED,   /**< the retract distance is covered, or there is nowhere to retract to */
+    CTRL_EV_TASK_TIMEOUT,/**< no accepted TASK_* frame for task_timeout_ms while moving (the ramp is done) */
     CTRL_EV_COUNT
 } ctrl_event;
 
@@ -98,6 +99,12 @@ typedef enum {
     CTRL_G_NOT_TARING, /**< no tare is running */
     CTRL_G_SLOTS,      /**< the armed task expects at least one contact */
     CTRL_G_NO_SLOTS,   /**< the armed task is free motion (model 0) */
+    CTRL_G_CAUSE_GONE, /**< the latched fault's cause is gone (ctrl_fault_cause_held() is 0) */
+    CTRL_G_CAUSE_HELD, /**< the latched fault's cause still holds */
+    CTRL_G_HOLD,       /**< task_timeout_retract is off: a timed-out task holds */
+    CTRL_G_RETRACT,    /**< task_timeout_retract is on: a timed-out task retracts */
+    CTRL_G_TIMED_OUT,  /**< this RETRACT follows a TASK_TIMEOUT */
+    CTRL_G_NOT_TIMED_OUT, /**< this RETRACT was commanded */
     CTRL_G_COUNT
 } ctrl_guard;
 
@@ -107,11 +114,13 @@ typedef enum {
     CTRL_A_LATCH,        /**< latch the fault: stop, clear the tare and pending starts, zero the held command */
     CTRL_A_GO_IDLE,      /**< stop: clear the tare, pending starts and entries, zero the held command */
     CTRL_A_DISARM,       /**< GO_IDLE and forget the tare result */
-    CTRL_A_RESET_FAULT,  /**< GO_IDLE, clear the fault and the error history (counters, E2E state) */
+    CTRL_A_RESET_FAULT,  /**< GO_IDLE, clear the fault and the receive state (E2E, freshness); the diagnostic counters stay */
     CTRL_A_TARE_START,   /**< start the tare: zero its sum and count */
     CTRL_A_START_PENDING,/**< remember the START until the tare is done */
     CTRL_A_ENTER,        /**< the state's entry action is due: it needs the sensed pose (ctrl_state_enter) */
     CTRL_A_ARMED,        /**< the tare is done; a pending START fires now */
+    CTRL_A_REFUSE_RESET, /**< RESET refused: the fault stays, reset_refused names it */
+    CTRL_A_TIMEOUT_RETRACT, /**< ENTER the retract of a timed-out task (its RETRACTED latches TASK_TIMEOUT) */
     CTRL_A_COUNT
 } ctrl_action;
 
@@ -145,6 +154,32 @@ CTRL_STAGE void ctrl_fire(sc_ctrl *c, ctrl_event ev, uint8_t fault, sc_status st
 
 /** Raise a fault: ctrl_fire(c, CTRL_EV_FAULT, fault, st). The first fault wins (latched). */
 CTRL_STAGE CTRL_COLD void ctrl_fault(sc_ctrl *c, uint8_t fault, sc_status st);
+
+/**
+ * 1 while the cause of the latched fault still holds (docs/controller.md,
+ * "Faults": one table, src/ctrl/state.c, says per fault what "gone" means:
+ * fresh sensor frames again, the reject window below reject_window_max, the
+ * limit no longer exceeded at the last sensed step, ...). 0 without a fault.
+ * Cost: O(SC_CTRL_REJECT_WINDOW_MAX).
+ */
+CTRL_STAGE int ctrl_fault_cause_held(const sc_ctrl *c);
+
+/** Rejects within the last reject_window_cycles cycles. O(SC_CTRL_REJECT_WINDOW_MAX). */
+CTRL_STAGE unsigned ctrl_reject_window(const sc_ctrl *c);
+
+/**
+ * A received frame of a consumed ID (`can_id`) was rejected for `reason`
+ * (::sc_ctrl_reject_reason): count it (totals, last ID and reason, the
+ * reject window) and latch CRC (COUNTER when the reason is COUNTER) once
+ * reject_window_max rejects fall within reject_window_cycles cycles. The
+ * frame itself must be dropped by the caller. The authentication layer
+ * calls it with SC_CTRL_REJECT_MAC / _FRESHNESS. An unknown reason counts
+ * as CRC. Cost: O(1).
+ */
+CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason);
+
+/** Clear the diagnostic counters (TASK_CMD CLEAR_DIAG): totals, last reject; not the reject window. O(1). */
+CTRL_STAGE void ctrl_clear_diag(sc_ctrl *c);
 
 /** Set the initial state (IDLE, no fault) in a zeroed ctrl (sc_ctrl_init). */
 CTRL_STAGE void ctrl_state_init(sc_ctrl *c);
@@ -213,8 +248,23 @@ CTRL_STAGE void ctrl_build_contacts(const sc_ctrl *c, const ctrl_sense *s, sc_co
 
 /* ---- supervise.c ----------------------------------------------------------- */
 
-/** Joint limits, drive/sensor status, joint and tool speeds, tracking (active states). Returns 0 on a fault. */
+/**
+ * The supervised conditions of the measured state, without raising
+ * anything: bit f (1 << ::sc_ctrl_fault) set when the cause of fault f
+ * holds: JOINT_LIMIT (a joint within joint_margin_rad of its limit, or the
+ * drive's limit flag), SENSOR_FAULT, SPEED_LIMIT (a joint or the tool
+ * beyond speed_fault_factor x its cap), TRACKING (the drive watchdog; a
+ * joint more than tracking_error_max_radps from the last command, moving or
+ * not, for more than tracking_cycles: unexpected motion when the command is
+ * zero). Updates the tracking count. O(6).
+ */
+CTRL_STAGE uint32_t ctrl_limit_causes(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps);
+
+/** ctrl_limit_causes() and the fault of the first cause (every state but FAULT). Returns 0 on a fault. */
 CTRL_STAGE int ctrl_supervise(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps);
+
+/** 1 when the contact force exceeds its cap (total, or a slot's lambda_n). O(slots). */
+CTRL_STAGE int ctrl_force_over(const sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS]);
 
 /** The contact-force cap (after the tare): total and per slot. Returns 0 on a fault. */
 CTRL_STAGE int ctrl_force_limit(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS]);

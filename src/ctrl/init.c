@@ -14,7 +14,7 @@ static const char *const state_names[] = {"IDLE", "ARMED", "APPROACH", "CONTACT"
 static const char *const fault_names[] = {"NONE",         "STATE_STALE", "FT_STALE",    "COUNTER",     "CRC",
                                           "FORCE_LIMIT",  "SPEED_LIMIT", "JOINT_LIMIT", "GEOMETRY",    "BUS_OFF",
                                           "TRAVEL_LIMIT", "CONTACT_LOST", "CONFIG",     "ABORTED",     "TRACKING",
-                                          "SENSOR_FAULT", "COMMAND"};
+                                          "SENSOR_FAULT", "COMMAND",     "TASK_TIMEOUT"};
 
 const char *sc_ctrl_state_name(unsigned state)
 {
@@ -146,6 +146,8 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     }
     sc_v3_copy(params->tool_point_override ? params->tool_point_flange : tool->tcp_flange.origin, c->tool_point_flange);
     ctrl_state_init(c);
+    c->task_timeout_cycles =
+        (uint32_t)(((uint64_t)params->task_timeout_ms * 1000u + params->period_us - 1u) / params->period_us);
     for (i = 0; i < SC_CTRL_SLOTS; ++i) {
         c->force_sp_n[i] = params->force_setpoint_n;
     }

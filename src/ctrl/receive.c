@@ -6,6 +6,81 @@
 #include <string.h>
 #include "ctrl_internal.h"
 
+static uint32_t inc_sat(uint32_t x)
+{
+    return (x < UINT32_MAX) ? x + 1u : x;
+}
+
+CTRL_STAGE unsigned ctrl_reject_window(const sc_ctrl *c)
+{
+    unsigned i, n = 0;
+    for (i = 0; i < c->reject_n && i < SC_CTRL_REJECT_WINDOW_MAX; ++i) {
+        if (c->cycle - c->reject_cycle[i] < c->params.reject_window_cycles) {
+            ++n;
+        }
+    }
+    return n;
+}
+
+CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
+{
+    const unsigned k = c->params.reject_window_max;
+    sc_status st = SC_ERR_CRC;
+    uint8_t fault = SC_CTRL_FAULT_CRC;
+    if (reason == SC_CTRL_REJECT_NONE || reason >= SC_CTRL_REJECT_COUNT) {
+        reason = SC_CTRL_REJECT_CRC;
+    }
+    switch (reason) {
+    case SC_CTRL_REJECT_LENGTH:
+        c->crc_errors = inc_sat(c->crc_errors);
+        st = SC_ERR_BAD_FRAME;
+        break;
+    case SC_CTRL_REJECT_RANGE:
+        c->range_errors = inc_sat(c->range_errors);
+        st = SC_ERR_RANGE;
+        break;
+    case SC_CTRL_REJECT_COUNTER:
+        c->counter_errors = inc_sat(c->counter_errors);
+        st = SC_ERR_COUNTER;
+        fault = SC_CTRL_FAULT_COUNTER;
+        break;
+    case SC_CTRL_REJECT_FRESHNESS:
+        st = SC_ERR_COUNTER; /* the authentication layer's (a replayed or stale freshness value) */
+        break;
+    case SC_CTRL_REJECT_MAC:
+        st = SC_ERR_BAD_FRAME;
+        break;
+    default:
+        c->crc_errors = inc_sat(c->crc_errors);
+        break;
+    }
+    c->rejects = inc_sat(c->rejects);
+    c->reject_id = can_id;
+    c->reject_reason = reason;
+    /* the ring keeps the cycles of the last k rejects: the k-th within the window latches */
+    c->reject_cycle[c->reject_head] = c->cycle;
+    c->reject_head = (c->reject_head + 1u < k && c->reject_head + 1u < SC_CTRL_REJECT_WINDOW_MAX) ? c->reject_head + 1u : 0u;
+    if (c->reject_n < k) {
+        ++c->reject_n;
+    }
+    if (ctrl_reject_window(c) >= k) {
+        ctrl_fault(c, fault, st);
+    }
+}
+
+CTRL_STAGE void ctrl_clear_diag(sc_ctrl *c)
+{
+    c->crc_errors = 0;
+    c->counter_errors = 0;
+    c->range_errors = 0;
+    c->stale_total = 0;
+    c->late_total = 0;
+    c->rejects = 0;
+    c->reject_id = 0;
+    c->reject_reason = SC_CTRL_REJECT_NONE;
+    c->reset_refused = SC_CTRL_FAULT_NONE;
+}
+
 static void handle_command(sc_ctrl *c, uint8_t cmd)
 {
     const uint8_t s = c->state;
@@ -45,6 +120,9 @@ static void handle_command(sc_ctrl *c, uint8_t cmd)
         break;
     case SC_TASK_COMMAND_RESET:
         ctrl_fire(c, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
+        break;
+    case SC_TASK_COMMAND_CLEAR_DIAG:
+        ctrl_clear_diag(c); /* no state change: the counters only */
         break;
     default:
         ctrl_fire(c, CTRL_EV_BAD_COMMAND, SC_CTRL_FAULT_NONE, SC_OK);
@@ -116,6 +194,7 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         const unsigned mode = t->mode;
         const unsigned slot = (mode == SC_MOTION_MODE_LOCAL) ? t->slot : 0u;
         if (mode > 2u || slot >= SC_CTRL_SLOTS) {
+            ctrl_fault(c, SC_CTRL_FAULT_COMMAND, SC_ERR_RANGE); /* an authentic but invalid task frame */
             return SC_ERR_RANGE;
         }
         c->motion_mode = (uint8_t)mode;
@@ -175,21 +254,19 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     default:
         return SC_OK; /* not ours (our own frames, other nodes) */
     }
+    stream = (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_FT_SENSOR);
     st = sc_proto_decode(f, &msg);
     if (st == SC_ERR_CRC || st == SC_ERR_BAD_FRAME) {
-        if (c->crc_errors < UINT32_MAX) {
-            ++c->crc_errors;
-        }
-        if (c->crc_errors > c->params.crc_errors_max) {
-            ctrl_fault(c, SC_CTRL_FAULT_CRC, st);
-        }
+        ctrl_reject(c, f->id, (st == SC_ERR_CRC) ? (uint8_t)SC_CTRL_REJECT_CRC : (uint8_t)SC_CTRL_REJECT_LENGTH);
         return st;
     }
     if (st == SC_ERR_RANGE) {
-        if (c->range_errors < UINT32_MAX) {
-            ++c->range_errors;
-        }
-        if (kind == SC_PROTO_TASK_CMD) {
+        if (stream) {
+            ctrl_reject(c, f->id, SC_CTRL_REJECT_RANGE);
+        } else {
+            /* a task frame with a valid CRC (to be: authenticated) and a field
+             * out of range is an invalid command: latch at once */
+            c->range_errors = inc_sat(c->range_errors);
             ctrl_fault(c, SC_CTRL_FAULT_COMMAND, st);
         }
         return st;
@@ -197,19 +274,22 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     if (st != SC_OK) {
         return st;
     }
-    stream = (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_FT_SENSOR);
     verdict = sc_e2e_check(&c->e2e[kind], msg.counter);
-    if (verdict == SC_E2E_REPEATED || verdict == SC_E2E_SKIPPED) {
-        if (c->counter_errors < UINT32_MAX) {
-            ++c->counter_errors;
+    if (verdict == SC_E2E_REPEATED) {
+        ctrl_reject(c, f->id, SC_CTRL_REJECT_COUNTER);
+        return SC_ERR_COUNTER; /* the same data again: discard */
+    }
+    if (verdict == SC_E2E_SKIPPED) {
+        if (stream || c->params.task_counter_strict) {
+            ctrl_reject(c, f->id, SC_CTRL_REJECT_COUNTER); /* frames were lost; this one is fresh and kept */
+        } else {
+            c->counter_errors = inc_sat(c->counter_errors); /* a restarted script: counted only */
         }
-        if ((stream || (verdict == SC_E2E_SKIPPED && c->params.task_counter_strict)) &&
-            c->counter_errors > c->params.counter_errors_max) {
-            ctrl_fault(c, SC_CTRL_FAULT_COUNTER, SC_ERR_COUNTER);
-        }
-        if (verdict == SC_E2E_REPEATED) {
-            return SC_ERR_COUNTER; /* the same data again: discard */
-        }
+    }
+    if (!stream) {
+        c->task_seen_cycle = c->cycle; /* the task heartbeat: any accepted TASK_* frame */
+    } else if (kind == SC_PROTO_JOINT_STATE) {
+        c->bus_off = 0; /* the bus carries valid frames again (BUS_OFF's cause) */
     }
     st = dispatch(c, &msg);
     if (st == SC_OK && verdict == SC_E2E_SKIPPED) {

@@ -38,22 +38,67 @@ static const ctrl_transition table[] = {
     ROW(S(APPROACH), ALL_MADE, NONE, CONTACT, NONE),
     ROW(S(APPROACH) | S(CONTACT), STOP, NONE, RETRACT, ENTER),
     ROW(S(APPROACH) | S(CONTACT), RETRACT, NONE, RETRACT, ENTER),
-    ROW(S(RETRACT), RETRACTED, NONE, IDLE, GO_IDLE),
-    /* back to IDLE */
+    ROW(S(RETRACT), RETRACTED, NOT_TIMED_OUT, IDLE, GO_IDLE),
+    /* the task stream went silent: the motion was ramped to zero, then hold or retract */
+    FAULT_ROW(S(APPROACH) | S(CONTACT), TASK_TIMEOUT, HOLD, TASK_TIMEOUT, SC_ERR_TIMEOUT),
+    ROW(S(APPROACH) | S(CONTACT), TASK_TIMEOUT, RETRACT, RETRACT, TIMEOUT_RETRACT),
+    FAULT_ROW(S(RETRACT), RETRACTED, TIMED_OUT, TASK_TIMEOUT, SC_ERR_TIMEOUT),
+    /* back to IDLE: a fault only once its cause is gone */
     ROW(S(IDLE) | S(ARMED), STOP, NONE, IDLE, GO_IDLE),
-    ROW(S(FAULT), RESET, NONE, IDLE, RESET_FAULT),
+    ROW(S(FAULT), RESET, CAUSE_GONE, IDLE, RESET_FAULT),
+    ROW(S(FAULT), RESET, CAUSE_HELD, FAULT, REFUSE_RESET),
     ROW(S(IDLE) | S(ARMED), RESET, NONE, IDLE, GO_IDLE),
     FAULT_ROW(S_MOVING, RESET, NONE, COMMAND, SC_ERR_BAD_PARAM),
 };
 
 static const char *const event_names[CTRL_EV_COUNT] = {"FAULT", "ARM", "START", "STOP", "RETRACT", "ABORT", "RESET",
                                                        "BAD_COMMAND", "TASK_EDIT", "TARED", "ALL_MADE",
-                                                       "RETRACTED"};
-static const char *const guard_names[CTRL_G_COUNT] = {"", "taring", "not taring", "contacts expected",
-                                                      "free motion"};
-static const char *const action_names[CTRL_A_COUNT] = {"",           "LATCH", "GO_IDLE",       "DISARM",
-                                                       "RESET_FAULT", "TARE_START", "START_PENDING", "ENTER",
-                                                       "ARMED"};
+                                                       "RETRACTED", "TASK_TIMEOUT"};
+static const char *const guard_names[CTRL_G_COUNT] = {"",
+                                                      "taring",
+                                                      "not taring",
+                                                      "contacts expected",
+                                                      "free motion",
+                                                      "cause gone",
+                                                      "cause holds",
+                                                      "task_timeout_retract off",
+                                                      "task_timeout_retract on",
+                                                      "after TASK_TIMEOUT",
+                                                      "not after TASK_TIMEOUT"};
+static const char *const action_names[CTRL_A_COUNT] = {"",           "LATCH",         "GO_IDLE",      "DISARM",
+                                                       "RESET_FAULT", "TARE_START",    "START_PENDING", "ENTER",
+                                                       "ARMED",       "REFUSE_RESET", "TIMEOUT_RETRACT"};
+
+/* When the cause of a latched fault is gone, per fault (docs/controller.md,
+ * "Faults", the column "RESET once"). */
+enum {
+    CAUSE_EVENT = 0, /* a one-off event (a command, the task's own limit): gone at once */
+    CAUSE_JS,        /* JOINT_STATE frames are fresh again */
+    CAUSE_FT,        /* FT_SENSOR frames are fresh again */
+    CAUSE_WINDOW,    /* the reject window holds fewer than reject_window_max */
+    CAUSE_SENSED,    /* fresh sensors, and the last sensed step found the condition gone (sc_ctrl::causes) */
+    CAUSE_BUS        /* a valid frame arrived since the bus-off */
+};
+static const uint8_t fault_cause[] = {
+    CAUSE_EVENT,  /* NONE */
+    CAUSE_JS,     /* STATE_STALE */
+    CAUSE_FT,     /* FT_STALE */
+    CAUSE_WINDOW, /* COUNTER */
+    CAUSE_WINDOW, /* CRC */
+    CAUSE_SENSED, /* FORCE_LIMIT: the compensated force back below force_max */
+    CAUSE_SENSED, /* SPEED_LIMIT: joint and tool speeds below their fault limits */
+    CAUSE_SENSED, /* JOINT_LIMIT: every joint within its limits minus joint_margin_rad */
+    CAUSE_SENSED, /* GEOMETRY: the sensed state is finite again */
+    CAUSE_BUS,    /* BUS_OFF */
+    CAUSE_EVENT,  /* TRAVEL_LIMIT */
+    CAUSE_EVENT,  /* CONTACT_LOST */
+    CAUSE_EVENT,  /* CONFIG */
+    CAUSE_EVENT,  /* ABORTED */
+    CAUSE_SENSED, /* TRACKING: the arm still (every joint below tracking_error_max_radps) */
+    CAUSE_SENSED, /* SENSOR_FAULT: the sensor's status without fault and saturation */
+    CAUSE_EVENT,  /* COMMAND */
+    CAUSE_EVENT,  /* TASK_TIMEOUT: the RESET is the task's sign of life */
+};
 
 const ctrl_transition *ctrl_transitions(unsigned *n_rows)
 {
@@ -94,6 +139,18 @@ static int guard_holds(const sc_ctrl *c, uint8_t g)
         return c->n_slots > 0u;
     case CTRL_G_NO_SLOTS:
         return c->n_slots == 0u;
+    case CTRL_G_CAUSE_GONE:
+        return !ctrl_fault_cause_held(c);
+    case CTRL_G_CAUSE_HELD:
+        return ctrl_fault_cause_held(c);
+    case CTRL_G_HOLD:
+        return !c->params.task_timeout_retract;
+    case CTRL_G_RETRACT:
+        return c->params.task_timeout_retract;
+    case CTRL_G_TIMED_OUT:
+        return c->timeout_retract;
+    case CTRL_G_NOT_TIMED_OUT:
+        return !c->timeout_retract;
     default:
         return 1;
     }
@@ -105,10 +162,33 @@ static void stop_all(sc_ctrl *c)
     c->taring = 0;
     c->start_pending = 0;
     c->enter_pending = 0;
+    c->timeout_retract = 0;
     cm_zero(c->qd_hold_radps, 6u);
 }
 
-/* RESET from FAULT: clear the latched fault and the error history. */
+CTRL_STAGE int ctrl_fault_cause_held(const sc_ctrl *c)
+{
+    const uint32_t lim = c->params.stale_cycles;
+    const int js_fresh = c->js_seen && c->js_stale <= lim;
+    const int ft_fresh = c->ft_seen && c->ft_stale <= lim;
+    switch ((c->fault < sizeof fault_cause) ? fault_cause[c->fault] : CAUSE_EVENT) {
+    case CAUSE_JS:
+        return !js_fresh;
+    case CAUSE_FT:
+        return !ft_fresh;
+    case CAUSE_WINDOW:
+        return ctrl_reject_window(c) >= c->params.reject_window_max;
+    case CAUSE_SENSED:
+        return !js_fresh || !ft_fresh || ((c->causes >> c->fault) & 1u) != 0u;
+    case CAUSE_BUS:
+        return c->bus_off;
+    default:
+        return 0;
+    }
+}
+
+/* RESET from FAULT: clear the latched fault and the receive state; the
+ * diagnostic counters stay (TASK_CMD CLEAR_DIAG clears them). */
 static void reset_fault(sc_ctrl *c)
 {
     unsigned i;
@@ -118,10 +198,8 @@ static void reset_fault(sc_ctrl *c)
     for (i = 0; i < (unsigned)SC_PROTO_MSG_COUNT; ++i) {
         sc_e2e_rx_init(&c->e2e[i]);
     }
-    c->crc_errors = 0;
-    c->counter_errors = 0;
-    c->range_errors = 0;
     c->bus_off = 0;
+    c->reset_refused = SC_CTRL_FAULT_NONE;
     c->js_seen = 0;
     c->ft_seen = 0;
     c->js_new = 0;
@@ -167,6 +245,13 @@ static ctrl_event apply(sc_ctrl *c, const ctrl_transition *r, uint8_t fault, sc_
         break;
     case CTRL_A_RESET_FAULT:
         reset_fault(c);
+        break;
+    case CTRL_A_REFUSE_RESET:
+        c->reset_refused = c->fault;
+        break;
+    case CTRL_A_TIMEOUT_RETRACT:
+        c->enter_pending = 1;
+        c->timeout_retract = 1;
         break;
     case CTRL_A_TARE_START:
         c->taring = 1;
@@ -260,3 +345,6 @@ CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
     }
     c->enter_pending = 0;
 }
+
+/* one cause per fault code, NONE .. TASK_TIMEOUT */
+typedef char ctrl_fault_cause_per_fault[(sizeof fault_cause == SC_CTRL_FAULT_TASK_TIMEOUT + 1u) ? 1 : -1];

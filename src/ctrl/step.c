@@ -37,6 +37,48 @@ static void retract_twist(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps
     }
 }
 
+/* The task heartbeat while APPROACH / CONTACT (task_timeout_ms): the factor
+ * of the motion, 1 while the stream is alive, falling linearly to 0 over
+ * the second half of the timeout; at the timeout TASK_TIMEOUT fires (hold:
+ * the fault; retract: RETRACT, then the fault). */
+static sc_real task_watch(sc_ctrl *c)
+{
+    const uint32_t n = c->task_timeout_cycles;
+    uint32_t silent, half;
+    if (n == 0u || (c->state != SC_CTRL_STATE_APPROACH && c->state != SC_CTRL_STATE_CONTACT)) {
+        return CM_ONE;
+    }
+    silent = c->cycle - c->task_seen_cycle;
+    if (silent >= n) {
+        ctrl_fire(c, CTRL_EV_TASK_TIMEOUT, SC_CTRL_FAULT_NONE, SC_OK);
+        return CM_ZERO;
+    }
+    half = n / 2u;
+    if (silent <= half) {
+        return CM_ONE;
+    }
+    return (sc_real)(n - silent) / (sc_real)(n - half);
+}
+
+/* FAULT: sense and record which supervised conditions hold (the causes a
+ * RESET waits for); nothing is raised and nothing moves. */
+static void observe(sc_ctrl *c)
+{
+    ctrl_sense s;
+    sc_real lambda[SC_CTRL_SLOTS] = {CM_ZERO, CM_ZERO, CM_ZERO};
+    sc_real residual = CM_ZERO;
+    uint32_t m;
+    if (ctrl_sense_read(c, &s) != SC_OK) {
+        c->causes = 1u << SC_CTRL_FAULT_GEOMETRY;
+        return;
+    }
+    m = ctrl_limit_causes(c, &s, c->params.speed_max_mps);
+    if (ctrl_identify(c, &s, lambda, &residual) && ctrl_force_over(c, &s, lambda)) {
+        m |= 1u << SC_CTRL_FAULT_FORCE_LIMIT;
+    }
+    c->causes = m;
+}
+
 /* Stages 2..7 on a fresh joint state: sense, tare, supervise, contacts,
  * twist, command. A stage that raises a fault ends the cycle. */
 static void run_cycle(sc_ctrl *c)
@@ -44,7 +86,7 @@ static void run_cycle(sc_ctrl *c)
     ctrl_sense s;
     sc_real lambda[SC_CTRL_SLOTS] = {CM_ZERO, CM_ZERO, CM_ZERO};
     sc_real twist[6] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO};
-    sc_real residual = CM_ZERO, speed_lim;
+    sc_real residual = CM_ZERO, speed_lim, scale;
     sc_status st;
     const int armed_task = (c->state != SC_CTRL_STATE_IDLE || c->taring) && c->state != SC_CTRL_STATE_FAULT;
 
@@ -66,7 +108,7 @@ static void run_cycle(sc_ctrl *c)
     cm_copy6(s.twist_meas, c->diag.twist_meas_base);
     cm_copy6(s.wrench_env, c->diag.wrench_env_base);
 
-    if (c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT && !ctrl_supervise(c, &s, speed_lim)) {
+    if (!ctrl_supervise(c, &s, speed_lim)) {
         return;
     }
     if (c->enter_pending) {
@@ -91,6 +133,13 @@ static void run_cycle(sc_ctrl *c)
     default:
         break;
     }
+    scale = task_watch(c);
+    if (scale < CM_ONE) {
+        unsigned i;
+        for (i = 0; i < 6u; ++i) {
+            twist[i] *= scale;
+        }
+    }
     if (ctrl_moving(c->state)) {
         (void)ctrl_command(c, &s, twist, speed_lim);
     } else {
@@ -114,8 +163,12 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
     /* 1. freshness */
     js_fresh = ctrl_take_fresh(c);
     /* 2..7. the control law, on a fresh joint state (else the last command is held) */
-    if (c->state != SC_CTRL_STATE_FAULT && c->js_seen && c->ft_seen && js_fresh) {
-        run_cycle(c);
+    if (c->js_seen && c->ft_seen && js_fresh) {
+        if (c->state != SC_CTRL_STATE_FAULT) {
+            run_cycle(c);
+        } else {
+            observe(c);
+        }
     }
     ctrl_fill_diag(c);
     /* 8. the command: checked, limited, finite */

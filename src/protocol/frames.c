@@ -67,6 +67,7 @@ CHECK_CHOICE(SC_CTRL_FAULT_ABORTED, SEAMCTL_DBC_CTRL_STATUS_FAULT_ABORTED_CHOICE
 CHECK_CHOICE(SC_CTRL_FAULT_TRACKING, SEAMCTL_DBC_CTRL_STATUS_FAULT_TRACKING_CHOICE, f_tracking);
 CHECK_CHOICE(SC_CTRL_FAULT_SENSOR_FAULT, SEAMCTL_DBC_CTRL_STATUS_FAULT_SENSOR_FAULT_CHOICE, f_sensor);
 CHECK_CHOICE(SC_CTRL_FAULT_COMMAND, SEAMCTL_DBC_CTRL_STATUS_FAULT_COMMAND_CHOICE, f_command);
+CHECK_CHOICE(SC_CTRL_FAULT_TASK_TIMEOUT, SEAMCTL_DBC_CTRL_STATUS_FAULT_TASK_TIMEOUT_CHOICE, f_task_timeout);
 CHECK_CHOICE(SC_TASK_COMMAND_NONE, SEAMCTL_DBC_TASK_CMD_COMMAND_NONE_CHOICE, t_none);
 CHECK_CHOICE(SC_TASK_COMMAND_ARM, SEAMCTL_DBC_TASK_CMD_COMMAND_ARM_CHOICE, t_arm);
 CHECK_CHOICE(SC_TASK_COMMAND_START, SEAMCTL_DBC_TASK_CMD_COMMAND_START_CHOICE, t_start);
@@ -74,6 +75,7 @@ CHECK_CHOICE(SC_TASK_COMMAND_STOP, SEAMCTL_DBC_TASK_CMD_COMMAND_STOP_CHOICE, t_s
 CHECK_CHOICE(SC_TASK_COMMAND_ABORT, SEAMCTL_DBC_TASK_CMD_COMMAND_ABORT_CHOICE, t_abort);
 CHECK_CHOICE(SC_TASK_COMMAND_RESET, SEAMCTL_DBC_TASK_CMD_COMMAND_RESET_CHOICE, t_reset);
 CHECK_CHOICE(SC_TASK_COMMAND_RETRACT, SEAMCTL_DBC_TASK_CMD_COMMAND_RETRACT_CHOICE, t_retract);
+CHECK_CHOICE(SC_TASK_COMMAND_CLEAR_DIAG, SEAMCTL_DBC_TASK_CMD_COMMAND_CLEAR_DIAG_CHOICE, t_clear_diag);
 CHECK_CHOICE(SC_MOTION_MODE_BASIS_RATES, SEAMCTL_DBC_TASK_CONFIG_MOTION_MODE_BASIS_RATES_CHOICE, cm_basis);
 CHECK_CHOICE(SC_MOTION_MODE_LOCAL, SEAMCTL_DBC_TASK_CONFIG_MOTION_MODE_LOCAL_CHOICE, cm_local);
 CHECK_CHOICE(SC_MOTION_MODE_DISTANCES, SEAMCTL_DBC_TASK_CONFIG_MOTION_MODE_DISTANCES_CHOICE, cm_dist);
@@ -306,7 +308,11 @@ sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_s
          DEC_SCALED(ctrl_status, f3, msg->force_n[2]) && DEC_SCALED(ctrl_status, residual, msg->residual_n) &&
          DEC_INT(ctrl_status, cycle, msg->cycle) && DEC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
          DEC_INT(ctrl_status, stale, msg->stale) && DEC_INT(ctrl_status, late, msg->late) &&
-         DEC_SCALED(ctrl_status, exec_us, msg->exec_us) && DEC_SCALED(ctrl_status, travel, msg->travel_m);
+         DEC_SCALED(ctrl_status, exec_us, msg->exec_us) && DEC_SCALED(ctrl_status, travel, msg->travel_m) &&
+         DEC_INT(ctrl_status, rejects, msg->rejects) && DEC_INT(ctrl_status, reject_id, msg->reject_id) &&
+         DEC_INT(ctrl_status, reject_reason, msg->reject_reason) &&
+         DEC_INT(ctrl_status, reject_window, msg->reject_window) &&
+         DEC_INT(ctrl_status, reset_refused, msg->reset_refused);
     DECODE_END();
 }
 
@@ -387,7 +393,11 @@ sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uin
     } else {
         ok = ENC_U16(ctrl_status, residual, msg->residual_n) && ENC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
              ENC_INT(ctrl_status, stale, msg->stale) && ENC_INT(ctrl_status, late, msg->late) &&
-             ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m);
+             ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m) &&
+             ENC_INT(ctrl_status, rejects, msg->rejects) && ENC_INT(ctrl_status, reject_id, msg->reject_id) &&
+             ENC_INT(ctrl_status, reject_reason, msg->reject_reason) &&
+             ENC_INT(ctrl_status, reject_window, msg->reject_window) &&
+             ENC_INT(ctrl_status, reset_refused, msg->reset_refused);
     }
     STAGE_END(ctrl_status, CTRL_STATUS, SC_PROTO_CTRL_STATUS_STAGES);
 }

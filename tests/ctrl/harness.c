@@ -51,6 +51,7 @@ void h_init(harness *h, const sc_ctrl_tool *tool, const sc_ctrl_params *params)
     h->params = *params;
     h_q0(h->q);
     h->gravity = 9.81;
+    h->heartbeat_cycles = 200u; /* a live script: well inside task_timeout_ms */
     h->bias[0] = 1.5;
     h->bias[1] = -0.7;
     h->bias[2] = 2.0;
@@ -319,6 +320,9 @@ void h_cycle(harness *h)
     sc_status st;
     unsigned i, got_cmd = 0;
     h->js_lost = h->bus_off;
+    if (h->heartbeat_cycles > 0u && h->cycles % h->heartbeat_cycles == 0u) {
+        h_send_cmd(h, SC_TASK_COMMAND_NONE);
+    }
     publish(h);
     /* controller: receive everything, step (ready or "timeout"), send */
     if (h->bus_off) {
@@ -339,6 +343,7 @@ void h_cycle(harness *h)
     sc_loopback_set_bus_off(&h->lb, 0);
     assert_int_equal(sc_ctrl_step(&h->ctrl, &out), SC_OK);
     sc_ctrl_report_exec(&h->ctrl, 20000u);
+
     assert_true(out.n_frames >= 1u && out.n_frames <= SC_CTRL_MAX_TX);
     for (i = 0; i < out.n_frames; ++i) {
         assert_int_equal(h->pc.send(&h->pc, &out.frame[i]), SC_OK);

@@ -52,6 +52,7 @@ typedef struct {
     uint8_t ft_status;         /* FT_SENSOR.sensor_status to publish */
     uint8_t drive_extra;       /* bits added to JOINT_STATE.drive_status */
     int js_lost;               /* this cycle's JOINT_STATE cannot reach the controller */
+    unsigned heartbeat_cycles; /* the script sends TASK_CMD NONE every this many cycles (0: never; h_init: 200) */
     /* observations */
     sc_proto_ctrl_status status; /* last CTRL_STATUS */
     unsigned n_status;

@@ -138,8 +138,8 @@ static void test_config_every_key(void **state)
         "normal_deviation_max_rad = 0.4\n"
         "distance_gain_per_s = 3\ndistance_rate_max_mps = 0.01\ndls_damping = 0.02\nspeed_max_mps = 0.08\n"
         "rate_max_radps = 0.4\njoint_speed_max_radps = 0.8\njoint_margin_rad = 0.1\nforce_max_n = 60\n"
-        "travel_max_m = 0.3\nspeed_fault_factor = 2\nstale_cycles = 3\ncrc_errors_max = 1\n"
-        "counter_errors_max = 2\ntask_counter_strict = yes\nlockstep = off\ntare_cycles = 100\n"
+        "travel_max_m = 0.3\nspeed_fault_factor = 2\nstale_cycles = 3\nreject_window_cycles = 500\n"
+        "reject_window_max = 2\ntask_timeout_ms = 750\ntask_timeout_retract = yes\ntask_counter_strict = yes\nlockstep = off\ntare_cycles = 100\n"
         "tare_speed_max_radps = 0.02\nretract_distance_m = 0.03\nretract_speed_mps = 0.02\n"
         "tracking_error_max_radps = 0.2\ntracking_cycles = 0\ncontact_on_cycles = 7\njoint_accel_max_radps2 = 3\n"
         "friction_coefficient = 0.3\nfriction_damping_n_s_m = 5e3\n";
@@ -159,7 +159,10 @@ static void test_config_every_key(void **state)
     assert_true(fabs((double)p.normal_gain_multi_per_s - 0.5) < EPS);
     assert_true(fabs((double)p.normal_speed_ratio_max - 0.3) < EPS);
     assert_int_equal(p.contact_lost_cycles, 30u);
-    assert_int_equal(p.counter_errors_max, 2u);
+    assert_int_equal(p.reject_window_cycles, 500u);
+    assert_int_equal(p.reject_window_max, 2u);
+    assert_int_equal(p.task_timeout_ms, 750u);
+    assert_int_equal(p.task_timeout_retract, 1);
     assert_int_equal(p.task_counter_strict, 1);
     assert_int_equal(p.lockstep, 0);
     assert_true(fabs((double)p.retract_speed_mps - 0.02) < EPS);

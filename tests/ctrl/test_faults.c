@@ -69,6 +69,15 @@ static void expect_safe_stop(harness *h, unsigned within, int fault, void (*undo
     h_send_cmd(h, SC_TASK_COMMAND_STOP);
     h_cycle(h);
     assert_int_equal(h_state(h), SC_CTRL_STATE_FAULT);
+    if ((fault == SC_CTRL_FAULT_CRC || fault == SC_CTRL_FAULT_COUNTER) &&
+        sc_ctrl_diagnostics(&h->ctrl)->reject_window >= h->params.reject_window_max) {
+        /* the reject window is still full: RESET is refused until it empties */
+        h_send_cmd(h, SC_TASK_COMMAND_RESET);
+        h_cycle(h);
+        assert_int_equal(h_state(h), SC_CTRL_STATE_FAULT);
+        assert_int_equal(sc_ctrl_diagnostics(&h->ctrl)->reset_refused, fault);
+        h_run(h, h->params.reject_window_cycles, -1);
+    }
     h_send_cmd(h, SC_TASK_COMMAND_RESET);
     h_cycle(h);
     assert_int_equal(h_state(h), SC_CTRL_STATE_IDLE);
@@ -131,33 +140,115 @@ static void test_stale_in_idle_after_data(void **state)
     expect_safe_stop(&H, 1u, SC_CTRL_FAULT_FT_STALE, undo_drop);
 }
 
-static void test_crc_error(void **state)
+/* One frame corrupted by noise: refused and counted (its CRC, then the
+ * skipped counter of the next joint state), the task goes on. */
+static void test_crc_error_tolerated(void **state)
 {
     (void)state;
     engage_plate();
     H.corrupt_js_once = 1;
-    h_cycle(&H); /* the corrupted frame is refused and the stop is in this very cycle */
+    h_run(&H, 30u, -1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
+    assert_int_equal(H.cmd.mode, SC_JOINT_MODE_VELOCITY);
+    assert_int_equal(H.status.rx_errors, 2u);
+    assert_int_equal(H.status.rejects, 2u);
+    assert_int_equal(H.status.reject_window, 2u);
+    assert_int_equal(H.status.reject_id, SC_PROTO_JOINT_STATE_ID);
+    assert_int_equal(H.status.reject_reason, SC_CTRL_REJECT_COUNTER);
+    assert_int_equal(sc_ctrl_diagnostics(&H.ctrl)->crc_errors, 1u);
+    assert_false(H.violation);
+}
+
+/* A sustained burst of corrupted frames latches CRC on the k-th reject,
+ * in that very cycle. */
+static void test_crc_burst(void **state)
+{
+    unsigned i;
+    (void)state;
+    engage_plate();
+    for (i = 0; i + 1u < H.params.reject_window_max; ++i) {
+        H.corrupt_js_once = 1;
+        h_cycle(&H);
+        assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
+    }
+    H.corrupt_js_once = 1;
+    h_cycle(&H);
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
-    h_run(&H, SC_CTRL_EVENT_REPORT_CYCLES, -1); /* its CTRL_STATUS */
+    h_run(&H, SC_CTRL_EVENT_REPORT_CYCLES, -1);
     assert_int_equal(H.status.fault, SC_CTRL_FAULT_CRC);
-    assert_int_equal(H.status.rx_errors, 1u);
+    assert_int_equal(H.status.reject_reason, SC_CTRL_REJECT_CRC);
+    /* the window is still full: RESET is refused, and says why */
+    h_send_cmd(&H, SC_TASK_COMMAND_RESET);
+    h_run(&H, 2u * SC_CTRL_REPORT_CYCLES + SC_CTRL_EVENT_REPORT_CYCLES, -1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_FAULT);
+    assert_int_equal(H.status.reset_refused, SC_CTRL_FAULT_CRC);
+    /* once the rejects have left the window, RESET clears it; the counters stay */
+    h_run(&H, H.params.reject_window_cycles, -1);
+    h_send_cmd(&H, SC_TASK_COMMAND_RESET);
+    h_run(&H, 2u * SC_CTRL_REPORT_CYCLES + SC_CTRL_EVENT_REPORT_CYCLES, -1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_IDLE);
+    assert_int_equal(H.status.reset_refused, SC_CTRL_FAULT_NONE);
+    assert_int_equal(H.status.rejects, H.params.reject_window_max + 1u); /* + the skip after the burst */
+    assert_int_equal(H.status.reject_window, 0u);
+    /* CLEAR_DIAG clears them */
+    h_send_cmd(&H, SC_TASK_COMMAND_CLEAR_DIAG);
+    h_run(&H, 2u * SC_CTRL_REPORT_CYCLES + SC_CTRL_EVENT_REPORT_CYCLES, -1);
+    assert_int_equal(H.status.rejects, 0u);
+    assert_int_equal(H.status.rx_errors, 0u);
+    assert_int_equal(H.status.reject_reason, SC_CTRL_REJECT_NONE);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_IDLE);
+}
+
+/* Rejects spread wider than the window never latch. */
+static void test_window_slides(void **state)
+{
+    unsigned i;
+    sc_ctrl_params p;
+    (void)state;
+    h_params(&p);
+    p.reject_window_cycles = 50u;
+    p.reject_window_max = 3u;
+    scene_plate(&H, &p, 5.0);
+    scene_engage(&H);
+    for (i = 0; i < 6u; ++i) { /* 2 rejects every 60 cycles: at most 2 in any 50 */
+        H.corrupt_js_once = 1;
+        h_run(&H, 60u, -1);
+        assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
+    }
+    assert_true(sc_ctrl_diagnostics(&H.ctrl)->rejects == 12u);
+    H.corrupt_js_once = 1;
+    h_cycle(&H);
+    H.corrupt_js_once = 1;
+    h_cycle(&H);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
+    H.corrupt_js_once = 1; /* a third CRC error within the window */
     expect_safe_stop(&H, 1u, SC_CTRL_FAULT_CRC, NULL);
+}
+
+/* k - 1 counter errors (one per cycle) are tolerated, the k-th latches COUNTER. */
+static void counter_errors_latch(int *inject)
+{
+    unsigned i;
+    engage_plate();
+    for (i = 0; i + 1u < H.params.reject_window_max; ++i) {
+        *inject = 1;
+        h_cycle(&H);
+    }
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
+    *inject = 1;
+    expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COUNTER, NULL);
 }
 
 static void test_repeated_counter(void **state)
 {
     (void)state;
-    engage_plate();
-    H.repeat_js_once = 1;
-    expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COUNTER, NULL);
+    counter_errors_latch(&H.repeat_js_once);
 }
 
 static void test_skipped_counter(void **state)
 {
     (void)state;
-    engage_plate();
-    H.skip_js_once = 1;
-    expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COUNTER, NULL);
+    counter_errors_latch(&H.skip_js_once);
 }
 
 static void test_counter_tolerance(void **state)
@@ -165,7 +256,7 @@ static void test_counter_tolerance(void **state)
     sc_ctrl_params p;
     (void)state;
     h_params(&p);
-    p.counter_errors_max = 1u;
+    p.reject_window_max = 2u;
     scene_plate(&H, &p, 5.0);
     scene_engage(&H);
     H.skip_js_once = 1;
@@ -173,6 +264,23 @@ static void test_counter_tolerance(void **state)
     assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT); /* one tolerated */
     H.skip_js_once = 1;
     expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COUNTER, NULL);
+}
+
+/* A TASK_CMD with a valid CRC (to be: authenticated) and a command beyond
+ * the DBC's range is an invalid command: COMMAND at once, not a reject. */
+static void test_bad_task_field(void **state)
+{
+    sc_can_frame f;
+    sc_proto_task_cmd c;
+    (void)state;
+    engage_plate();
+    memset(&c, 0, sizeof c);
+    assert_int_equal(sc_proto_encode_task_cmd(&c, sc_e2e_tx_next(&H.tx_task[0]), &f), SC_OK);
+    f.data[0] = 9u; /* command 9, sealed again */
+    assert_int_equal(sc_e2e_seal(&f), SC_OK);
+    h_send_raw(&H, &f);
+    expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COMMAND, NULL);
+    assert_int_equal(sc_ctrl_diagnostics(&H.ctrl)->rejects, 0u);
 }
 
 static void lower_plane(harness *h)
@@ -437,14 +545,9 @@ static void test_tracking_watchdog(void **state)
 
 static void test_bad_task_cmd(void **state)
 {
-    sc_can_frame f;
-    sc_proto_task_cmd m;
     (void)state;
     engage_plate();
-    memset(&m, 0, sizeof m);
-    m.command = SC_TASK_COMMAND_RESET; /* RESET while moving is not a valid command */
-    assert_int_equal(sc_proto_encode_task_cmd(&m, sc_e2e_tx_next(&H.tx_task[0]), &f), SC_OK);
-    h_send_raw(&H, &f);
+    h_send_cmd(&H, SC_TASK_COMMAND_RESET); /* RESET while moving is not a valid command */
     expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COMMAND, NULL);
 }
 
@@ -454,7 +557,10 @@ int main(void)
         cmocka_unit_test(test_stale_state),
         cmocka_unit_test(test_stale_ft),
         cmocka_unit_test(test_stale_in_idle_after_data),
-        cmocka_unit_test(test_crc_error),
+        cmocka_unit_test(test_crc_error_tolerated),
+        cmocka_unit_test(test_crc_burst),
+        cmocka_unit_test(test_window_slides),
+        cmocka_unit_test(test_bad_task_field),
         cmocka_unit_test(test_repeated_counter),
         cmocka_unit_test(test_skipped_counter),
         cmocka_unit_test(test_counter_tolerance),

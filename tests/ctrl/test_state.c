@@ -56,8 +56,19 @@ static int guards_overlap(unsigned a, unsigned b)
     if ((a == CTRL_G_TARING && b == CTRL_G_NOT_TARING) || (a == CTRL_G_NOT_TARING && b == CTRL_G_TARING)) {
         return 0;
     }
-    if ((a == CTRL_G_SLOTS && b == CTRL_G_NO_SLOTS) || (a == CTRL_G_NO_SLOTS && b == CTRL_G_SLOTS)) {
-        return 0;
+    {
+        /* the pairs of guards that exclude each other */
+        static const unsigned excl[][2] = {{CTRL_G_TARING, CTRL_G_NOT_TARING},
+                                           {CTRL_G_SLOTS, CTRL_G_NO_SLOTS},
+                                           {CTRL_G_CAUSE_GONE, CTRL_G_CAUSE_HELD},
+                                           {CTRL_G_HOLD, CTRL_G_RETRACT},
+                                           {CTRL_G_TIMED_OUT, CTRL_G_NOT_TIMED_OUT}};
+        unsigned k;
+        for (k = 0; k < sizeof excl / sizeof excl[0]; ++k) {
+            if ((a == excl[k][0] && b == excl[k][1]) || (a == excl[k][1] && b == excl[k][0])) {
+                return 0;
+            }
+        }
     }
     return 1;
 }
@@ -85,19 +96,32 @@ static void test_rows_are_unambiguous(void **state)
     }
 }
 
-/* FAULT is entered only by latching a fault, and left only by RESET. */
+/* FAULT is entered only by latching a fault, and left only by a RESET
+ * whose guard is "cause gone"; the other RESET row stays in FAULT. */
 static void test_fault_is_latched(void **state)
 {
-    unsigned n, i;
+    unsigned n, i, gone = 0, held = 0;
     const ctrl_transition *t = ctrl_transitions(&n);
     (void)state;
     for (i = 0; i < n; ++i) {
-        assert_int_equal(t[i].next == SC_CTRL_STATE_FAULT, t[i].action == CTRL_A_LATCH);
         if ((t[i].from_mask >> SC_CTRL_STATE_FAULT) & 1u) {
+            assert_int_equal(t[i].from_mask, 1u << SC_CTRL_STATE_FAULT);
             assert_int_equal(t[i].event, CTRL_EV_RESET);
-            assert_int_equal(t[i].next, SC_CTRL_STATE_IDLE);
+            if (t[i].guard == CTRL_G_CAUSE_GONE) {
+                assert_int_equal(t[i].next, SC_CTRL_STATE_IDLE);
+                assert_int_equal(t[i].action, CTRL_A_RESET_FAULT);
+                ++gone;
+            } else {
+                assert_int_equal(t[i].guard, CTRL_G_CAUSE_HELD);
+                assert_int_equal(t[i].next, SC_CTRL_STATE_FAULT);
+                assert_int_equal(t[i].action, CTRL_A_REFUSE_RESET);
+                ++held;
+            }
+        } else {
+            assert_int_equal(t[i].next == SC_CTRL_STATE_FAULT, t[i].action == CTRL_A_LATCH);
         }
     }
+    assert_true(gone == 1u && held == 1u);
 }
 
 /* An action raises at most one event (ARMED: a START that waited for the
@@ -172,14 +196,44 @@ static void test_actions(void **state)
     assert_true(C.qd_hold_radps[2] == (sc_real)0 && C.enter_pending == 0);
     ctrl_fault(&C, SC_CTRL_FAULT_CRC, SC_ERR_CRC);
     assert_int_equal(C.fault, SC_CTRL_FAULT_FORCE_LIMIT);
-    /* ABORT names itself; RESET clears the fault and the error history */
+    /* a later ABORT does not replace the first cause */
     ctrl_fire(&C, CTRL_EV_ABORT, SC_CTRL_FAULT_NONE, SC_OK);
     assert_int_equal(C.fault, SC_CTRL_FAULT_FORCE_LIMIT);
     C.crc_errors = 7;
+    /* RESET is refused while the cause may hold: no fresh sensors ... */
+    ctrl_fire(&C, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
+    assert_true(C.state == SC_CTRL_STATE_FAULT && C.fault == SC_CTRL_FAULT_FORCE_LIMIT);
+    assert_int_equal(C.reset_refused, SC_CTRL_FAULT_FORCE_LIMIT);
+    /* ... or the last sensed step still saw the force above the limit */
+    C.js_seen = 1;
+    C.ft_seen = 1;
+    C.causes = 1u << SC_CTRL_FAULT_FORCE_LIMIT;
+    ctrl_fire(&C, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
+    assert_int_equal(C.state, SC_CTRL_STATE_FAULT);
+    /* the cause gone: RESET clears the fault, the diagnostic counters stay */
+    C.causes = 0u;
     ctrl_fire(&C, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
     assert_int_equal(C.state, SC_CTRL_STATE_IDLE);
     assert_int_equal(C.fault, SC_CTRL_FAULT_NONE);
-    assert_int_equal(C.crc_errors, 0);
+    assert_int_equal(C.reset_refused, SC_CTRL_FAULT_NONE);
+    assert_int_equal(C.crc_errors, 7);
+    /* an event fault (ABORTED) is reset at once */
+    in_state(SC_CTRL_STATE_CONTACT);
+    ctrl_fire(&C, CTRL_EV_ABORT, SC_CTRL_FAULT_NONE, SC_OK);
+    assert_int_equal(C.fault, SC_CTRL_FAULT_ABORTED);
+    ctrl_fire(&C, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
+    assert_int_equal(C.state, SC_CTRL_STATE_IDLE);
+    /* a task timeout: hold latches at once; retract retracts first */
+    in_state(SC_CTRL_STATE_CONTACT);
+    ctrl_fire(&C, CTRL_EV_TASK_TIMEOUT, SC_CTRL_FAULT_NONE, SC_OK);
+    assert_true(C.state == SC_CTRL_STATE_FAULT && C.fault == SC_CTRL_FAULT_TASK_TIMEOUT);
+    in_state(SC_CTRL_STATE_APPROACH);
+    C.params.task_timeout_retract = 1;
+    ctrl_fire(&C, CTRL_EV_TASK_TIMEOUT, SC_CTRL_FAULT_NONE, SC_OK);
+    assert_true(C.state == SC_CTRL_STATE_RETRACT && C.enter_pending == 1 && C.timeout_retract == 1);
+    ctrl_fire(&C, CTRL_EV_RETRACTED, SC_CTRL_FAULT_NONE, SC_OK);
+    assert_true(C.state == SC_CTRL_STATE_FAULT && C.fault == SC_CTRL_FAULT_TASK_TIMEOUT && C.timeout_retract == 0);
+    in_state(SC_CTRL_STATE_IDLE);
     /* ARM starts the tare; START waits for it; TARED arms and starts */
     ctrl_fire(&C, CTRL_EV_ARM, SC_CTRL_FAULT_NONE, SC_OK);
     assert_true(C.state == SC_CTRL_STATE_IDLE && C.taring == 1 && C.tare_count == 0u);

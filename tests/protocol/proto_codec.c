@@ -65,7 +65,10 @@ static const field f_ctrl_status[] = {
     FR("f3", sc_proto_ctrl_status, force_n[2]), FR("residual", sc_proto_ctrl_status, residual_n),
     FW("cycle", sc_proto_ctrl_status, cycle), FH("rx_errors", sc_proto_ctrl_status, rx_errors),
     FH("stale", sc_proto_ctrl_status, stale), FH("late", sc_proto_ctrl_status, late),
-    FR("exec_us", sc_proto_ctrl_status, exec_us), FR("travel", sc_proto_ctrl_status, travel_m), END};
+    FR("exec_us", sc_proto_ctrl_status, exec_us), FR("travel", sc_proto_ctrl_status, travel_m),
+    FH("rejects", sc_proto_ctrl_status, rejects), FH("reject_id", sc_proto_ctrl_status, reject_id),
+    FB("reject_reason", sc_proto_ctrl_status, reject_reason), FB("reject_window", sc_proto_ctrl_status, reject_window),
+    FB("reset_refused", sc_proto_ctrl_status, reset_refused), END};
 static const field f_ctrl_model[] = {
     FR("sigma", sc_proto_ctrl_model, sigma_rad), FR("d1", sc_proto_ctrl_model, d1_m),
     FR("d2", sc_proto_ctrl_model, d2_m),

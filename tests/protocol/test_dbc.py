@@ -11,12 +11,16 @@ import pytest
 from conftest import ROOT
 
 PROTOCOL_H = (ROOT / "include" / "seamctl" / "protocol.h").read_text()
+# the reject reasons are the controller's (controller.h): its enum is checked as well
+CONTROLLER_H = (ROOT / "include" / "seamctl" / "controller.h").read_text()
 
 # VAL_ table (message, signal) -> enumerator prefix in protocol.h
 ENUMS = {
     ("JOINT_CMD", "mode"): "SC_JOINT_MODE_",
     ("CTRL_STATUS", "state"): "SC_CTRL_STATE_",
     ("CTRL_STATUS", "fault"): "SC_CTRL_FAULT_",
+    ("CTRL_STATUS", "reset_refused"): "SC_CTRL_FAULT_",
+    ("CTRL_STATUS", "reject_reason"): "SC_CTRL_REJECT_",
     ("TASK_CMD", "command"): "SC_TASK_COMMAND_",
     ("TASK_CONFIG", "motion_mode"): "SC_MOTION_MODE_",
     ("TASK_MOTION", "mode"): "SC_MOTION_MODE_",
@@ -24,7 +28,8 @@ ENUMS = {
 
 
 def header_enum(prefix: str) -> dict[str, int]:
-    return {m.group(1): int(m.group(2)) for m in re.finditer(rf"\b{prefix}(\w+) = (\d+)", PROTOCOL_H)}
+    return {m.group(1): int(m.group(2))
+            for m in re.finditer(rf"\b{prefix}(\w+) = (\d+)", PROTOCOL_H + CONTROLLER_H)}
 
 
 def test_every_value_table_is_an_enum_in_protocol_h(db):

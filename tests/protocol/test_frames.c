@@ -83,7 +83,12 @@ static const int_spec ints[] = {
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, rx_errors, 65535u),
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, stale, 65535u),
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, late, 65535u),
-    I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, command, 6u),
+    I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, rejects, 65535u),
+    I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reject_id, 2047u),
+    I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reject_reason, 6u),
+    I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reject_window, 255u),
+    I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reset_refused, 255u),
+    I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, command, 7u),
     I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, arg, 255u),
     I(SC_PROTO_TASK_CONFIG, sc_proto_task_config, model, 3u),
     I(SC_PROTO_TASK_CONFIG, sc_proto_task_config, vertices, 255u),
@@ -514,7 +519,7 @@ static void test_message_table(void **state)
 {
     static const uint32_t ids[SC_PROTO_MSG_COUNT] = {0x080u, 0x100u, 0x110u, 0x200u, 0x210u,
                                                      0x300u, 0x310u, 0x320u, 0x330u, 0x340u};
-    static const uint8_t lens[SC_PROTO_MSG_COUNT] = {20u, 48u, 24u, 32u, 48u, 8u, 24u, 16u, 12u, 32u};
+    static const uint8_t lens[SC_PROTO_MSG_COUNT] = {20u, 48u, 24u, 48u, 48u, 8u, 24u, 16u, 12u, 32u};
     static const uint16_t cycles[SC_PROTO_MSG_COUNT] = {1u, 1u, 1u, 10u, 10u, 0u, 0u, 0u, 0u, 0u};
     static const char *const names[SC_PROTO_MSG_COUNT] = {
         "JOINT_CMD", "JOINT_STATE", "FT_SENSOR", "CTRL_STATUS", "CTRL_MODEL",

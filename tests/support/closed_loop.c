@@ -61,6 +61,7 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
     }
     sim_bus_config_default(&bc);
     sim_bus_init(&l->bus, l->world, &l->pa, &bc, NULL);
+    l->heartbeat_cycles = 200u; /* a live script, well inside task_timeout_ms */
     return load_ctrl(l, config_path);
 }
 
@@ -84,6 +85,12 @@ sc_status cl_cycle(cl_loop *l)
     sc_ctrl_out out;
     sc_status st;
     unsigned i;
+    if (l->heartbeat_cycles > 0u && l->cycles % l->heartbeat_cycles == 0u) {
+        st = cl_send_cmd(l, SC_TASK_COMMAND_NONE);
+        if (st != SC_OK) {
+            return st;
+        }
+    }
     st = sim_bus_publish(&l->bus);
     if (st != SC_OK) {
         return fail(l, st, "cycle %u: sim_bus_publish", l->cycles);

@@ -37,6 +37,7 @@ typedef struct {
     sc_ctrl_params params;   /* as loaded from the configuration */
     sc_e2e_tx tx_task[TASK_TX_COUNT];
     unsigned cycles;         /* cycles run */
+    unsigned heartbeat_cycles; /* the script's TASK_CMD NONE every this many cycles (0: never; cl_setup: 200) */
     cl_hooks hooks;
     void *user;
     char error[1024];
