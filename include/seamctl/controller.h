@@ -272,15 +272,15 @@ typedef struct {
     uint32_t crc_errors;                 /**< CRC and bad-length frames of consumed IDs since init/CLEAR_DIAG (RESET keeps it) */
     uint32_t counter_errors;             /**< alive-counter errors of consumed IDs since init/CLEAR_DIAG */
     uint32_t range_errors;               /**< CRC-valid frames with an out-of-range signal (ignored) */
-    uint32_t rejects;                    /**< rejected frames (every ::sc_ctrl_reject_reason) since init/CLEAR_DIAG */
-    uint32_t reject_id;                  /**< CAN ID of the last rejected frame (0: none) */
-    uint8_t reject_reason;               /**< ::sc_ctrl_reject_reason of the last rejected frame */
-    uint8_t reject_window;               /**< rejects within the last reject_window_cycles cycles */
-    uint8_t reset_refused;               /**< fault whose cause still held at the last refused RESET (0: the last RESET was not refused) */
     uint32_t stale_total;                /**< cycles with a missing or stale sensor frame */
     uint32_t late_total;                 /**< late cycles */
     uint32_t exec_ns;                    /**< last reported execution time (ns) */
     int tared;                           /**< bias tared since the last ARM */
+    uint32_t rejects;                    /**< rejected frames (every ::sc_ctrl_reject_reason) since init/CLEAR_DIAG, saturating */
+    uint32_t reject_id;                  /**< CAN ID of the last rejected frame (0: none) */
+    uint8_t reject_reason;               /**< ::sc_ctrl_reject_reason of the last rejected frame */
+    uint8_t reject_window;               /**< rejects within the last reject_window_cycles cycles, as of the last CTRL_STATUS snapshot */
+    uint8_t reset_refused;               /**< fault whose cause still held at the last refused RESET (0: the last RESET was not refused) */
 } sc_ctrl_diag;
 
 /**
@@ -370,17 +370,6 @@ typedef struct {
     uint32_t cycle;                      /**< steps since init */
     uint32_t crc_errors, counter_errors, range_errors; /**< error totals since init/CLEAR_DIAG (RESET keeps them) */
     uint32_t stale_total, late_total;    /**< saturating totals since init/CLEAR_DIAG */
-    uint32_t rejects;                    /**< rejected frames since init/CLEAR_DIAG, saturating */
-    uint32_t reject_id;                  /**< CAN ID of the last rejected frame */
-    uint8_t reject_reason;               /**< ::sc_ctrl_reject_reason of the last rejected frame */
-    uint8_t reset_refused;               /**< fault whose cause blocked the last RESET (0: none) */
-    uint32_t reject_cycle[SC_CTRL_REJECT_WINDOW_MAX]; /**< cycle (c->cycle) of the last rejects, a ring */
-    unsigned reject_head;                /**< next slot of reject_cycle */
-    unsigned reject_n;                   /**< valid entries of reject_cycle (<= reject_window_max) */
-    uint32_t causes;                     /**< bit f: the cause of fault f held at the last sensed step (ctrl_observe) */
-    uint32_t task_seen_cycle;            /**< cycle of the last accepted TASK_* frame (the task heartbeat) */
-    uint32_t task_timeout_cycles;        /**< params.task_timeout_ms in cycles, rounded up (0: off) */
-    int timeout_retract;                 /**< a TASK_TIMEOUT is retracting: RETRACTED latches the fault */
     uint32_t exec_ns;                    /**< last reported execution time */
     sc_ctrl_diag diag;                   /**< diagnostics of the last step */
 
@@ -401,6 +390,16 @@ typedef struct {
     sc_qr work_qr;                       /**< distance-rate solve */
     sc_kin_dls_factored work_dls;        /**< the DLS factorisation, shared by its solve and the refinement */
     sc_motion_local_scratch work_local;  /**< local motion specification (LOCAL mode), off the step's stack */
+
+    /* the reject window, the fault causes and the task heartbeat (at the
+     * end: the offsets of the fields above stay small on the target) */
+    uint32_t reject_cycle[SC_CTRL_REJECT_WINDOW_MAX]; /**< cycle (c->cycle) of the last rejects, a ring */
+    unsigned reject_head;                /**< next slot of reject_cycle */
+    unsigned reject_n;                   /**< valid entries of reject_cycle (<= reject_window_max) */
+    uint32_t causes;                     /**< bit f: the cause of fault f held at the last sensed step (run_cycle) */
+    uint32_t task_seen_cycle;            /**< cycle of the last accepted TASK_* frame (the task heartbeat) */
+    uint32_t task_timeout_cycles;        /**< params.task_timeout_ms in cycles, rounded up (0: off) */
+    int timeout_retract;                 /**< a TASK_TIMEOUT is retracting: RETRACTED latches the fault */
 } sc_ctrl;
 
 /** What one step sends. */

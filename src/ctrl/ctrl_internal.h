@@ -260,13 +260,15 @@ CTRL_STAGE void ctrl_build_contacts(const sc_ctrl *c, const ctrl_sense *s, sc_co
  */
 CTRL_STAGE uint32_t ctrl_limit_causes(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps);
 
-/** ctrl_limit_causes() and the fault of the first cause (every state but FAULT). Returns 0 on a fault. */
+/**
+ * ctrl_limit_causes() into sc_ctrl::causes, and the fault of the first
+ * cause (JOINT_LIMIT, SENSOR_FAULT, SPEED_LIMIT, TRACKING), in every state;
+ * in FAULT only recorded. Returns 0 on a fault.
+ */
 CTRL_STAGE int ctrl_supervise(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps);
 
-/** 1 when the contact force exceeds its cap (total, or a slot's lambda_n). O(slots). */
-CTRL_STAGE int ctrl_force_over(const sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS]);
-
-/** The contact-force cap (after the tare): total and per slot. Returns 0 on a fault. */
+/** The contact-force cap (after the tare): total and per slot; over it, the
+ * FORCE_LIMIT bit of sc_ctrl::causes and the fault (FAULT: recorded only). Returns 0 when over. */
 CTRL_STAGE int ctrl_force_limit(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS]);
 
 /* ---- contacts.c ------------------------------------------------------------ */

@@ -54,9 +54,9 @@ CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
         c->crc_errors = inc_sat(c->crc_errors);
         break;
     }
-    c->rejects = inc_sat(c->rejects);
-    c->reject_id = can_id;
-    c->reject_reason = reason;
+    c->diag.rejects = inc_sat(c->diag.rejects);
+    c->diag.reject_id = can_id;
+    c->diag.reject_reason = reason;
     /* the ring keeps the cycles of the last k rejects: the k-th within the window latches */
     c->reject_cycle[c->reject_head] = c->cycle;
     c->reject_head = (c->reject_head + 1u < k && c->reject_head + 1u < SC_CTRL_REJECT_WINDOW_MAX) ? c->reject_head + 1u : 0u;
@@ -75,10 +75,10 @@ CTRL_STAGE void ctrl_clear_diag(sc_ctrl *c)
     c->range_errors = 0;
     c->stale_total = 0;
     c->late_total = 0;
-    c->rejects = 0;
-    c->reject_id = 0;
-    c->reject_reason = SC_CTRL_REJECT_NONE;
-    c->reset_refused = SC_CTRL_FAULT_NONE;
+    c->diag.rejects = 0;
+    c->diag.reject_id = 0;
+    c->diag.reject_reason = SC_CTRL_REJECT_NONE;
+    c->diag.reset_refused = SC_CTRL_FAULT_NONE;
 }
 
 static void handle_command(sc_ctrl *c, uint8_t cmd)

@@ -37,11 +37,6 @@ CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c)
     d->crc_errors = c->crc_errors;
     d->counter_errors = c->counter_errors;
     d->range_errors = c->range_errors;
-    d->rejects = c->rejects;
-    d->reject_id = c->reject_id;
-    d->reject_reason = c->reject_reason;
-    d->reject_window = (c->reject_n > 0u) ? (uint8_t)ctrl_reject_window(c) : (uint8_t)0;
-    d->reset_refused = c->reset_refused;
     d->stale_total = c->stale_total;
     d->late_total = c->late_total;
     d->exec_ns = c->exec_ns;
@@ -53,12 +48,13 @@ static uint16_t sat16(uint32_t x)
 }
 
 /* The snapshot of CTRL_STATUS: the values of this step, clamped to the wire. */
-static void status_snapshot(const sc_ctrl *c, sc_proto_ctrl_status *m)
+static void status_snapshot(sc_ctrl *c, sc_proto_ctrl_status *m)
 {
-    const sc_ctrl_diag *d = &c->diag;
+    sc_ctrl_diag *d = &c->diag;
     const uint64_t rx = (uint64_t)c->crc_errors + c->counter_errors + c->range_errors;
     unsigned k;
     memset(m, 0, sizeof *m);
+    d->reject_window = (c->reject_n > 0u) ? (uint8_t)ctrl_reject_window(c) : (uint8_t)0;
     m->state = c->state;
     m->model = d->model;
     m->fault = c->fault;
@@ -73,11 +69,11 @@ static void status_snapshot(const sc_ctrl *c, sc_proto_ctrl_status *m)
     m->late = sat16(c->late_total);
     m->exec_us = cm_clamp((sc_real)c->exec_ns * (sc_real)1e-3, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_EXEC_US_SAFE_MAX);
     m->travel_m = cm_clamp(d->travel_m, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_TRAVEL_SAFE_MAX);
-    m->rejects = sat16(c->rejects);
-    m->reject_id = (uint16_t)((c->reject_id <= 2047u) ? c->reject_id : 2047u);
-    m->reject_reason = c->reject_reason;
+    m->rejects = sat16(d->rejects);
+    m->reject_id = (uint16_t)((d->reject_id <= 2047u) ? d->reject_id : 2047u);
+    m->reject_reason = d->reject_reason;
     m->reject_window = d->reject_window;
-    m->reset_refused = c->reset_refused;
+    m->reset_refused = d->reset_refused;
 }
 
 /* The snapshot of CTRL_MODEL. */

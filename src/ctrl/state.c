@@ -199,7 +199,7 @@ static void reset_fault(sc_ctrl *c)
         sc_e2e_rx_init(&c->e2e[i]);
     }
     c->bus_off = 0;
-    c->reset_refused = SC_CTRL_FAULT_NONE;
+    c->diag.reset_refused = SC_CTRL_FAULT_NONE;
     c->js_seen = 0;
     c->ft_seen = 0;
     c->js_new = 0;
@@ -247,7 +247,7 @@ static ctrl_event apply(sc_ctrl *c, const ctrl_transition *r, uint8_t fault, sc_
         reset_fault(c);
         break;
     case CTRL_A_REFUSE_RESET:
-        c->reset_refused = c->fault;
+        c->diag.reset_refused = c->fault;
         break;
     case CTRL_A_TIMEOUT_RETRACT:
         c->enter_pending = 1;

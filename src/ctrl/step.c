@@ -60,27 +60,11 @@ static sc_real task_watch(sc_ctrl *c)
     return (sc_real)(n - silent) / (sc_real)(n - half);
 }
 
-/* FAULT: sense and record which supervised conditions hold (the causes a
- * RESET waits for); nothing is raised and nothing moves. */
-static void observe(sc_ctrl *c)
-{
-    ctrl_sense s;
-    sc_real lambda[SC_CTRL_SLOTS] = {CM_ZERO, CM_ZERO, CM_ZERO};
-    sc_real residual = CM_ZERO;
-    uint32_t m;
-    if (ctrl_sense_read(c, &s) != SC_OK) {
-        c->causes = 1u << SC_CTRL_FAULT_GEOMETRY;
-        return;
-    }
-    m = ctrl_limit_causes(c, &s, c->params.speed_max_mps);
-    if (ctrl_identify(c, &s, lambda, &residual) && ctrl_force_over(c, &s, lambda)) {
-        m |= 1u << SC_CTRL_FAULT_FORCE_LIMIT;
-    }
-    c->causes = m;
-}
-
 /* Stages 2..7 on a fresh joint state: sense, tare, supervise, contacts,
- * twist, command. A stage that raises a fault ends the cycle. */
+ * twist, command. A stage that raises a fault ends the cycle. In FAULT the
+ * same stages only sense and record the supervised conditions
+ * (sc_ctrl::causes, what a RESET waits for): nothing is raised, nothing
+ * moves. One call site per stage keeps them inlined. */
 static void run_cycle(sc_ctrl *c)
 {
     ctrl_sense s;
@@ -93,6 +77,7 @@ static void run_cycle(sc_ctrl *c)
     clear_model_diag(c);
     st = ctrl_sense_read(c, &s);
     if (st != SC_OK) {
+        c->causes = 1u << SC_CTRL_FAULT_GEOMETRY;
         ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
         cm_zero(c->qd_hold_radps, 6u);
         return;
@@ -117,7 +102,7 @@ static void run_cycle(sc_ctrl *c)
     if (!ctrl_identify(c, &s, lambda, &residual)) {
         return;
     }
-    if (c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT && !ctrl_force_limit(c, &s, lambda)) {
+    if (c->state != SC_CTRL_STATE_IDLE && !ctrl_force_limit(c, &s, lambda)) {
         return;
     }
     switch (c->state) {
@@ -164,11 +149,7 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
     js_fresh = ctrl_take_fresh(c);
     /* 2..7. the control law, on a fresh joint state (else the last command is held) */
     if (c->js_seen && c->ft_seen && js_fresh) {
-        if (c->state != SC_CTRL_STATE_FAULT) {
-            run_cycle(c);
-        } else {
-            observe(c);
-        }
+        run_cycle(c);
     }
     ctrl_fill_diag(c);
     /* 8. the command: checked, limited, finite */

@@ -17,11 +17,12 @@ CTRL_STAGE uint32_t ctrl_limit_causes(sc_ctrl *c, const ctrl_sense *s, sc_real s
     int off = 0;
     const int moving = ctrl_moving(c->state);
     /* the arm must follow the command; with none (IDLE, ARMED, FAULT) it must be still */
+    static const sc_real none[SC_ARM_JOINTS] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO};
     const sc_real tol = moving ? c->params.tracking_error_max_radps : c->params.tare_speed_max_radps;
+    const sc_real *qd_ref = moving ? c->diag.qd_cmd : none;
     sc_real v_tp[6], jcap = c->params.joint_speed_max_radps * c->params.speed_fault_factor;
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
         const sc_real q = c->js.q_rad[i];
-        const sc_real qd_ref = moving ? c->diag.qd_cmd[i] : CM_ZERO;
         if (!(q >= c->arm.q_min_rad[i] + c->params.joint_margin_rad) ||
             !(q <= c->arm.q_max_rad[i] - c->params.joint_margin_rad)) {
             m |= BIT(JOINT_LIMIT);
@@ -29,7 +30,7 @@ CTRL_STAGE uint32_t ctrl_limit_causes(sc_ctrl *c, const ctrl_sense *s, sc_real s
         if (!(CM_FABS(c->js.qd_radps[i]) <= jcap)) {
             m |= BIT(SPEED_LIMIT);
         }
-        if (!(CM_FABS(c->js.qd_radps[i] - qd_ref) <= tol)) {
+        if (!(CM_FABS(c->js.qd_radps[i] - qd_ref[i]) <= tol)) {
             off = 1;
         }
     }
@@ -67,8 +68,8 @@ CTRL_STAGE int ctrl_supervise(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim
     const uint32_t m = ctrl_limit_causes(c, s, speed_lim_mps);
     unsigned i;
     c->causes = m;
-    if (m == 0u) {
-        return 1;
+    if (m == 0u || c->state == SC_CTRL_STATE_FAULT) {
+        return 1; /* FAULT: recorded only, and the force is checked too */
     }
     for (i = 0; i < sizeof order; ++i) {
         if (((m >> order[i]) & 1u) != 0u) {
@@ -79,7 +80,7 @@ CTRL_STAGE int ctrl_supervise(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim
     return 1;
 }
 
-CTRL_STAGE int ctrl_force_over(const sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS])
+CTRL_STAGE int ctrl_force_limit(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS])
 {
     const sc_real nf = (c->n_slots > 0u) ? (sc_real)c->n_slots : CM_ONE;
     int over = !(sc_v3_norm(s->wrench_env) <= c->force_max_n * nf);
@@ -87,12 +88,7 @@ CTRL_STAGE int ctrl_force_over(const sc_ctrl *c, const ctrl_sense *s, const sc_r
     for (k = 0; k < c->n_slots; ++k) {
         over = over || !(lambda_n[k] <= c->force_max_n);
     }
-    return over;
-}
-
-CTRL_STAGE int ctrl_force_limit(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS])
-{
-    if (ctrl_force_over(c, s, lambda_n)) {
+    if (over) {
         c->causes |= BIT(FORCE_LIMIT);
         ctrl_fault(c, SC_CTRL_FAULT_FORCE_LIMIT, SC_ERR_RANGE);
         return 0;

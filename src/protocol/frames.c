@@ -389,15 +389,15 @@ sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uin
         ok = ENC_INT(ctrl_status, state, msg->state) && ENC_INT(ctrl_status, model, msg->model) &&
              ENC_INT(ctrl_status, fault, msg->fault) && ENC_INT(ctrl_status, contacts, msg->contacts) &&
              ENC_I16(ctrl_status, f1, msg->force_n[0]) && ENC_I16(ctrl_status, f2, msg->force_n[1]) &&
-             ENC_I16(ctrl_status, f3, msg->force_n[2]) && ENC_INT(ctrl_status, cycle, msg->cycle);
+             ENC_I16(ctrl_status, f3, msg->force_n[2]) && ENC_INT(ctrl_status, cycle, msg->cycle) &&
+             ENC_INT(ctrl_status, reject_reason, msg->reject_reason) &&
+             ENC_INT(ctrl_status, reject_window, msg->reject_window) &&
+             ENC_INT(ctrl_status, reset_refused, msg->reset_refused);
     } else {
         ok = ENC_U16(ctrl_status, residual, msg->residual_n) && ENC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
              ENC_INT(ctrl_status, stale, msg->stale) && ENC_INT(ctrl_status, late, msg->late) &&
              ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m) &&
-             ENC_INT(ctrl_status, rejects, msg->rejects) && ENC_INT(ctrl_status, reject_id, msg->reject_id) &&
-             ENC_INT(ctrl_status, reject_reason, msg->reject_reason) &&
-             ENC_INT(ctrl_status, reject_window, msg->reject_window) &&
-             ENC_INT(ctrl_status, reset_refused, msg->reset_refused);
+             ENC_INT(ctrl_status, rejects, msg->rejects) && ENC_INT(ctrl_status, reject_id, msg->reject_id);
     }
     STAGE_END(ctrl_status, CTRL_STATUS, SC_PROTO_CTRL_STATUS_STAGES);
 }

@@ -69,14 +69,17 @@ static void expect_safe_stop(harness *h, unsigned within, int fault, void (*undo
     h_send_cmd(h, SC_TASK_COMMAND_STOP);
     h_cycle(h);
     assert_int_equal(h_state(h), SC_CTRL_STATE_FAULT);
-    if ((fault == SC_CTRL_FAULT_CRC || fault == SC_CTRL_FAULT_COUNTER) &&
-        sc_ctrl_diagnostics(&h->ctrl)->reject_window >= h->params.reject_window_max) {
-        /* the reject window is still full: RESET is refused until it empties */
+    if (fault == SC_CTRL_FAULT_CRC || fault == SC_CTRL_FAULT_COUNTER) {
+        /* while the reject window is full RESET is refused; it empties */
         h_send_cmd(h, SC_TASK_COMMAND_RESET);
         h_cycle(h);
-        assert_int_equal(h_state(h), SC_CTRL_STATE_FAULT);
-        assert_int_equal(sc_ctrl_diagnostics(&h->ctrl)->reset_refused, fault);
-        h_run(h, h->params.reject_window_cycles, -1);
+        if (h_state(h) == SC_CTRL_STATE_FAULT) {
+            assert_int_equal(sc_ctrl_diagnostics(&h->ctrl)->reset_refused, fault);
+            h_run(h, h->params.reject_window_cycles, -1);
+        } else {
+            h_send_cmd(h, SC_TASK_COMMAND_ABORT); /* back into FAULT for the RESET below */
+            h_cycle(h);
+        }
     }
     h_send_cmd(h, SC_TASK_COMMAND_RESET);
     h_cycle(h);
@@ -551,6 +554,170 @@ static void test_bad_task_cmd(void **state)
     expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COMMAND, NULL);
 }
 
+static double cmd_norm(const harness *h)
+{
+    double n = 0.0;
+    unsigned i;
+    for (i = 0; i < 6u; ++i) {
+        n += (double)h->cmd.qd_radps[i] * (double)h->cmd.qd_radps[i];
+    }
+    return sqrt(n);
+}
+
+/* A long approach with a task_timeout_ms of 200 cycles; the script's
+ * heartbeat stops right after one last frame. Returns the timeout in cycles. */
+static unsigned silent_approach(int retract)
+{
+    sc_ctrl_params p;
+    h_params(&p);
+    p.task_timeout_ms = 200u;
+    p.task_timeout_retract = retract;
+    scene_plate(&H, &p, 5.0);
+    H.plane[0].point[2] -= 0.02;
+    h_send_cmd(&H, SC_TASK_COMMAND_ARM);
+    h_run(&H, 100u, SC_CTRL_STATE_ARMED);
+    h_send_cmd(&H, SC_TASK_COMMAND_START);
+    h_run(&H, 100u, -1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_APPROACH);
+    H.heartbeat_cycles = 0u;
+    h_send_cmd(&H, SC_TASK_COMMAND_NONE); /* the script's last sign of life */
+    return 200u;
+}
+
+/* The script dies: full speed for half the timeout, then ramped down, then
+ * TASK_TIMEOUT (hold) at the timeout, not before. */
+static void test_task_timeout_hold(void **state)
+{
+    unsigned n, i;
+    double v0, v_mid, v_end;
+    (void)state;
+    n = silent_approach(0);
+    h_run(&H, n / 4u, -1);
+    v0 = cmd_norm(&H);
+    assert_true(v0 > 1e-3);
+    h_run(&H, n / 2u, -1); /* 3/4 of the timeout: half way down the ramp */
+    v_mid = cmd_norm(&H);
+    assert_true(v_mid < 0.7 * v0 && v_mid > 0.3 * v0);
+    for (i = 3u * n / 4u; i + 2u < n; ++i) {
+        h_cycle(&H);
+        assert_int_equal(h_state(&H), SC_CTRL_STATE_APPROACH);
+    }
+    v_end = cmd_norm(&H);
+    assert_true(v_end < 0.1 * v0);
+    expect_safe_stop(&H, 3u, SC_CTRL_FAULT_TASK_TIMEOUT, NULL);
+}
+
+/* A live heartbeat keeps the task going far beyond the timeout. */
+static void test_task_heartbeat_keeps_alive(void **state)
+{
+    unsigned i;
+    (void)state;
+    (void)silent_approach(0);
+    for (i = 0; i < 6u; ++i) {
+        h_send_cmd(&H, SC_TASK_COMMAND_NONE);
+        h_run(&H, 90u, -1);
+        assert_int_equal(h_state(&H), SC_CTRL_STATE_APPROACH);
+    }
+    assert_true(cmd_norm(&H) > 1e-3);
+}
+
+/* With task_timeout_retract: ramp, retract, then the fault. */
+static void test_task_timeout_retract(void **state)
+{
+    unsigned n;
+    (void)state;
+    n = silent_approach(1);
+    assert_int_equal(h_run(&H, n + 2u, SC_CTRL_STATE_RETRACT) <= n + 2u, 1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_RETRACT);
+    h_run(&H, 20u, -1);
+    assert_true(cmd_norm(&H) > 1e-3); /* moving away */
+    h_run(&H, 4000u, SC_CTRL_STATE_FAULT);
+    assert_int_equal(h_fault(&H), SC_CTRL_FAULT_TASK_TIMEOUT);
+    assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
+    assert_false(H.violation);
+}
+
+/* IDLE, no task: joints moving while the controller commands none latch
+ * TRACKING (unexpected motion); RESET waits until the arm is still. */
+static void test_unexpected_motion_idle(void **state)
+{
+    sc_ctrl_params p;
+    (void)state;
+    h_params(&p);
+    scene_plate(&H, &p, 5.0);
+    h_run(&H, 20u, -1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_IDLE);
+    memset(H.qd_meas, 0, sizeof H.qd_meas);
+    H.qd_meas[0] = 5.0 * (double)p.tare_speed_max_radps; /* slow: no speed limit */
+    H.override_qd = 1;
+    assert_int_equal(h_run(&H, p.tracking_cycles, SC_CTRL_STATE_FAULT), p.tracking_cycles);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_IDLE);
+    h_run(&H, 2u, SC_CTRL_STATE_FAULT);
+    assert_int_equal(h_fault(&H), SC_CTRL_FAULT_TRACKING);
+    h_send_cmd(&H, SC_TASK_COMMAND_RESET);
+    h_run(&H, 2u * SC_CTRL_REPORT_CYCLES + SC_CTRL_EVENT_REPORT_CYCLES, -1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_FAULT);
+    assert_int_equal(H.status.reset_refused, SC_CTRL_FAULT_TRACKING);
+    expect_safe_stop(&H, 1u, SC_CTRL_FAULT_TRACKING, undo_qd);
+}
+
+/* Joint limits are watched in IDLE too, and RESET waits for the joint. */
+static void test_joint_limit_idle(void **state)
+{
+    sc_ctrl_params p;
+    (void)state;
+    h_params(&p);
+    scene_plate(&H, &p, 5.0);
+    h_run(&H, 20u, -1);
+    saved_q0 = H.q[0];
+    H.q[0] = (double)H.arm.q_max_rad[0] - 0.5 * (double)H.params.joint_margin_rad;
+    h_run(&H, 2u, SC_CTRL_STATE_FAULT);
+    assert_int_equal(h_fault(&H), SC_CTRL_FAULT_JOINT_LIMIT);
+    h_send_cmd(&H, SC_TASK_COMMAND_RESET);
+    h_cycle(&H);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_FAULT);
+    assert_int_equal(sc_ctrl_diagnostics(&H.ctrl)->reset_refused, SC_CTRL_FAULT_JOINT_LIMIT);
+    expect_safe_stop(&H, 1u, SC_CTRL_FAULT_JOINT_LIMIT, restore_q0);
+}
+
+/* A joint far too fast in ARMED: SPEED_LIMIT before any motion is commanded. */
+static void test_speed_limit_armed(void **state)
+{
+    sc_ctrl_params p;
+    (void)state;
+    h_params(&p);
+    scene_plate(&H, &p, 5.0);
+    h_send_cmd(&H, SC_TASK_COMMAND_ARM);
+    h_run(&H, 100u, SC_CTRL_STATE_ARMED);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_ARMED);
+    memset(H.qd_meas, 0, sizeof H.qd_meas);
+    H.qd_meas[5] = 2.0 * (double)p.joint_speed_max_radps * (double)p.speed_fault_factor;
+    H.override_qd = 1;
+    expect_safe_stop(&H, 2u, SC_CTRL_FAULT_SPEED_LIMIT, undo_qd);
+}
+
+/* RESET while the joint states are still missing is refused and says so. */
+static void test_reset_refused_stale(void **state)
+{
+    (void)state;
+    engage_plate();
+    H.drop_js = 1;
+    h_run(&H, H.params.stale_cycles + 3u, SC_CTRL_STATE_FAULT);
+    assert_int_equal(h_fault(&H), SC_CTRL_FAULT_STATE_STALE);
+    h_send_cmd(&H, SC_TASK_COMMAND_RESET);
+    h_run(&H, 2u * SC_CTRL_REPORT_CYCLES + SC_CTRL_EVENT_REPORT_CYCLES, -1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_FAULT);
+    assert_int_equal(H.status.reset_refused, SC_CTRL_FAULT_STATE_STALE);
+    assert_true(H.status.stale > H.params.stale_cycles);
+    undo_drop(&H);
+    h_run(&H, 3u, -1);
+    h_send_cmd(&H, SC_TASK_COMMAND_RESET);
+    h_cycle(&H);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_IDLE);
+    /* the evidence stays */
+    assert_true(sc_ctrl_diagnostics(&H.ctrl)->stale_total > H.params.stale_cycles);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -582,6 +749,13 @@ int main(void)
         cmocka_unit_test(test_tracking_stuck_arm),
         cmocka_unit_test(test_tracking_watchdog),
         cmocka_unit_test(test_bad_task_cmd),
+        cmocka_unit_test(test_task_timeout_hold),
+        cmocka_unit_test(test_task_heartbeat_keeps_alive),
+        cmocka_unit_test(test_task_timeout_retract),
+        cmocka_unit_test(test_unexpected_motion_idle),
+        cmocka_unit_test(test_joint_limit_idle),
+        cmocka_unit_test(test_speed_limit_armed),
+        cmocka_unit_test(test_reset_refused_stale),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -203,7 +203,7 @@ static void test_actions(void **state)
     /* RESET is refused while the cause may hold: no fresh sensors ... */
     ctrl_fire(&C, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
     assert_true(C.state == SC_CTRL_STATE_FAULT && C.fault == SC_CTRL_FAULT_FORCE_LIMIT);
-    assert_int_equal(C.reset_refused, SC_CTRL_FAULT_FORCE_LIMIT);
+    assert_int_equal(C.diag.reset_refused, SC_CTRL_FAULT_FORCE_LIMIT);
     /* ... or the last sensed step still saw the force above the limit */
     C.js_seen = 1;
     C.ft_seen = 1;
@@ -215,7 +215,7 @@ static void test_actions(void **state)
     ctrl_fire(&C, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
     assert_int_equal(C.state, SC_CTRL_STATE_IDLE);
     assert_int_equal(C.fault, SC_CTRL_FAULT_NONE);
-    assert_int_equal(C.reset_refused, SC_CTRL_FAULT_NONE);
+    assert_int_equal(C.diag.reset_refused, SC_CTRL_FAULT_NONE);
     assert_int_equal(C.crc_errors, 7);
     /* an event fault (ABORTED) is reset at once */
     in_state(SC_CTRL_STATE_CONTACT);

@@ -30,7 +30,7 @@ import can
 
 STATES = ("IDLE", "ARMED", "APPROACH", "CONTACT", "RETRACT", "FAULT")
 FAULTS = {"NONE": 0, "TRAVEL_LIMIT": 10, "CONFIG": 12, "ABORTED": 13, "COMMAND": 16, "COUNTER": 3, "CRC": 4}
-COMMANDS = ("NONE", "ARM", "START", "STOP", "ABORT", "RESET", "RETRACT")
+COMMANDS = ("NONE", "ARM", "START", "STOP", "ABORT", "RESET", "RETRACT", "CLEAR_DIAG")
 TOOL_VERTICES = 3
 
 
@@ -87,6 +87,7 @@ class FakeController(threading.Thread):
         self.start_pending = False
         self.cycle = 0
         self.rx_errors = 0
+        self.heartbeats = 0
         self.last_counter: dict[int, int] = {}
         self.tx_counter = {"CTRL_STATUS": 0, "CTRL_MODEL": 0}
         self.reported: tuple[str, str] | None = None
@@ -131,6 +132,10 @@ class FakeController(threading.Thread):
         s = self.state
         moving = s in ("APPROACH", "CONTACT")
         if cmd == "NONE":
+            self.heartbeats += 1  # the task heartbeat
+            return
+        if cmd == "CLEAR_DIAG":
+            self.rx_errors = 0
             return
         if cmd == "ABORT":
             self.latch("ABORTED")
@@ -138,8 +143,7 @@ class FakeController(threading.Thread):
         if s == "FAULT":
             if cmd == "RESET":
                 self.state, self.fault = "IDLE", "NONE"
-                self.last_counter.clear()
-                self.rx_errors = 0
+                self.last_counter.clear()  # the counters survive RESET (CLEAR_DIAG clears them)
             return
         if cmd == "ARM":
             if s in ("IDLE", "ARMED"):

@@ -346,3 +346,51 @@ def test_a_failing_bus_wakes_the_waits_and_stops_the_notifier(db, channel):
         time.sleep(0.01)
     assert ctl.notifier.stopped                      # no busy retry loop on a dead bus
     ctl.close()
+
+
+def test_keepalive_feeds_the_task_heartbeat_while_moving(fake, channel):
+    """While the task moves and the script sends nothing, the Controller sends
+    TASK_CMD NONE at least every `keepalive` seconds; in IDLE it does not."""
+    f = fake()
+    with seamctl.connect(channel, "virtual", counter_start=0, heartbeat_timeout=1.0, keepalive=0.1) as c:
+        c.configure(**VGROOVE)
+        c.arm()
+        c.wait_for(state="ARMED", timeout=2)
+        time.sleep(0.3)
+        assert f.heartbeats == 0            # nothing moves: no heartbeat
+        c.start()
+        c.wait_for(state="CONTACT", timeout=2)
+        before = f.heartbeats
+        time.sleep(1.0)
+        beats = f.heartbeats - before
+        assert 5 <= beats <= 12, beats      # ~ one per 0.1 s of silence
+        assert c.heartbeats_sent >= beats
+        c.stop()
+        c.wait_for(state="IDLE", timeout=5)
+        time.sleep(0.2)
+        after = f.heartbeats
+        time.sleep(0.5)
+        assert f.heartbeats == after        # the task is over
+    assert f.e2e_errors == []
+
+
+def test_keepalive_off_and_bad_values(fake, channel):
+    f = fake()
+    with seamctl.connect(channel, "virtual", counter_start=0, heartbeat_timeout=1.0, keepalive=None) as c:
+        c.configure(**VGROOVE)
+        c.arm()
+        c.wait_for(state="ARMED", timeout=2)
+        c.start()
+        c.wait_for(state="CONTACT", timeout=2)
+        time.sleep(0.5)
+        assert f.heartbeats == 0
+    with pytest.raises(ValueError, match="keepalive"):
+        seamctl.connect(channel, "virtual", keepalive=0)
+
+
+def test_clear_diag_and_the_new_status_fields(fake, ctl):
+    fake()
+    st = ctl.status(timeout=2)
+    assert (st.rejects, st.reject_reason, st.reject_window, st.reset_refused) == (0, "NONE", 0, "NONE")
+    assert "rejects 0" in st.describe()
+    ctl.clear_diag()                        # a DBC command: encodes and goes out

@@ -68,6 +68,8 @@ LOCAL_COMPONENTS = ("wx", "wy", "wz", "vx", "vy", "vz")
 #: States in which TASK_CONFIG and TASK_NORMAL are refused.
 MOVING_STATES = ("APPROACH", "CONTACT", "RETRACT")
 _STATUS_IDS = ("CTRL_STATUS", "CTRL_MODEL")
+#: seconds between two task heartbeats (TASK_CMD NONE) at most, while a task moves
+KEEPALIVE_S = 0.25
 
 
 # ---- errors -------------------------------------------------------------------------
@@ -125,11 +127,16 @@ class Status:
     forces: tuple[float, float, float]  #: identified contact forces of slots 0..2 (N)
     residual: float                 #: force-identification residual (N)
     cycle: int                      #: controller cycle counter
-    rx_errors: int                  #: frames the controller rejected (CRC, length, counter)
+    rx_errors: int                  #: frames the controller rejected (CRC, length, range, counter)
     stale: int                      #: cycles with a missing or stale sensor frame
     late: int                       #: cycles that overran the budget
     exec_us: float                  #: execution time of the last cycle (us)
     travel: float                   #: approach travel (m)
+    rejects: int                    #: frames rejected for any reason since start or CLEAR_DIAG
+    reject_id: int                  #: CAN ID of the last rejected frame
+    reject_reason: str              #: NONE, LENGTH, CRC, RANGE, COUNTER, MAC, FRESHNESS
+    reject_window: int              #: rejects within the controller's reject window
+    reset_refused: str              #: the fault whose cause blocked the last RESET (NONE: not refused)
     counter: int                    #: the frame's alive counter
     timestamp: float                #: bus timestamp (s since the epoch)
     received: float                 #: time.monotonic() when the frame was received
@@ -148,7 +155,10 @@ class Status:
         return (f"state {self.state}, fault {self.fault}, model {self.model}, contacts 0b{self.contacts:03b}, "
                 f"forces {self.forces[0]:.2f} {self.forces[1]:.2f} {self.forces[2]:.2f} N, "
                 f"residual {self.residual:.2f} N, cycle {self.cycle}, rx_errors {self.rx_errors}, "
-                f"stale {self.stale}, late {self.late} ({self.age():.2f} s ago)")
+                f"stale {self.stale}, late {self.late}, rejects {self.rejects} (last {self.reject_reason} "
+                f"0x{self.reject_id:03X}, window {self.reject_window})"
+                + (f", RESET refused: {self.reset_refused} holds" if self.reset_refused != "NONE" else "")
+                + f" ({self.age():.2f} s ago)")
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready dict (``made`` and ``age`` added)."""
@@ -250,7 +260,12 @@ class Controller(can.Listener):
     repository's); `counter_start`: first alive counter of every TASK_* ID
     (default random per ID); `heartbeat_timeout`: seconds without any
     CTRL_STATUS after which a wait raises ControllerLost (None: never);
-    `owns_bus`: close() shuts the bus down; `notifier`: ``"auto"`` (default)
+    `owns_bus`: close() shuts the bus down; `keepalive`: while a task moves
+    (after START, and while CTRL_STATUS says APPROACH or CONTACT) a TASK_CMD
+    NONE is sent whenever nothing was sent for this many seconds, the task
+    heartbeat the controller's task_timeout_ms watches (None: never; the
+    default, 0.25 s, is a fraction of the default timeout, docs/controller.md);
+    `notifier`: ``"auto"`` (default)
     joins the Notifier already running on `bus` or starts one (then
     :attr:`notifier`, which close() stops; add loggers to it), a
     ``can.Notifier`` to join, or None: the caller hands the Controller to a
@@ -258,7 +273,9 @@ class Controller(can.Listener):
 
     def __init__(self, bus: can.BusABC, db: Database | None = None, *, counter_start: int | None = None,
                  heartbeat_timeout: float | None = 2.0, owns_bus: bool = True, channel: str = "",
-                 notifier: can.Notifier | str | None = "auto") -> None:
+                 notifier: can.Notifier | str | None = "auto", keepalive: float | None = KEEPALIVE_S) -> None:
+        if keepalive is not None and not (keepalive > 0):
+            raise ValueError(f"Controller(keepalive): expected seconds > 0 or None, got {keepalive!r}")
         self.bus = bus
         self.db = db if db is not None else busmod.load_dbc()
         self.encoder = busmod.Encoder(self.db, counter_start)
@@ -267,6 +284,8 @@ class Controller(can.Listener):
         self.owns_bus = owns_bus
         self._states = busmod.choices(self.db, "CTRL_STATUS", "state")
         self._faults = busmod.choices(self.db, "CTRL_STATUS", "fault")
+        self._reject_reasons = busmod.choices(self.db, "CTRL_STATUS", "reject_reason")
+        self._start_sent = 0.0
         self._commands = {v: k for k, v in busmod.choices(self.db, "TASK_CMD", "command").items()}
         self._status_msg = self.db.get_message_by_name("CTRL_STATUS")
         self._model_msg = self.db.get_message_by_name("CTRL_MODEL")
@@ -285,6 +304,12 @@ class Controller(can.Listener):
         #: valid frames received per message name (CTRL_STATUS, CTRL_MODEL)
         self.frames_received: dict[str, int] = {"CTRL_STATUS": 0, "CTRL_MODEL": 0}
         self._closed = threading.Event()
+        self._send_lock = threading.Lock()  # the keepalive thread sends too
+        self._task_live = False             # START sent, no end of the task seen yet
+        self.keepalive = keepalive
+        #: TASK_CMD NONE heartbeats sent by the keepalive thread
+        self.heartbeats_sent = 0
+        self._keepalive_thread: threading.Thread | None = None
         self._rx_error: BaseException | None = None
         #: the can.Notifier that feeds this Controller (None: the caller's, not known here)
         self.notifier: can.Notifier | None = None
@@ -302,7 +327,29 @@ class Controller(can.Listener):
         elif notifier is not None:
             notifier.add_listener(self)
             self.notifier = notifier
+        if keepalive is not None:
+            self._keepalive_thread = threading.Thread(target=self._keepalive_loop, name="seamctl-keepalive",
+                                                      daemon=True)
+            self._keepalive_thread.start()
 
+    def _keepalive_loop(self) -> None:
+        """The task heartbeat: TASK_CMD NONE while a task moves and the
+        script has sent nothing for `keepalive` seconds. A daemon thread:
+        it dies with the script, and then the controller stops the arm."""
+        assert self.keepalive is not None
+        period = self.keepalive
+        while not self._closed.wait(period / 4.0):
+            st = self._status
+            moving = st is not None and st.state in ("APPROACH", "CONTACT")
+            if st is not None and st.state in ("IDLE", "FAULT") and st.received > self._start_sent:
+                self._task_live = False
+            if not (moving or self._task_live) or time.time() - self._since < period:
+                continue
+            try:
+                self.command("NONE")
+                self.heartbeats_sent += 1
+            except BusError:
+                pass  # the next wait of the script reports the bus
     # ---- receiving (can.Listener) ----------------------------------------------------------
 
     def on_message_received(self, msg: can.Message) -> None:
@@ -351,6 +398,10 @@ class Controller(can.Listener):
                 forces=(float(sig["f1"]), float(sig["f2"]), float(sig["f3"])), residual=float(sig["residual"]),
                 cycle=int(sig["cycle"]), rx_errors=int(sig["rx_errors"]), stale=int(sig["stale"]),
                 late=int(sig["late"]), exec_us=float(sig["exec_us"]), travel=float(sig["travel"]),
+                rejects=int(sig["rejects"]), reject_id=int(sig["reject_id"]),
+                reject_reason=self._reject_reasons.get(int(sig["reject_reason"]), f"?{int(sig['reject_reason'])}"),
+                reject_window=int(sig["reject_window"]),
+                reset_refused=self._faults.get(int(sig["reset_refused"]), f"?{int(sig['reset_refused'])}"),
                 counter=int(sig["counter"]), timestamp=ts, received=recv)
             with self._cond:
                 self._status = st
@@ -375,8 +426,9 @@ class Controller(can.Listener):
         frame; `fields` maps signal names to argument names for errors."""
         if self._closed.is_set():
             raise BusError("the controller connection is closed")
-        msg = self.encoder.encode(message, fields, **signals)
-        self._transmit(msg)
+        with self._send_lock:
+            msg = self.encoder.encode(message, fields, **signals)
+            self._transmit(msg)
         return msg
 
     def _transmit(self, msg: can.Message) -> None:
@@ -390,7 +442,7 @@ class Controller(can.Listener):
 
     def command(self, name: str, arg: int = 0) -> None:
         """Send TASK_CMD `name` (a DBC command name: ARM, START, STOP, ABORT,
-        RESET, RETRACT, NONE) with argument `arg`."""
+        RESET, RETRACT, CLEAR_DIAG, NONE) with argument `arg`."""
         code = busmod.choice_code(self.db, "TASK_CMD", "command", name)
         self.send("TASK_CMD", {"arg": "arg"}, command=code, arg=arg)
 
@@ -400,6 +452,8 @@ class Controller(can.Listener):
 
     def start(self) -> None:
         """TASK_CMD START: APPROACH (CONTACT for model 0); during the tare it runs after it."""
+        self._start_sent = time.monotonic()
+        self._task_live = True
         self.command("START")
 
     def stop(self) -> None:
@@ -425,8 +479,15 @@ class Controller(can.Listener):
         self.command("ABORT")
 
     def reset(self) -> None:
-        """TASK_CMD RESET: FAULT (or IDLE/ARMED) to IDLE, clearing the fault."""
+        """TASK_CMD RESET: FAULT (or IDLE/ARMED) to IDLE, clearing the fault
+        once its cause is gone (else the controller refuses:
+        Status.reset_refused names the fault). The counters stay."""
         self.command("RESET")
+
+    def clear_diag(self) -> None:
+        """TASK_CMD CLEAR_DIAG: clear the controller's diagnostic counters
+        (rx_errors, stale, late, rejects), which RESET keeps."""
+        self.command("CLEAR_DIAG")
 
     def _refuse_if_moving(self, what: str) -> None:
         st = self._status
@@ -745,6 +806,8 @@ class Controller(can.Listener):
         if self._closed.is_set():
             return
         self._closed.set()
+        if self._keepalive_thread is not None and self._keepalive_thread is not threading.current_thread():
+            self._keepalive_thread.join(timeout=1.0)
         if self.notifier is not None:
             try:
                 self.notifier.remove_listener(self)
@@ -767,7 +830,8 @@ class Controller(can.Listener):
 
 
 def connect(channel: str | None = None, interface: str | None = None, *, dbc: str | None = None,
-            counter_start: int | None = None, heartbeat_timeout: float | None = 2.0, **bus_kwargs: Any) -> Controller:
+            counter_start: int | None = None, heartbeat_timeout: float | None = 2.0,
+            keepalive: float | None = KEEPALIVE_S, **bus_kwargs: Any) -> Controller:
     """Open `channel` on `interface` (python-can's configuration where None:
     ``CAN_INTERFACE``, ``CAN_CHANNEL``, ``~/.canrc``; else socketcan vcan0,
     by interface name, CAN FD; ``virtual`` is python-can's in-process bus)
@@ -775,10 +839,12 @@ def connect(channel: str | None = None, interface: str | None = None, *, dbc: st
     :class:`Controller` that owns the bus and the Notifier reading it (use it
     as a context manager; add loggers with ``ctl.notifier.add_listener``).
     Raises BusError naming the interface and the reason."""
+    if keepalive is not None and not (keepalive > 0):
+        raise ValueError(f"connect(keepalive): expected seconds > 0 or None, got {keepalive!r}")
     db = busmod.load_dbc(dbc)
     filters = [{"can_id": db.get_message_by_name(n).frame_id, "can_mask": 0x7FF, "extended": False}
                for n in _STATUS_IDS]
     cfg = busmod.resolve_bus(channel, interface, **bus_kwargs)
     bus = busmod.open_bus(can_filters=filters, **cfg)
     return Controller(bus, db, counter_start=counter_start, heartbeat_timeout=heartbeat_timeout,
-                      owns_bus=True, channel=cfg["channel"])
+                      owns_bus=True, channel=cfg["channel"], keepalive=keepalive)

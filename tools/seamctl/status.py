@@ -67,6 +67,8 @@ def render(ctl: Any, rate: float, color: bool = False) -> list[str]:
     rej = ", ".join(f"{k} {v}" for k, v in ctl.rx_rejected.items())
     lines.append(f"counters cycle {st.cycle}  rx_errors {st.rx_errors}  stale {st.stale}  late {st.late}  "
                  f"exec {st.exec_us:.1f} us" + (f"  (rejected here: {rej})" if rej else ""))
+    lines.append(f"rejects  {st.rejects}  last {st.reject_reason} 0x{st.reject_id:03X}  window {st.reject_window}"
+                 + (f"  RESET refused: {st.reset_refused} still holds" if st.reset_refused != "NONE" else ""))
     return lines
 
 
