@@ -37,27 +37,27 @@ static void retract_twist(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps
     }
 }
 
-/* The task heartbeat while APPROACH / CONTACT (task_timeout_ms): the factor
- * of the motion, 1 while the stream is alive, falling linearly to 0 over
- * the second half of the timeout; at the timeout TASK_TIMEOUT fires (hold:
- * the fault; retract: RETRACT, then the fault). */
-static sc_real task_watch(sc_ctrl *c)
+/* The task heartbeat while APPROACH / CONTACT (task_timeout_ms), once the
+ * stream has been silent for more than half the timeout (the caller's
+ * test): the twist is scaled by a factor falling linearly from 1 to 0 over
+ * the second half; at the timeout TASK_TIMEOUT fires (hold: the fault;
+ * retract: RETRACT, then the fault). */
+static CTRL_COLD void task_ramp(sc_ctrl *c, sc_real twist[6])
 {
-    const uint32_t n = c->task_timeout_cycles;
-    uint32_t silent, half;
+    const uint32_t n = c->task_timeout_cycles, half = n / 2u, silent = c->cycle - c->task_seen_cycle;
+    sc_real scale = CM_ZERO;
+    unsigned i;
     if (n == 0u || (c->state != SC_CTRL_STATE_APPROACH && c->state != SC_CTRL_STATE_CONTACT)) {
-        return CM_ONE;
+        return;
     }
-    silent = c->cycle - c->task_seen_cycle;
     if (silent >= n) {
         ctrl_fire(c, CTRL_EV_TASK_TIMEOUT, SC_CTRL_FAULT_NONE, SC_OK);
-        return CM_ZERO;
+    } else {
+        scale = (sc_real)(n - silent) / (sc_real)(n - half);
     }
-    half = n / 2u;
-    if (silent <= half) {
-        return CM_ONE;
+    for (i = 0; i < 6u; ++i) {
+        twist[i] *= scale;
     }
-    return (sc_real)(n - silent) / (sc_real)(n - half);
 }
 
 /* Stages 2..7 on a fresh joint state: sense, tare, supervise, contacts,
@@ -70,7 +70,7 @@ static void run_cycle(sc_ctrl *c)
     ctrl_sense s;
     sc_real lambda[SC_CTRL_SLOTS] = {CM_ZERO, CM_ZERO, CM_ZERO};
     sc_real twist[6] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO};
-    sc_real residual = CM_ZERO, speed_lim, scale;
+    sc_real residual = CM_ZERO, speed_lim;
     sc_status st;
     const int armed_task = (c->state != SC_CTRL_STATE_IDLE || c->taring) && c->state != SC_CTRL_STATE_FAULT;
 
@@ -118,12 +118,8 @@ static void run_cycle(sc_ctrl *c)
     default:
         break;
     }
-    scale = task_watch(c);
-    if (scale < CM_ONE) {
-        unsigned i;
-        for (i = 0; i < 6u; ++i) {
-            twist[i] *= scale;
-        }
+    if (c->cycle - c->task_seen_cycle > c->task_timeout_cycles / 2u) {
+        task_ramp(c, twist);
     }
     if (ctrl_moving(c->state)) {
         (void)ctrl_command(c, &s, twist, speed_lim);

@@ -6,7 +6,6 @@
  * whether a RESET may clear the fault.
  */
 #include "ctrl_internal.h"
-#include "seamctl/screw.h"
 
 #define BIT(f) (1u << SC_CTRL_FAULT_##f)
 
@@ -20,7 +19,8 @@ CTRL_STAGE uint32_t ctrl_limit_causes(sc_ctrl *c, const ctrl_sense *s, sc_real s
     static const sc_real none[SC_ARM_JOINTS] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO};
     const sc_real tol = moving ? c->params.tracking_error_max_radps : c->params.tare_speed_max_radps;
     const sc_real *qd_ref = moving ? c->diag.qd_cmd : none;
-    sc_real v_tp[6], jcap = c->params.joint_speed_max_radps * c->params.speed_fault_factor;
+    const sc_real f = c->params.speed_fault_factor, v_lim = f * speed_lim_mps, w_lim = f * c->params.rate_max_radps;
+    sc_real v_tp[3], jcap = c->params.joint_speed_max_radps * f;
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
         const sc_real q = c->js.q_rad[i];
         if (!(q >= c->arm.q_min_rad[i] + c->params.joint_margin_rad) ||
@@ -52,9 +52,10 @@ CTRL_STAGE uint32_t ctrl_limit_causes(sc_ctrl *c, const ctrl_sense *s, sc_real s
             m |= BIT(TRACKING);
         }
     }
-    sc_twist_at_point(s->twist_meas, s->tool_point, v_tp);
-    if (!(sc_v3_norm(v_tp + 3) <= c->params.speed_fault_factor * speed_lim_mps) ||
-        !(sc_v3_norm(v_tp) <= c->params.speed_fault_factor * c->params.rate_max_radps)) {
+    /* the tool point's velocity v + w x p, and w; squared (NaN fails too) */
+    sc_v3_cross(s->twist_meas, s->tool_point, v_tp);
+    sc_v3_add(s->twist_meas + 3, v_tp, v_tp);
+    if (!(sc_v3_dot(v_tp, v_tp) <= v_lim * v_lim) || !(sc_v3_dot(s->twist_meas, s->twist_meas) <= w_lim * w_lim)) {
         m |= BIT(SPEED_LIMIT);
     }
     return m;

@@ -119,6 +119,9 @@ static int fits_raw_type(double v, double phys_lo, double phys_hi, double lsb)
 #define ENC_I32(M, S, VALUE) ENC_SCALED(M, S, INT32_MIN, INT32_MAX, VALUE)
 /* an integer signal (scale 1, offset 0) carried in the same C type */
 #define ENC_INT(M, S, VALUE) (((raw.S = (VALUE))), GEN(M, S, is_in_range)(raw.S))
+/* integer -> raw, for a signal whose DBC range is its type's full range
+ * (nothing to check: saves the generated check's call on the target) */
+#define ENC_FULL(M, S, VALUE) ((raw.S = (VALUE)), 1)
 /* raw -> integer, after the DBC range check */
 #define DEC_INT(M, S, DST) (GEN(M, S, is_in_range)(raw.S) && (((DST) = raw.S), 1))
 
@@ -391,13 +394,13 @@ sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uin
              ENC_I16(ctrl_status, f1, msg->force_n[0]) && ENC_I16(ctrl_status, f2, msg->force_n[1]) &&
              ENC_I16(ctrl_status, f3, msg->force_n[2]) && ENC_INT(ctrl_status, cycle, msg->cycle) &&
              ENC_INT(ctrl_status, reject_reason, msg->reject_reason) &&
-             ENC_INT(ctrl_status, reject_window, msg->reject_window) &&
-             ENC_INT(ctrl_status, reset_refused, msg->reset_refused);
+             ENC_FULL(ctrl_status, reject_window, msg->reject_window) &&
+             ENC_FULL(ctrl_status, reset_refused, msg->reset_refused);
     } else {
         ok = ENC_U16(ctrl_status, residual, msg->residual_n) && ENC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
              ENC_INT(ctrl_status, stale, msg->stale) && ENC_INT(ctrl_status, late, msg->late) &&
              ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m) &&
-             ENC_INT(ctrl_status, rejects, msg->rejects) && ENC_INT(ctrl_status, reject_id, msg->reject_id);
+             ENC_FULL(ctrl_status, rejects, msg->rejects) && ENC_INT(ctrl_status, reject_id, msg->reject_id);
     }
     STAGE_END(ctrl_status, CTRL_STATUS, SC_PROTO_CTRL_STATUS_STAGES);
 }

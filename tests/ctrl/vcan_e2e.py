@@ -4,8 +4,12 @@ and a task script (python-can, cantools, an independent CRC-16/CCITT-FALSE).
 Needs an interface vcan0 (MTU 72): ``make e2e-ctrl`` runs it through the
 microVM runner (``tools/vbus/vbus``). The script configures the V-groove task,
 arms, starts, waits for the two-point contact, slides along the seam, stops,
-waits for IDLE, then sends SIGTERM to the controller, which must send one
-JOINT_CMD STOP and exit 0. Exit status 0 when every check passed.
+waits for IDLE (sending the task heartbeat, TASK_CMD NONE, while it waits).
+Then a second script process (the seamctl API, whose keepalive thread is the
+heartbeat) starts the task again and is killed with SIGKILL in CONTACT: the
+controller must stop the arm on its own (fault TASK_TIMEOUT, JOINT_CMD STOP).
+Last, SIGTERM to the controller, which must send one JOINT_CMD STOP and exit
+0. Exit status 0 when every check passed.
 """
 
 from __future__ import annotations
@@ -45,6 +49,7 @@ class Script:
         self.status: dict | None = None
         self.cmds = 0
         self.last_cmd: dict | None = None
+        self.task_seen: list[float] = []  # arrival of other scripts' TASK_CMD frames (the API's heartbeat)
 
     def send(self, name: str, **signals: float) -> None:
         msg = self.db.get_message_by_name(name)
@@ -60,22 +65,28 @@ class Script:
         self.bus.send(can.Message(arbitration_id=msg.frame_id, data=bytes(data), is_fd=True,
                                   bitrate_switch=True, is_extended_id=False))
 
-    def poll(self, seconds: float) -> None:
+    def poll(self, seconds: float, heartbeat: bool = True) -> None:
         end = time.monotonic() + seconds
+        beat = 0.0
         while time.monotonic() < end:
+            if heartbeat and self.counters and time.monotonic() - beat > 0.2:
+                self.send("TASK_CMD", command=0)  # NONE: the task heartbeat (task_timeout_ms)
+                beat = time.monotonic()
             m = self.bus.recv(timeout=0.05)
             if m is None or m.is_error_frame:
                 continue
             if m.arbitration_id == 0x200:
                 self.status = self.db.decode_message(0x200, m.data, decode_choices=False)
+            elif m.arbitration_id == 0x300:
+                self.task_seen.append(m.timestamp)
             elif m.arbitration_id == 0x080:
                 self.cmds += 1
                 self.last_cmd = self.db.decode_message(0x080, m.data, decode_choices=False)
 
-    def wait_state(self, state: str, seconds: float) -> bool:
+    def wait_state(self, state: str, seconds: float, heartbeat: bool = True) -> bool:
         end = time.monotonic() + seconds
         while time.monotonic() < end:
-            self.poll(0.2)
+            self.poll(0.2, heartbeat)
             if self.status is not None:
                 if STATES[int(self.status["state"])] == state:
                     return True
@@ -92,6 +103,52 @@ class Script:
                 f"stale {int(s['stale'])} late {int(s['late'])} exec {s['exec_us']:.1f} us")
 
 
+CHILD = r"""
+import sys, time, math, seamctl
+s = math.sqrt(0.5)
+with seamctl.connect(sys.argv[1], "socketcan", heartbeat_timeout=None) as c:
+    c.configure(model=2, vertices=0b11, normals=[[0, -s, s], [0, s, s]], forces=[8, 8], approach_dir=[0, 0, -1],
+                approach_speed=0.02, travel_max=0.05, force_max=40, speed_max=0.05)
+    c.arm()
+    c.wait_for(state="ARMED", timeout=120)
+    c.start()
+    c.wait_for(state="CONTACT", timeout=300)
+    print("CONTACT", flush=True)
+    time.sleep(3600)  # alive only through the keepalive thread, until killed
+"""
+
+
+def kill_script(sc: Script, channel: str) -> list[str]:
+    """A task script that dies in CONTACT: the arm must stop on its own."""
+    child = subprocess.Popen([sys.executable, "-c", CHILD, channel], stdout=subprocess.PIPE, text=True)
+    try:
+        line = child.stdout.readline() if child.stdout else ""
+        if line.strip() != "CONTACT":
+            return [f"the API script did not reach CONTACT: {line!r}, {sc.describe()}"]
+        sc.task_seen.clear()
+        sc.poll(3.0, heartbeat=False)  # the keepalive alone keeps the task going
+        gaps = [b - a for a, b in zip(sc.task_seen, sc.task_seen[1:])]
+        print(f"API heartbeat: {len(sc.task_seen)} frames in 3 s, largest gap "
+              f"{max(gaps) if gaps else float('nan'):.3f} s", flush=True)
+        if sc.status is None or STATES[int(sc.status["state"])] != "CONTACT":
+            return [f"the task did not survive on the API's heartbeat: {sc.describe()}"]
+        child.kill()
+        t0 = time.monotonic()
+        if not sc.wait_state("FAULT", 120, heartbeat=False):
+            return [f"no FAULT after the script was killed: {sc.describe()}"]
+        print(f"killed script: FAULT after {time.monotonic() - t0:.1f} s: {sc.describe()}", flush=True)
+        sc.poll(0.5, heartbeat=False)
+        if int(sc.status["fault"]) != 17:  # TASK_TIMEOUT
+            return [f"the fault is not TASK_TIMEOUT: {sc.describe()}"]
+        if sc.last_cmd is None or int(sc.last_cmd["mode"]) != 0:
+            return [f"the arm is not stopped: {sc.last_cmd}"]
+        return []
+    finally:
+        if child.poll() is None:
+            child.kill()
+        child.wait(timeout=10)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sim", default=str(ROOT / "build/sim/seamctl-sim"))
@@ -102,7 +159,8 @@ def main() -> int:
 
     db = cantools.database.load_file(str(ROOT / "src/protocol/seamctl.dbc"))
     bus = can.Bus(interface="socketcan", channel=args.channel, fd=True,
-                  can_filters=[{"can_id": 0x200, "can_mask": 0x7FF}, {"can_id": 0x080, "can_mask": 0x7FF}])
+                  can_filters=[{"can_id": 0x200, "can_mask": 0x7FF}, {"can_id": 0x080, "can_mask": 0x7FF},
+                               {"can_id": 0x300, "can_mask": 0x7FF}])
     # lockstep: the controller steps when a pair is in; a slow (emulated) machine
     # must not turn into stale cycles, hence the long timeout
     ctrl = subprocess.Popen([args.ctrl, "--can", args.channel, "--config", str(ROOT / "config/vgroove.conf"),
@@ -141,6 +199,8 @@ def main() -> int:
             sc.send("TASK_CMD", command=3)  # STOP
             if not sc.wait_state("IDLE", 300):
                 failures.append(f"no IDLE after STOP: {sc.describe()}")
+        if not failures:
+            failures += kill_script(sc, args.channel)
         ctrl.send_signal(signal.SIGTERM)
         code = ctrl.wait(timeout=30)
         if code != 0:
