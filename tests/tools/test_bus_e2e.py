@@ -66,10 +66,10 @@ def test_seal_covers_id_counter_and_payload(db):
     assert db.decode_message(0x330, data)["counter"] == 7
     assert bus.check_frame(db, m) is None
     # a valid payload under another ID of the same length (CTRL_STATUS and
-    # TASK_MOTION are both 32 bytes) fails: the ID is covered by the CRC
+    # CTRL_MODEL are both 48 bytes) fails: the ID is covered by the CRC
     status = sealed(db, "CTRL_STATUS", 3, state=2)
     assert bus.frame_error(db, status) is None
-    moved = can.Message(arbitration_id=0x340, data=bytes(status.data), is_fd=True, is_extended_id=False)
+    moved = can.Message(arbitration_id=0x210, data=bytes(status.data), is_fd=True, is_extended_id=False)
     assert bus.frame_error(db, moved)[0] == "crc"
     # every single-bit flip is caught (Hamming distance 4 at these lengths)
     for bit in range(len(data) * 8):
@@ -88,7 +88,7 @@ def test_frame_error_kinds(db):
     assert bus.frame_error(db, classic)[0] == "classic"
     assert bus.frame_error(db, classic, fd_known=False)[0] == "crc"    # CSV logs do not record FD
     assert bus.frame_error(db, can.Message(is_error_frame=True))[0] == "error_frame"
-    text = bus.check_frame(db, can.Message(arbitration_id=0x200, data=bytes(32), is_fd=True, is_extended_id=False))
+    text = bus.check_frame(db, can.Message(arbitration_id=0x200, data=bytes(48), is_fd=True, is_extended_id=False))
     assert "CTRL_STATUS (0x200)" in text and "CRC mismatch" in text
 
 
