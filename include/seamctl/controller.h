@@ -74,7 +74,8 @@
  *   APPROACH --every expected slot made--> CONTACT
  *   APPROACH/CONTACT --STOP or RETRACT--> RETRACT --retract_distance_m--> IDLE
  *   ARMED --STOP or RESET--> IDLE
- *   any --fault--> FAULT (latched: zero velocity, mode STOP) --RESET--> IDLE
+ *   APPROACH/CONTACT --task heartbeat lost (task_timeout_ms)--> ramp to zero, FAULT (or RETRACT, then FAULT)
+ *   any --fault--> FAULT (latched: zero velocity, mode STOP) --RESET, cause gone--> IDLE
  * The table itself is src/ctrl/state.c (one function writes the state);
  * docs/controller.md, "State machine", is generated from it.
  *
@@ -450,23 +451,27 @@ const char *sc_ctrl_init_error(const sc_ctrl *ctrl);
  * Feed one received frame. Consumed IDs: JOINT_STATE, FT_SENSOR and the
  * five TASK_* frames; every other ID is ignored (SC_OK). Each consumed
  * frame is decoded and checked end to end:
- * - a CRC mismatch or a wrong length counts as a CRC error (the CRC fault
- *   latches when more than crc_errors_max have been seen since init/RESET);
- * - a repeated alive counter discards the frame; a repeated or skipped
- *   counter of JOINT_STATE / FT_SENSOR counts as a counter error (COUNTER
- *   fault beyond counter_errors_max); of a TASK_* frame it is counted, a
- *   skip is accepted (a restarted script) unless task_counter_strict;
- * - a CRC-valid frame with an out-of-range signal is ignored (counted; for
- *   TASK_CMD it is a COMMAND fault);
+ * - a CRC mismatch, a wrong length, a sensor-stream signal out of range,
+ *   a repeated alive counter or a skipped one of JOINT_STATE / FT_SENSOR
+ *   rejects the frame (ctrl_reject(): counted, CTRL_STATUS.rejects and
+ *   reject_id/_reason); reject_window_max rejects within
+ *   reject_window_cycles cycles latch CRC (COUNTER when a counter error
+ *   completes the window); a skipped TASK_* counter is accepted and only
+ *   counted (a restarted script) unless task_counter_strict;
+ * - a TASK_* frame with a valid CRC but a field out of range (or a
+ *   TASK_MOTION mode/slot out of range, an unknown command) latches
+ *   COMMAND at once: it is authentic but invalid;
+ * - every accepted TASK_* frame is the task heartbeat (task_timeout_ms);
  * - an error frame (SC_CAN_FLAG_ERR) whose class has SC_CTRL_CAN_ERR_BUSOFF
  *   latches BUS_OFF.
  * Task commands act at once, in arrival order (ABORT latches ABORTED;
- * RESET clears a fault); state entry work that needs the sensors happens
- * in the next step.
+ * RESET clears a fault once its cause is gone, else it is refused and
+ * reset_refused names the fault; CLEAR_DIAG clears the counters); state
+ * entry work that needs the sensors happens in the next step.
  * @retval SC_OK (also for ignored IDs), SC_ERR_NULL_ARG, SC_ERR_BAD_PARAM (not initialised),
  *         or the decode/E2E status of a rejected frame (SC_ERR_CRC, SC_ERR_BAD_FRAME,
  *         SC_ERR_RANGE, SC_ERR_COUNTER), SC_ERR_BUS_OFF for a bus-off error frame.
- * Cost: one decode (~1 us) plus O(1).
+ * Cost: one decode (~1 us) plus O(1); a reject O(SC_CTRL_REJECT_WINDOW_MAX).
  */
 sc_status sc_ctrl_rx(sc_ctrl *ctrl, const sc_can_frame *frame);
 
