@@ -49,12 +49,13 @@ static uint16_t sat16(uint32_t x)
 }
 
 /* The snapshot of CTRL_STATUS: the values of this step, clamped to the wire. */
-static void status_snapshot(const sc_ctrl *c, sc_proto_ctrl_status *m)
+static void status_snapshot(sc_ctrl *c, sc_proto_ctrl_status *m)
 {
-    const sc_ctrl_diag *d = &c->diag;
+    sc_ctrl_diag *d = &c->diag;
     const uint64_t rx = (uint64_t)c->crc_errors + c->counter_errors + c->range_errors;
     unsigned k;
     memset(m, 0, sizeof *m);
+    d->reject_window = (c->reject_n > 0u) ? (uint8_t)ctrl_reject_window(c) : (uint8_t)0;
     m->state = c->state;
     m->model = d->model;
     m->fault = c->fault;
@@ -70,6 +71,11 @@ static void status_snapshot(const sc_ctrl *c, sc_proto_ctrl_status *m)
     m->exec_us = cm_clamp((sc_real)c->exec_ns * (sc_real)1e-3, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_EXEC_US_SAFE_MAX);
     m->travel_m = cm_clamp(d->travel_m, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_TRAVEL_SAFE_MAX);
     m->rx_dropped = sat16(c->rx_dropped);
+    m->rejects = sat16(d->rejects);
+    m->reject_id = (uint16_t)((d->reject_id <= 2047u) ? d->reject_id : 2047u);
+    m->reject_reason = d->reject_reason;
+    m->reject_window = d->reject_window;
+    m->reset_refused = d->reset_refused;
 }
 
 /* The snapshot of CTRL_MODEL. */

@@ -37,8 +37,34 @@ static void retract_twist(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps
     }
 }
 
+/* The task heartbeat while APPROACH / CONTACT (task_timeout_ms), once the
+ * stream has been silent for more than half the timeout (the caller's
+ * test): the twist is scaled by a factor falling linearly from 1 to 0 over
+ * the second half; at the timeout TASK_TIMEOUT fires (hold: the fault;
+ * retract: RETRACT, then the fault). */
+static CTRL_COLD void task_ramp(sc_ctrl *c, sc_real twist[6])
+{
+    const uint32_t n = c->task_timeout_cycles, half = n / 2u, silent = c->cycle - c->task_seen_cycle;
+    sc_real scale = CM_ZERO;
+    unsigned i;
+    if (n == 0u || (c->state != SC_CTRL_STATE_APPROACH && c->state != SC_CTRL_STATE_CONTACT)) {
+        return;
+    }
+    if (silent >= n) {
+        ctrl_fire(c, CTRL_EV_TASK_TIMEOUT, SC_CTRL_FAULT_NONE, SC_OK);
+    } else {
+        scale = (sc_real)(n - silent) / (sc_real)(n - half);
+    }
+    for (i = 0; i < 6u; ++i) {
+        twist[i] *= scale;
+    }
+}
+
 /* Stages 2..7 on a fresh joint state: sense, tare, supervise, contacts,
- * twist, command. A stage that raises a fault ends the cycle. */
+ * twist, command. A stage that raises a fault ends the cycle. In FAULT the
+ * same stages only sense and record the supervised conditions
+ * (sc_ctrl::causes, what a RESET waits for): nothing is raised, nothing
+ * moves. One call site per stage keeps them inlined. */
 static void run_cycle(sc_ctrl *c)
 {
     ctrl_sense s;
@@ -51,6 +77,7 @@ static void run_cycle(sc_ctrl *c)
     clear_model_diag(c);
     st = ctrl_sense_read(c, &s);
     if (st != SC_OK) {
+        c->causes = 1u << SC_CTRL_FAULT_GEOMETRY;
         ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
         cm_zero(c->qd_hold_radps, 6u);
         return;
@@ -66,7 +93,7 @@ static void run_cycle(sc_ctrl *c)
     cm_copy6(s.twist_meas, c->diag.twist_meas_base);
     cm_copy6(s.wrench_env, c->diag.wrench_env_base);
 
-    if (c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT && !ctrl_supervise(c, &s, speed_lim)) {
+    if (!ctrl_supervise(c, &s, speed_lim)) {
         return;
     }
     if (c->enter_pending) {
@@ -75,7 +102,7 @@ static void run_cycle(sc_ctrl *c)
     if (!ctrl_identify(c, &s, lambda, &residual)) {
         return;
     }
-    if (c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT && !ctrl_force_limit(c, &s, lambda)) {
+    if (c->state != SC_CTRL_STATE_IDLE && !ctrl_force_limit(c, &s, lambda)) {
         return;
     }
     switch (c->state) {
@@ -90,6 +117,9 @@ static void run_cycle(sc_ctrl *c)
         break;
     default:
         break;
+    }
+    if (c->cycle - c->task_seen_cycle > c->task_timeout_cycles / 2u) {
+        task_ramp(c, twist);
     }
     if (ctrl_moving(c->state)) {
         (void)ctrl_command(c, &s, twist, speed_lim);
@@ -114,7 +144,7 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
     /* 1. freshness */
     js_fresh = ctrl_take_fresh(c);
     /* 2..7. the control law, on a fresh joint state (else the last command is held) */
-    if (c->state != SC_CTRL_STATE_FAULT && c->js_seen && c->ft_seen && js_fresh) {
+    if (c->js_seen && c->ft_seen && js_fresh) {
         run_cycle(c);
     }
     ctrl_fill_diag(c);
