@@ -18,7 +18,7 @@
 #                     -O1 -g, ASan + UBSan, double and float: every C test
 #   build/target/obj  arm-none-eabi-gcc, Cortex-M4F (src/target/module.mk)
 # and once more from source by clang for the fuzzer (libFuzzer needs its own
-# instrumentation; src/ctrl/module.mk). The other components follow the same
+# instrumentation; tests/fuzz/module.mk). The other components follow the same
 # scheme (release, sanitized test; float where the firmware uses them).
 
 CC      ?= gcc
@@ -130,7 +130,7 @@ ALL_TARGETS :=
 TEST_TARGETS :=
 BENCH_TARGETS :=
 # in dependency order (see the top of this file)
-MODULES := src/util/module.mk src/port/module.mk src/protocol/module.mk sim/module.mk src/ctrl/module.mk \
+MODULES := src/util/module.mk src/port/module.mk src/protocol/module.mk sim/module.mk src/ctrl/module.mk tests/fuzz/module.mk \
            src/app/module.mk src/target/module.mk bench/module.mk
 include $(MODULES)
 

@@ -13,12 +13,10 @@
 #   CTRL_TEST_SUPPORT_OBJ_d          tests/ctrl's plant harness and scenes (sanitized)
 #   CTRL_TEST_LINK_d, _f             what a controller test links besides its own object
 #   CTRL_TEST_CFLAGS                 the controller tests' compile flags
-## test-ctrl             controller tests both precisions (ASan + UBSan), closed loop, symbols, configs, 30 s fuzz
+## test-ctrl             controller tests both precisions (ASan + UBSan), closed loop, symbols, configs, 2 x 10 s fuzz
 ## check-ctrl-symbols    the step uses nothing but the core, the protocol, math.h, memset/memcpy
 ## check-ctrl-configs    every shipped configuration loads and initialises a controller
 ## check-ctrl-params     controller.h, docs/controller.md's key table and config/vgroove.conf agree with ctrl_params.def
-## fuzz                  the libFuzzer target for FUZZ_TIME seconds (600)
-## fuzz-ctrl-smoke       the same for FUZZ_SMOKE_TIME seconds (30; part of test-ctrl)
 
 CTRL_STEP_SRC := $(filter-out src/ctrl/config.c,$(sort $(wildcard src/ctrl/*.c)))
 CTRL_SRC      := $(CTRL_STEP_SRC) src/ctrl/config.c
@@ -88,7 +86,7 @@ CTRL_TESTS += $(CTRL_CLOSED_LOOP)
 # the step objects may use the core, the protocol, math.h and memset/memcpy only
 CTRL_ALLOWED := memset memcpy sqrtf? cosf? fabsf? roundf? floorf? \
                 sc_(proto|e2e|kin|arm|force|general|motion|two_point|three_point|contact|twist|wrench|qr)_.*
-.PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs check-ctrl-params fuzz fuzz-ctrl-smoke
+.PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs check-ctrl-params
 check-ctrl-symbols: $(CTRL_STEP_OBJ_rel-d) $(CTRL_STEP_OBJ_rel-f)
 	$(call check_symbols,check-ctrl-symbols,$(CTRL_ALLOWED),$(CTRL_STEP_OBJ_rel-d))
 	$(call check_symbols,check-ctrl-symbols,$(CTRL_ALLOWED),$(CTRL_STEP_OBJ_rel-f))
@@ -101,39 +99,6 @@ check-ctrl-configs: $(BUILD)/tests/ctrl/test_config
 # config/vgroove.conf (python3 scripts/gen_params.py rewrites them)
 check-ctrl-params:
 	$(PYTHON) scripts/gen_params.py --check
-
-# ---- fuzzing (clang + libFuzzer) --------------------------------------------
-# Everything the target needs is compiled from source with clang, so the
-# gcc-built objects stay untouched.
-FUZZ_CC   ?= clang
-FUZZ_TIME ?= 600
-FUZZ_SMOKE_TIME ?= 30
-FUZZ_DIR  := $(BUILD)/fuzz
-FUZZ_BIN  := $(FUZZ_DIR)/fuzz_ctrl
-FUZZ_SEED := $(FUZZ_DIR)/seed
-FUZZ_SRC  := tests/ctrl/fuzz_ctrl.c $(CTRL_STEP_SRC) $(CORE_SRC) $(PROTO_SRC) $(PROTO_GEN_SRC)
-FUZZ_OBJ  := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_SRC))
-FUZZ_CFLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-$(FUZZ_DIR)/obj/%.o: %.c | $(PROTO_GEN_HDR)
-	@command -v $(FUZZ_CC) >/dev/null || { echo "fuzz: $(FUZZ_CC) not found (scripts/setup-system.sh)" >&2; exit 1; }
-	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) $(INC) -Isrc/core -Isrc/ctrl -I$(PROTO_GEN) $(DEPFLAGS) -c $< -o $@
-$(FUZZ_BIN): $(FUZZ_OBJ)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) $^ -lm -o $@
-$(FUZZ_DIR)/fuzz_seed_gen: tests/ctrl/fuzz_seed_gen.c tests/ctrl/fuzz_ctrl.h
-	@mkdir -p $(@D)
-	$(CC) $(CSTD) $(WARN) -Wno-missing-prototypes -O1 $(INC) -D_POSIX_C_SOURCE=200809L $< -o $@
-$(FUZZ_SEED)/.done: $(FUZZ_DIR)/fuzz_seed_gen
-	@mkdir -p $(@D)
-	$(FUZZ_DIR)/fuzz_seed_gen $(FUZZ_SEED)
-	@touch $@
-FUZZ_ARGS = -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
-fuzz: $(FUZZ_BIN) $(FUZZ_SEED)/.done
-	@mkdir -p $(FUZZ_DIR)/corpus
-	$(FUZZ_BIN) $(FUZZ_ARGS) -max_total_time=$(FUZZ_TIME) $(FUZZ_DIR)/corpus $(FUZZ_SEED)
-fuzz-ctrl-smoke: $(FUZZ_BIN) $(FUZZ_SEED)/.done
-	@mkdir -p $(FUZZ_DIR)/corpus
-	$(FUZZ_BIN) $(FUZZ_ARGS) -max_total_time=$(FUZZ_SMOKE_TIME) $(FUZZ_DIR)/corpus $(FUZZ_SEED)
 
 test-ctrl: $(BUILD)/.setup-system $(CTRL_TESTS) check-ctrl-symbols check-ctrl-configs check-ctrl-params $(CTRL_LIB_F)
 	@$(call run_all,test-ctrl,$(CTRL_TESTS))

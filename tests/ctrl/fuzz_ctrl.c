@@ -1,15 +1,16 @@
 /*
  * libFuzzer target of the controller: arbitrary sequences of frames (raw,
- * CRC-sealed, well-formed task frames, a plant's sensor frames), bus errors
- * and step calls (format: fuzz_ctrl.h). After every step it checks what
- * leaves the controller: 1..3 frames that decode, a JOINT_CMD whose every
- * velocity is finite and within the configured cap, mode STOP with zero
+ * CRC-sealed, well-formed task frames, a plant's sensor frames), plant
+ * faults, parameter sets, bus errors and step calls (format: fuzz_ctrl.h).
+ * After every step it checks what leaves the controller: 1..3 frames that
+ * decode, a JOINT_CMD whose every velocity is finite and within the
+ * configured caps (joint speed, joint acceleration, tool-point speed, tool
+ * rate: check_caps() states the tolerances), mode STOP with zero
  * velocities whenever the controller is not moving, and finite
  * diagnostics. Any violation aborts (a crash for libFuzzer); ASan and
- * UBSan catch the rest.
- *
- *     make fuzz              # FUZZ_TIME seconds (default 600)
- *     make fuzz-ctrl-smoke   # 30 s, part of make test
+ * UBSan catch the rest. At exit it prints how many inputs reached each
+ * state and each latched fault. Built in both precisions (double, and
+ * float with -DSC_REAL_FLOAT as the firmware). docs/fuzzing.md.
  */
 #include <math.h>
 #include <stddef.h>
@@ -22,16 +23,12 @@
 #include "seamctl/controller.h"
 #include "seamctl/protocol.h"
 #include "seamctl/screw.h"
+#include "fuzz_stats.h"
+#include "seamctl/kinematics.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-#define CHECK(cond)                                                                 \
-    do {                                                                            \
-        if (!(cond)) {                                                              \
-            fprintf(stderr, "fuzz_ctrl: check failed at line %d: %s\n", __LINE__, #cond); \
-            abort();                                                                \
-        }                                                                           \
-    } while (0)
+#define CHECK(cond) FZ_CHECK("fuzz_ctrl", cond)
 
 typedef struct {
     const uint8_t *p;
@@ -70,8 +67,48 @@ static uint16_t step_no;
 static double plane_dz;
 static sc_e2e_tx tx_js, tx_ft, tx_task[5];
 static uint8_t last_counter_js;
+static unsigned steps; /* sc_ctrl_step() calls of this input (<= FZ_MAX_STEPS) */
 
-static void setup(void)
+/* the plant's standing faults (FZ_DISTURB) */
+static struct {
+    uint8_t drive_status; /* SC_DRIVE_* bits reported besides ENABLED */
+    uint8_t sensor_status;
+    int stuck;           /* the arm ignores the command (measured qd 0) */
+    unsigned drift_joint;
+    double drift_radps;  /* unexpected motion of one joint, measured and integrated */
+} dist;
+
+/* the controller's parameters: the defaults, or the fast timing of FZ_PARAMS */
+static void setup_params(const uint8_t *o)
+{
+    static const double accel[4] = {2.0, 0.5, 20.0, 1000.0};
+    static const double speed[4] = {0.1, 0.02, 0.5, 2.0};
+    static const double jspeed[4] = {1.0, 0.3, 2.0, 3.0};
+    static const double rate[4] = {0.5, 0.1, 2.0, 5.0};
+    static const uint32_t period[4] = {1000u, 2000u, 5000u, 10000u};
+    sc_ctrl_params_default(&params);
+    params.tare_cycles = 10u;
+    if (o == NULL) {
+        return;
+    }
+    params.tare_cycles = 1u + (o[0] & 7u);
+    params.contact_on_cycles = 1u + ((o[0] >> 3) & 3u);
+    params.contact_lost_cycles = 1u + ((o[0] >> 5) & 7u);
+    params.tracking_cycles = o[1] & 15u;
+    params.stale_cycles = (o[1] >> 4) & 3u;
+    params.lockstep = (o[1] >> 6) & 1u;
+    params.task_counter_strict = (o[1] >> 7) & 1u;
+    params.crc_errors_max = o[2] & 3u;
+    params.counter_errors_max = (o[2] >> 2) & 3u;
+    params.joint_accel_max_radps2 = (sc_real)accel[(o[2] >> 4) & 3u];
+    params.speed_max_mps = (sc_real)speed[(o[2] >> 6) & 3u];
+    params.joint_speed_max_radps = (sc_real)jspeed[o[3] & 3u];
+    params.rate_max_radps = (sc_real)rate[(o[3] >> 2) & 3u];
+    params.reapproach_travel_m = (sc_real)(0.001 * (double)(1u + ((o[3] >> 4) & 3u)));
+    params.period_us = period[(o[3] >> 6) & 3u];
+}
+
+static void setup(const uint8_t *param_ops)
 {
     static const double q0[6] = {0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966,
                                  -1.5707963267948966, 0.0};
@@ -96,9 +133,9 @@ static void setup(void)
     }
     tool.sensor_flange.origin[2] = (sc_real)0.0375;
     tool.tcp_flange.origin[2] = (sc_real)0.16;
-    sc_ctrl_params_default(&params);
-    params.tare_cycles = 10u;
+    setup_params(param_ops);
     CHECK(sc_ctrl_init(&ctrl, &arm, &tool, &params) == SC_OK);
+    memset(&dist, 0, sizeof dist);
     memcpy(q, q0, sizeof q);
     step_no = 0;
     plane_dz = 0.0;
@@ -173,7 +210,93 @@ static void plant_wrench(sc_real reading[6], const int8_t w[6])
 }
 
 static sc_proto_joint_cmd last_cmd;
-static unsigned states_seen, faults_seen; /* bit masks, for FUZZ_CTRL_TRACE */
+static unsigned states_seen, faults_seen; /* bit masks of this input */
+
+/* over the run, printed at exit */
+static const char *state_name(unsigned i)
+{
+    const char *n = sc_ctrl_state_name(i);
+    return strcmp(n, "?") == 0 ? NULL : n;
+}
+static const char *fault_name(unsigned i)
+{
+    const char *n = sc_ctrl_fault_name(i);
+    return (i == SC_CTRL_FAULT_NONE || strcmp(n, "?") == 0) ? NULL : n;
+}
+static fz_table states_tab = {"states", 32u, state_name, {0}};
+static fz_table faults_tab = {"latches", 32u, fault_name, {0}};
+static fz_ratios ratios = {{"tool-point speed", "tool rate", "joint speed", "joint acceleration"}, {0, 0, 0, 0}};
+static unsigned long long inputs;
+
+static void print_stats(void)
+{
+    fprintf(stderr, "fuzz_ctrl: %llu inputs (%s)\n", inputs, sizeof(sc_real) == sizeof(float) ? "float" : "double");
+    fz_table_print(stderr, "fuzz_ctrl", &states_tab);
+    fz_table_print(stderr, "fuzz_ctrl", &faults_tab);
+    fz_ratios_print(stderr, "fuzz_ctrl", &ratios);
+}
+
+int LLVMFuzzerInitialize(int *argc, char ***argv);
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+    (void)argc;
+    (void)argv;
+    (void)atexit(print_stats);
+    return 0;
+}
+
+/* The caps of ctrl_params.def on every JOINT_CMD (the wire's values), with
+ * the tolerances the command's construction allows (src/ctrl/command.c):
+ *  - joint speed: |qd_i| <= min(joint_speed_max_radps, the arm's qd_max_i),
+ *    exactly (the rounding clamps to whole QD_RES steps below the cap);
+ *  - joint acceleration: |qd_i - previous qd_i| <= joint_accel_max_radps2 x
+ *    period + 4 QD_RES (the rounding's fed-back residual is at most QD_RES
+ *    and enters the difference of two commands at most four times; a
+ *    STOP counts as zero; stops themselves are not limited);
+ *  - tool-point speed <= speed_max_mps and tool rate <= rate_max_radps,
+ *    both of the twist J(q) qd at the controller's latest joint state and
+ *    its tool point, times 1 + FZ_TWIST_REL_TOL (the damped solution with
+ *    its refinement step, and the acceleration blend with the previous
+ *    command, which was solved at the previous joint state), plus the
+ *    rounding: sum_i |column_i| QD_RES. */
+#define FZ_TWIST_REL_TOL 0.01
+static void check_caps(const sc_proto_joint_cmd *cmd, const sc_proto_joint_cmd *prev)
+{
+    const double res = (double)SC_PROTO_JOINT_CMD_QD_RES;
+    const double dmax = (double)params.joint_accel_max_radps2 * 1e-6 * (double)params.period_us + 4.0 * res;
+    sc_basis jac;
+    sc_real tw[6] = {0, 0, 0, 0, 0, 0}, tp[6];
+    double round_v = 0.0, round_w = 0.0, v, w;
+    unsigned i, k;
+    if (cmd->mode != SC_JOINT_MODE_VELOCITY) {
+        return;
+    }
+    for (i = 0; i < 6u; ++i) {
+        const double cap = fmin((double)params.joint_speed_max_radps, (double)arm.qd_max_rad_s[i]);
+        const double q_prev = (prev->mode == SC_JOINT_MODE_VELOCITY) ? (double)prev->qd_radps[i] : 0.0;
+        fz_ratio(&ratios, 2u, fabs((double)cmd->qd_radps[i]) / cap);
+        fz_ratio(&ratios, 3u, fabs((double)cmd->qd_radps[i] - q_prev) / dmax);
+        CHECK(fabs((double)cmd->qd_radps[i]) <= cap * (1.0 + 1e-6));
+        CHECK(fabs((double)cmd->qd_radps[i] - q_prev) <= dmax * (1.0 + 1e-6));
+    }
+    CHECK(sc_kin_jacobian(&arm, ctrl.js.q_rad, &jac) == SC_OK);
+    for (i = 0; i < 6u; ++i) {
+        sc_real col[6];
+        sc_twist_at_point(jac.col[i], ctrl.diag.tool_point_base, col);
+        for (k = 0; k < 6u; ++k) {
+            tw[k] += jac.col[i][k] * cmd->qd_radps[i];
+        }
+        round_w += res * sqrt((double)(col[0] * col[0] + col[1] * col[1] + col[2] * col[2]));
+        round_v += res * sqrt((double)(col[3] * col[3] + col[4] * col[4] + col[5] * col[5]));
+    }
+    sc_twist_at_point(tw, ctrl.diag.tool_point_base, tp);
+    w = sqrt((double)(tp[0] * tp[0] + tp[1] * tp[1] + tp[2] * tp[2]));
+    v = sqrt((double)(tp[3] * tp[3] + tp[4] * tp[4] + tp[5] * tp[5]));
+    fz_ratio(&ratios, 0u, v / (double)params.speed_max_mps);
+    fz_ratio(&ratios, 1u, w / (double)params.rate_max_radps);
+    CHECK(v <= (double)params.speed_max_mps * (1.0 + FZ_TWIST_REL_TOL) + round_v);
+    CHECK(w <= (double)params.rate_max_radps * (1.0 + FZ_TWIST_REL_TOL) + round_w);
+}
 
 static void check_out(const sc_ctrl_out *out)
 {
@@ -184,6 +307,7 @@ static void check_out(const sc_ctrl_out *out)
     CHECK(out->n_frames >= 1u && out->n_frames <= SC_CTRL_MAX_TX);
     CHECK(sc_proto_decode(&out->frame[0], &m) == SC_OK);
     CHECK(m.kind == SC_PROTO_JOINT_CMD);
+    check_caps(&m.u.joint_cmd, &last_cmd);
     last_cmd = m.u.joint_cmd;
     moving = d->state == SC_CTRL_STATE_APPROACH || d->state == SC_CTRL_STATE_CONTACT ||
              d->state == SC_CTRL_STATE_RETRACT;
@@ -221,6 +345,7 @@ static void check_out(const sc_ctrl_out *out)
 static void do_step(uint8_t exec)
 {
     sc_ctrl_out out;
+    ++steps;
     CHECK(sc_ctrl_step(&ctrl, &out) == SC_OK);
     check_out(&out);
     sc_ctrl_report_exec(&ctrl, (uint32_t)exec * 10000u);
@@ -248,10 +373,12 @@ static void plant(uint8_t faults, const int8_t w[6])
     memset(&ft, 0, sizeof ft);
     for (i = 0; i < 6u; ++i) {
         js.q_rad[i] = (sc_real)q[i];
-        js.qd_radps[i] = (last_cmd.mode == SC_JOINT_MODE_VELOCITY) ? last_cmd.qd_radps[i] : (sc_real)0;
+        js.qd_radps[i] = (last_cmd.mode == SC_JOINT_MODE_VELOCITY && !dist.stuck) ? last_cmd.qd_radps[i] : (sc_real)0;
     }
+    js.qd_radps[dist.drift_joint] += (sc_real)dist.drift_radps;
     js.step = step_no;
-    js.drive_status = SC_DRIVE_ENABLED;
+    js.drive_status = (uint8_t)(SC_DRIVE_ENABLED | dist.drive_status);
+    ft.sensor_status = dist.sensor_status;
     plant_wrench(ft.wrench_sensor, w);
     ft.step = (faults & FZ_PF_STEP_MISMATCH) ? (uint16_t)(step_no + 1u) : step_no;
     if (faults & FZ_PF_SKIP) {
@@ -270,13 +397,16 @@ static void plant(uint8_t faults, const int8_t w[6])
     }
     do_step(20u);
     for (i = 0; i < 6u; ++i) {
-        if (last_cmd.mode == SC_JOINT_MODE_VELOCITY) {
-            q[i] += (double)last_cmd.qd_radps[i] * 1e-3;
+        if (last_cmd.mode == SC_JOINT_MODE_VELOCITY && !dist.stuck) {
+            q[i] += (double)last_cmd.qd_radps[i] * 1e-6 * (double)params.period_us;
         }
-        if (q[i] > 6.0) {
-            q[i] = 6.0;
-        } else if (q[i] < -6.0) {
-            q[i] = -6.0;
+        if (i == dist.drift_joint) {
+            q[i] += dist.drift_radps * 1e-6 * (double)params.period_us;
+        }
+        if (q[i] > 8.0) { /* beyond every joint limit, inside the wire's range */
+            q[i] = 8.0;
+        } else if (q[i] < -8.0) {
+            q[i] = -8.0;
         }
     }
     ++step_no;
@@ -317,10 +447,10 @@ static void task(const uint8_t o[5])
         for (i = 0; i < 3u; ++i) {
             m.u.task_config.approach_dir_base[i] = (sc_real)dirs[o[4] % 4u][i];
         }
-        m.u.task_config.approach_speed_mps = (sc_real)(0.002 + 0.0005 * (double)(o[3] >> 2));
+        m.u.task_config.approach_speed_mps = (sc_real)(0.002 + 0.0015 * (double)(o[3] >> 2));
         m.u.task_config.travel_max_m = (sc_real)(0.001 * (double)(o[4] >> 2) + 0.001);
         m.u.task_config.force_max_n = (sc_real)(10.0 + (double)(o[1] >> 2));
-        m.u.task_config.speed_max_mps = (sc_real)0.05;
+        m.u.task_config.speed_max_mps = (sc_real)0.1;
         send_task(&m, 1u);
         break;
     }
@@ -353,6 +483,24 @@ static void task(const uint8_t o[5])
         }
         send_task(&m, 4u);
         break;
+    }
+}
+
+/* FZ_DISTURB: the plant's standing faults (bits FZ_D_*), d: joint and size */
+static void disturb(uint8_t f, uint8_t d)
+{
+    dist.drive_status = (uint8_t)(((f & FZ_D_AT_LIMIT) ? SC_DRIVE_AT_JOINT_LIMIT : 0u) |
+                                  ((f & FZ_D_WATCHDOG) ? SC_DRIVE_WATCHDOG_STOP : 0u));
+    dist.sensor_status = (uint8_t)(((f & FZ_D_SENSOR_FAULT) ? SC_SENSOR_FAULT : 0u) |
+                                   ((f & FZ_D_SATURATED) ? SC_SENSOR_SATURATED : 0u));
+    dist.stuck = (f & FZ_D_STUCK) != 0u;
+    dist.drift_joint = d % 6u;
+    dist.drift_radps = (f & FZ_D_DRIFT) ? 0.02 * (double)((int)(d >> 3) - 16) : 0.0;
+    if (f & FZ_D_PLANE_DROP) {
+        plane_dz -= 0.02;
+    }
+    if (f & FZ_D_JOINT_JUMP) {
+        q[d % 6u] += (d & 0x80u) ? -0.5 : 0.5;
     }
 }
 
@@ -426,6 +574,19 @@ static int one_record(reader *r, uint8_t op)
         }
         sc_ctrl_bus_error(&ctrl, (sc_status)(b[0] % (unsigned)SC_STATUS_COUNT));
         break;
+    case FZ_PARAMS:
+        if (!take_n(r, b, 4u)) {
+            return 0;
+        }
+        setup(b);
+        memset(&last_cmd, 0, sizeof last_cmd);
+        break;
+    case FZ_DISTURB:
+        if (!take_n(r, b, 2u)) {
+            return 0;
+        }
+        disturb(b[0], b[1]);
+        break;
     case FZ_ERRFRM:
         if (!take(r, b)) {
             return 0;
@@ -448,11 +609,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint8_t op;
     r.p = data;
     r.n = size;
-    setup();
+    setup(NULL);
     memset(&last_cmd, 0, sizeof last_cmd);
     states_seen = 0;
     faults_seen = 0;
-    while (take(&r, &op)) {
+    steps = 0;
+    while (steps < FZ_MAX_STEPS && take(&r, &op)) {
         if (op % FZ_OP_COUNT == FZ_REPEAT) {
             uint8_t n, next;
             unsigned i;
@@ -461,7 +623,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 break;
             }
             saved = r;
-            for (i = 0; i <= (unsigned)(n % 64u); ++i) {
+            for (i = 0; i <= (unsigned)(n % 64u) && steps < FZ_MAX_STEPS; ++i) {
                 r = saved;
                 if (!one_record(&r, next)) {
                     break;
@@ -473,6 +635,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             break;
         }
     }
+    ++inputs;
+    fz_table_mask(&states_tab, states_seen);
+    fz_table_mask(&faults_tab, faults_seen);
     if (getenv("FUZZ_CTRL_TRACE") != NULL) {
         fprintf(stderr, "fuzz_ctrl: %zu bytes, states seen 0x%02x, faults seen 0x%05x, %u cycles\n", size,
                 states_seen, faults_seen, (unsigned)sc_ctrl_diagnostics(&ctrl)->cycle);

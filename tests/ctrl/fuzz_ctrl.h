@@ -18,6 +18,22 @@
  *   FZ_BUS     s            sc_ctrl_bus_error() with status s % SC_STATUS_COUNT
  *   FZ_ERRFRM  c            an error frame with class bits c (bit 6: bus-off)
  *   FZ_REPEAT  n            the next record is repeated n % 64 + 1 times
+ *   FZ_PARAMS  a b c d      start over (controller, plant, counters) with a
+ *                           parameter set of short timings: tare, contact
+ *                           on/lost, tracking and stale cycles, tolerated CRC
+ *                           and counter errors, lockstep, strict task counters,
+ *                           acceleration, speed, joint-speed and rate caps,
+ *                           re-approach travel, period 1..10 ms (fuzz_ctrl.c,
+ *                           setup_params())
+ *   FZ_DISTURB f d          the plant's standing faults from now on (bits
+ *                           FZ_D_*): drive and sensor status bits, an arm that
+ *                           does not follow, joint d % 6 drifting at
+ *                           0.02 (d / 8 - 16) rad/s; once: the plate drops
+ *                           20 mm, joint d % 6 jumps 0.5 rad (bit 7 of d: down)
+ *
+ * An input ends after FZ_MAX_STEPS controller steps: every fault is
+ * reachable well within them with FZ_PARAMS's timings, and the bound keeps
+ * the target at >= 1 000 inputs/s (docs/fuzzing.md).
  */
 #ifndef SEAMCTL_TESTS_CTRL_FUZZ_CTRL_H
 #define SEAMCTL_TESTS_CTRL_FUZZ_CTRL_H
@@ -31,7 +47,23 @@ enum {
     FZ_BUS = 5,
     FZ_ERRFRM = 6,
     FZ_REPEAT = 7,
-    FZ_OP_COUNT = 8
+    FZ_PARAMS = 8,
+    FZ_DISTURB = 9,
+    FZ_OP_COUNT = 10
+};
+
+#define FZ_MAX_STEPS 128u
+
+/* FZ_DISTURB bits */
+enum {
+    FZ_D_AT_LIMIT = 1u << 0,     /* JOINT_STATE.drive_status: AT_JOINT_LIMIT */
+    FZ_D_WATCHDOG = 1u << 1,     /* ... WATCHDOG_STOP */
+    FZ_D_SENSOR_FAULT = 1u << 2, /* FT_SENSOR.sensor_status: FAULT */
+    FZ_D_SATURATED = 1u << 3,    /* ... SATURATED */
+    FZ_D_STUCK = 1u << 4,        /* the arm does not move (measured qd 0) */
+    FZ_D_DRIFT = 1u << 5,        /* one joint moves on its own */
+    FZ_D_PLANE_DROP = 1u << 6,   /* once: the plate drops 20 mm */
+    FZ_D_JOINT_JUMP = 1u << 7    /* once: one joint jumps 0.5 rad */
 };
 
 /* FZ_PLANT fault bits */

@@ -2,7 +2,9 @@
  * Writes the seed corpus of the controller's fuzz target (format:
  * fuzz_ctrl.h) into the directory given: a plate-free approach into the
  * V-groove with a slide, the same with sensor faults, a three-slot task,
- * local and distance motion specifications, and raw/sealed frame noise.
+ * local and distance motion specifications, raw/sealed frame noise, and one
+ * seed per plant fault (FZ_DISTURB). Each starts with FZ_PARAMS: short
+ * timings and a 5 ms period, so that a task fits in FZ_MAX_STEPS steps.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,15 +48,42 @@ static void plant_n(unsigned n, unsigned char faults)
     }
 }
 
+/* FZ_PARAMS: tare 4, contact on 2 and lost 4 cycles, tracking 10, stale 2,
+ * lockstep, one CRC and one counter error tolerated, 20 rad/s^2, the
+ * default caps, re-approach 2 mm, period 5 ms (fuzz_ctrl.c, setup_params()) */
+static void params(void)
+{
+    put(FZ_PARAMS);
+    put(0x6Bu);
+    put(0x6Au);
+    put(0x25u);
+    put(0x90u);
+}
+
+static void disturb(unsigned char f, unsigned char d)
+{
+    put(FZ_DISTURB);
+    put(f);
+    put(d);
+}
+
+/* ARM, the tare, START */
+static void arm_start(void)
+{
+    task(FZ_T_CMD, 1u, 0u, 0u, 0u);
+    plant_n(6u, 0u);
+    task(FZ_T_CMD, 2u, 0u, 0u, 0u);
+}
+
+/* approach speed 0.002 + 0.0015 x 6 m/s, travel_max 41 mm, force_max 50 N */
 static void groove_task(unsigned char motion_mode)
 {
-    task(FZ_T_CONFIG, 2u, 0x00u, (unsigned char)(motion_mode | (16u << 2)), (unsigned char)(0u | (40u << 2)));
+    params();
+    task(FZ_T_CONFIG, 2u | (40u << 2), 0x00u, (unsigned char)(motion_mode | (6u << 2)), (unsigned char)(0u | (40u << 2)));
     task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
     task(FZ_T_NORMAL, 1u, 1u, 2u, 0u);
     task(FZ_T_FORCE, 25u, 25u, 0u, 0u);
-    task(FZ_T_CMD, 1u, 0u, 0u, 0u); /* ARM */
-    plant_n(20u, 0u);
-    task(FZ_T_CMD, 2u, 0u, 0u, 0u); /* START */
+    arm_start();
 }
 
 static void save(const char *dir, const char *name)
@@ -79,16 +108,16 @@ int main(int argc, char **argv)
     }
     /* V-groove: approach, press, slide (mode 0), stop and retract */
     groove_task(0u);
-    plant_n(600u, 0u);
+    plant_n(50u, 0u);
     task(FZ_T_MOTION, 0u, 0u, 0x0Fu, 100u);
-    plant_n(300u, 0u);
+    plant_n(30u, 0u);
     task(FZ_T_CMD, 3u, 0u, 0u, 0u); /* STOP */
-    plant_n(400u, 0u);
+    plant_n(30u, 0u);
     save(argv[1], "groove_slide");
 
-    /* the same with faults on the way, then RESET and again */
+    /* the same with sensor-stream faults on the way, then RESET and again */
     groove_task(0u);
-    plant_n(500u, 0u);
+    plant_n(40u, 0u);
     plant_n(3u, FZ_PF_DROP_FT);
     plant_n(1u, FZ_PF_SKIP);
     plant_n(10u, 0u);
@@ -101,34 +130,74 @@ int main(int argc, char **argv)
 
     /* local set-points and distance targets */
     groove_task(1u);
-    plant_n(600u, 0u);
+    plant_n(50u, 0u);
     task(FZ_T_MOTION, 1u, 0u, 0x08u, 20u); /* slot 0: vx */
-    plant_n(200u, 0u);
+    plant_n(20u, 0u);
     task(FZ_T_MOTION, 2u, 0u, 0x08u, 60u);
-    plant_n(300u, 0u);
-    plant_n(30u, FZ_PF_PLANE_DOWN);
-    plant_n(300u, 0u);
+    plant_n(20u, 0u);
+    plant_n(10u, FZ_PF_PLANE_DOWN);
+    plant_n(20u, 0u);
     save(argv[1], "groove_local_distances");
 
     /* one contact, then three slots (the third tip never touches: travel limit) */
-    task(FZ_T_CONFIG, 1u, 0u, 16u << 2, 40u << 2);
+    params();
+    task(FZ_T_CONFIG, 1u, 0u, 20u << 2, 10u << 2);
     task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
-    task(FZ_T_CMD, 1u, 0u, 0u, 0u);
-    plant_n(20u, 0u);
-    task(FZ_T_CMD, 2u, 0u, 0u, 0u);
-    plant_n(700u, 0u);
+    arm_start();
+    plant_n(40u, 0u);
     task(FZ_T_CMD, 4u, 0u, 0u, 0u); /* ABORT */
-    plant_n(5u, 0u);
+    plant_n(3u, 0u);
     task(FZ_T_CMD, 5u, 0u, 0u, 0u);
-    task(FZ_T_CONFIG, 3u, 1u, 16u << 2, 40u << 2);
+    task(FZ_T_CONFIG, 3u, 1u, 20u << 2, 10u << 2);
     task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
     task(FZ_T_NORMAL, 1u, 1u, 2u, 0u);
     task(FZ_T_NORMAL, 2u, 2u, 0u, 0u);
-    task(FZ_T_CMD, 1u, 0u, 0u, 0u);
-    plant_n(20u, 0u);
-    task(FZ_T_CMD, 2u, 0u, 0u, 0u);
-    plant_n(900u, 0u);
+    arm_start();
+    plant_n(60u, 0u);
     save(argv[1], "one_and_three");
+
+    /* the plant's faults, one seed each: in contact (or approaching), then
+     * the disturbance (fuzz_ctrl.h, FZ_DISTURB) */
+    {
+        static const struct {
+            const char *name;
+            unsigned char f, d;
+            unsigned before;
+        } cases[] = {
+            {"plant_at_limit", FZ_D_AT_LIMIT, 0u, 40u},
+            {"plant_watchdog", FZ_D_WATCHDOG, 0u, 40u},
+            {"plant_sensor_fault", FZ_D_SENSOR_FAULT, 0u, 40u},
+            {"plant_saturated", FZ_D_SATURATED, 0u, 40u},
+            {"plant_stuck", FZ_D_STUCK, 0u, 20u},
+            {"plant_drift", FZ_D_DRIFT, (unsigned char)(31u << 3), 40u},
+            {"plant_plane_drop", FZ_D_PLANE_DROP, 0u, 50u},
+            {"plant_joint_jump", FZ_D_JOINT_JUMP, 2u, 40u},
+        };
+        unsigned k;
+        for (k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
+            groove_task(0u);
+            plant_n(cases[k].before, 0u);
+            disturb(cases[k].f, cases[k].d);
+            plant_n(30u, 0u);
+            save(argv[1], cases[k].name);
+        }
+        /* degenerate geometry: both slots given the same plane */
+        params();
+        task(FZ_T_CONFIG, 2u | (40u << 2), 0x00u, 6u << 2, 40u << 2);
+        task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
+        task(FZ_T_NORMAL, 1u, 1u, 1u, 0u);
+        arm_start();
+        plant_n(80u, 0u);
+        save(argv[1], "same_plane");
+        /* travel limit: approaching away from the plate (+z) */
+        params();
+        task(FZ_T_CONFIG, 2u, 0x00u, 20u << 2, (unsigned char)(1u | (2u << 2)));
+        task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
+        task(FZ_T_NORMAL, 1u, 1u, 2u, 0u);
+        arm_start();
+        plant_n(60u, 0u);
+        save(argv[1], "travel_limit");
+    }
 
     /* noise: raw, sealed and error frames between steps */
     {
