@@ -227,6 +227,7 @@ static fz_table states_tab = {"states", 32u, state_name, {0}};
 static fz_table faults_tab = {"latches", 32u, fault_name, {0}};
 static fz_ratios ratios = {{"tool-point speed", "tool rate", "joint speed", "joint acceleration"}, {0, 0, 0, 0}};
 static unsigned long long inputs;
+static int trace_steps; /* FUZZ_CTRL_TRACE=steps: one line per step */
 
 static void print_stats(void)
 {
@@ -241,6 +242,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc;
     (void)argv;
+    trace_steps = getenv("FUZZ_CTRL_TRACE") != NULL && strcmp(getenv("FUZZ_CTRL_TRACE"), "steps") == 0;
     (void)atexit(print_stats);
     return 0;
 }
@@ -328,6 +330,11 @@ static void check_out(const sc_ctrl_out *out)
     }
     if (d->state == SC_CTRL_STATE_FAULT) {
         CHECK(d->fault != SC_CTRL_FAULT_NONE);
+    }
+    if (trace_steps) {
+        fprintf(stderr, "fuzz_ctrl: step %u state %s fault %s travel %.4f m force %.2f %.2f N\n", steps,
+                sc_ctrl_state_name(d->state), sc_ctrl_fault_name(d->fault), (double)d->travel_m,
+                (double)d->force_n[0], (double)d->force_n[1]);
     }
     states_seen |= 1u << (d->state & 31u);
     faults_seen |= 1u << (d->fault & 31u);
@@ -478,8 +485,9 @@ static void task(const uint8_t o[5])
         m.u.task_motion.mode = (uint8_t)(o[1] % 3u);
         m.u.task_motion.slot = (uint8_t)(o[2] % 3u);
         m.u.task_motion.mask = (uint8_t)(o[3] & 63u);
-        for (i = 0; i < 6u; ++i) {
-            m.u.task_motion.value[i] = (sc_real)(1e-4 * (double)(int8_t)(uint8_t)(o[4] + 37u * i));
+        for (i = 0; i < 6u; ++i) { /* bit 7 of o[1]: up to 0.128 (beyond the caps), else 0.0128 */
+            m.u.task_motion.value[i] =
+                (sc_real)(((o[1] & 0x80u) ? 1e-3 : 1e-4) * (double)(int8_t)(uint8_t)(o[4] + 37u * i));
         }
         send_task(&m, 4u);
         break;
@@ -500,7 +508,8 @@ static void disturb(uint8_t f, uint8_t d)
         plane_dz -= 0.02;
     }
     if (f & FZ_D_JOINT_JUMP) {
-        q[d % 6u] += (d & 0x80u) ? -0.5 : 0.5;
+        const double jump = 0.5 * (double)(1u + ((d >> 3) & 15u));
+        q[d % 6u] += (d & 0x80u) ? -jump : jump;
     }
 }
 

@@ -14,7 +14,8 @@
  *                           perturbations), then one sc_ctrl_step() and the
  *                           plant integrates the command
  *   FZ_TASK    t a b c d    a TASK_* frame built from operands in sensible ranges
- *                           (t % 5: CMD, CONFIG, NORMAL, FORCE, MOTION)
+ *                           (t % 5: CMD, CONFIG, NORMAL, FORCE, MOTION; MOTION
+ *                           values up to the caps, or with bit 7 of a, beyond)
  *   FZ_BUS     s            sc_ctrl_bus_error() with status s % SC_STATUS_COUNT
  *   FZ_ERRFRM  c            an error frame with class bits c (bit 6: bus-off)
  *   FZ_REPEAT  n            the next record is repeated n % 64 + 1 times
@@ -29,7 +30,8 @@
  *                           FZ_D_*): drive and sensor status bits, an arm that
  *                           does not follow, joint d % 6 drifting at
  *                           0.02 (d / 8 - 16) rad/s; once: the plate drops
- *                           20 mm, joint d % 6 jumps 0.5 rad (bit 7 of d: down)
+ *                           20 mm, joint d % 6 jumps 0.5 (1 + (d / 8) % 16) rad
+ *                           (bit 7 of d: down)
  *
  * An input ends after FZ_MAX_STEPS controller steps: every fault is
  * reachable well within them with FZ_PARAMS's timings, and the bound keeps
@@ -63,7 +65,7 @@ enum {
     FZ_D_STUCK = 1u << 4,        /* the arm does not move (measured qd 0) */
     FZ_D_DRIFT = 1u << 5,        /* one joint moves on its own */
     FZ_D_PLANE_DROP = 1u << 6,   /* once: the plate drops 20 mm */
-    FZ_D_JOINT_JUMP = 1u << 7    /* once: one joint jumps 0.5 rad */
+    FZ_D_JOINT_JUMP = 1u << 7    /* once: one joint jumps */
 };
 
 /* FZ_PLANT fault bits */

@@ -67,11 +67,12 @@ static void disturb(unsigned char f, unsigned char d)
     put(d);
 }
 
-/* ARM, the tare, START */
+/* ARM, the tare (the plate rises 4 mm: the approach is short), START */
 static void arm_start(void)
 {
     task(FZ_T_CMD, 1u, 0u, 0u, 0u);
-    plant_n(6u, 0u);
+    plant_n(4u, FZ_PF_PLANE_UP);
+    plant_n(2u, 0u);
     task(FZ_T_CMD, 2u, 0u, 0u, 0u);
 }
 
@@ -162,23 +163,23 @@ int main(int argc, char **argv)
         static const struct {
             const char *name;
             unsigned char f, d;
-            unsigned before;
+            unsigned before, after;
         } cases[] = {
-            {"plant_at_limit", FZ_D_AT_LIMIT, 0u, 40u},
-            {"plant_watchdog", FZ_D_WATCHDOG, 0u, 40u},
-            {"plant_sensor_fault", FZ_D_SENSOR_FAULT, 0u, 40u},
-            {"plant_saturated", FZ_D_SATURATED, 0u, 40u},
-            {"plant_stuck", FZ_D_STUCK, 0u, 20u},
-            {"plant_drift", FZ_D_DRIFT, (unsigned char)(31u << 3), 40u},
-            {"plant_plane_drop", FZ_D_PLANE_DROP, 0u, 50u},
-            {"plant_joint_jump", FZ_D_JOINT_JUMP, 2u, 40u},
+            {"plant_at_limit", FZ_D_AT_LIMIT, 0u, 25u, 30u},
+            {"plant_watchdog", FZ_D_WATCHDOG, 0u, 25u, 30u},
+            {"plant_sensor_fault", FZ_D_SENSOR_FAULT, 0u, 25u, 30u},
+            {"plant_saturated", FZ_D_SATURATED, 0u, 25u, 30u},
+            {"plant_stuck", FZ_D_STUCK, 0u, 5u, 60u},
+            {"plant_drift", FZ_D_DRIFT, (unsigned char)(31u << 3), 25u, 30u},
+            {"plant_plane_drop", FZ_D_PLANE_DROP, 0u, 25u, 90u},
+            {"plant_joint_jump", FZ_D_JOINT_JUMP, (unsigned char)(2u | (15u << 3)), 25u, 30u},
         };
         unsigned k;
         for (k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
             groove_task(0u);
             plant_n(cases[k].before, 0u);
             disturb(cases[k].f, cases[k].d);
-            plant_n(30u, 0u);
+            plant_n(cases[k].after, 0u);
             save(argv[1], cases[k].name);
         }
         /* degenerate geometry: both slots given the same plane */
