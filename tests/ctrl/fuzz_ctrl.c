@@ -226,12 +226,14 @@ static const char *fault_name(unsigned i)
 static fz_table states_tab = {"states", 32u, state_name, {0}};
 static fz_table faults_tab = {"latches", 32u, fault_name, {0}};
 static fz_ratios ratios = {{"tool-point speed", "tool rate", "joint speed", "joint acceleration"}, {0, 0, 0, 0}};
-static unsigned long long inputs;
+static unsigned long long inputs, total_steps;
 static int trace_steps; /* FUZZ_CTRL_TRACE=steps: one line per step */
 
 static void print_stats(void)
 {
-    fprintf(stderr, "fuzz_ctrl: %llu inputs (%s)\n", inputs, sizeof(sc_real) == sizeof(float) ? "float" : "double");
+    fprintf(stderr, "fuzz_ctrl: %llu inputs (%s), %.1f controller steps per input (at most %u)\n", inputs,
+            sizeof(sc_real) == sizeof(float) ? "float" : "double",
+            inputs > 0u ? (double)total_steps / (double)inputs : 0.0, FZ_MAX_STEPS);
     fz_table_print(stderr, "fuzz_ctrl", &states_tab);
     fz_table_print(stderr, "fuzz_ctrl", &faults_tab);
     fz_ratios_print(stderr, "fuzz_ctrl", &ratios);
@@ -645,6 +647,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
     }
     ++inputs;
+    total_steps += steps;
     fz_table_mask(&states_tab, states_seen);
     fz_table_mask(&faults_tab, faults_seen);
     if (getenv("FUZZ_CTRL_TRACE") != NULL) {

@@ -25,14 +25,20 @@ FUZZ_SEED := $(FUZZ_DIR)/seed
 FUZZ_CFLAGS := -std=c99 -g -O2 -fsanitize=fuzzer,address,undefined \
                -fno-sanitize=alignment,null,pointer-overflow -fno-sanitize-recover=all
 FUZZ_INC := $(INC) -Isrc/core -Isrc/ctrl -Itests/fuzz -I$(PROTO_GEN)
+# The core's and the step's integer compares are mostly loop bounds: their
+# trace-cmp hooks cost 20% and guide nothing (the inputs reach them through
+# the harness and the decoders, which keep theirs).
+FUZZ_NOCMP := -fno-sanitize-coverage=trace-cmp
+$(FUZZ_DIR)/obj-d/src/core/%.o $(FUZZ_DIR)/obj-f/src/core/%.o: FUZZ_COV := $(FUZZ_NOCMP)
+$(FUZZ_DIR)/obj-d/src/ctrl/%.o $(FUZZ_DIR)/obj-f/src/ctrl/%.o: FUZZ_COV := $(FUZZ_NOCMP)
 $(FUZZ_DIR)/obj-d/%.o: %.c | $(PROTO_GEN_HDR)
 	@command -v $(FUZZ_CC) >/dev/null || { echo "fuzz: $(FUZZ_CC) not found (scripts/setup-system.sh)" >&2; exit 1; }
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_INC) $(DEPFLAGS) -c $< -o $@
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_COV) $(FUZZ_INC) $(DEPFLAGS) -c $< -o $@
 $(FUZZ_DIR)/obj-f/%.o: %.c | $(PROTO_GEN_HDR)
 	@command -v $(FUZZ_CC) >/dev/null || { echo "fuzz: $(FUZZ_CC) not found (scripts/setup-system.sh)" >&2; exit 1; }
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -DSC_REAL_FLOAT $(FUZZ_INC) $(DEPFLAGS) -c $< -o $@
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_COV) -DSC_REAL_FLOAT $(FUZZ_INC) $(DEPFLAGS) -c $< -o $@
 
 FUZZ_LIB_SRC := tests/fuzz/fuzz_stats.c $(CORE_SRC) $(PROTO_SRC) $(PROTO_GEN_SRC)
 FUZZ_SRC_ctrl   := tests/ctrl/fuzz_ctrl.c $(CTRL_STEP_SRC) $(FUZZ_LIB_SRC)
