@@ -7,11 +7,13 @@
 #                           configuration and tool readers (tests/fuzz/fuzz_kvconf.c)
 #   fuzz_proto              every decoder on raw frames of any ID and length
 #                           (tests/fuzz/fuzz_proto.c)
+#   fuzz_cmac               AES-CMAC and its tag verification against RFC 4493's
+#                           construction (tests/fuzz/fuzz_cmac.c)
 # tests/fuzz/run.sh runs one and prints its executions, coverage and what it
 # reached (states, latches, statuses, message kinds).
 ## fuzz                  every fuzz target for FUZZ_TIME seconds each (150)
 ## fuzz-ctrl-smoke       the controller targets, FUZZ_SMOKE_TIME s each (10; part of test-ctrl)
-## test-fuzz             the parser and decoder targets, FUZZ_SMOKE_TIME_SMALL s each (5; part of make test)
+## test-fuzz             the parser, decoder and MAC targets, FUZZ_SMOKE_TIME_SMALL s each (5; part of make test)
 FUZZ_CC   ?= clang
 FUZZ_TIME ?= 150
 FUZZ_SMOKE_TIME ?= 10
@@ -44,7 +46,8 @@ FUZZ_LIB_SRC := tests/fuzz/fuzz_stats.c $(CORE_SRC) $(PROTO_SRC) $(PROTO_GEN_SRC
 FUZZ_SRC_ctrl   := tests/ctrl/fuzz_ctrl.c $(CTRL_STEP_SRC) $(FUZZ_LIB_SRC)
 FUZZ_SRC_kvconf := tests/fuzz/fuzz_kvconf.c src/util/kvconf.c src/util/tool.c src/ctrl/config.c $(CTRL_STEP_SRC) $(FUZZ_LIB_SRC)
 FUZZ_SRC_proto  := tests/fuzz/fuzz_proto.c $(FUZZ_LIB_SRC)
-FUZZ_TARGETS := ctrl ctrl_f kvconf proto
+FUZZ_SRC_cmac   := tests/fuzz/fuzz_cmac.c $(FUZZ_LIB_SRC)
+FUZZ_TARGETS := ctrl ctrl_f kvconf proto cmac
 # $(call fuzz_link,BINARY,OBJ_DIR,SOURCES)
 define fuzz_link
 $(1): $(patsubst %.c,$(2)/%.o,$(3))
@@ -54,6 +57,7 @@ $(eval $(call fuzz_link,$(FUZZ_DIR)/fuzz_ctrl,$(FUZZ_DIR)/obj-d,$(FUZZ_SRC_ctrl)
 $(eval $(call fuzz_link,$(FUZZ_DIR)/fuzz_ctrl_f,$(FUZZ_DIR)/obj-f,$(FUZZ_SRC_ctrl)))
 $(eval $(call fuzz_link,$(FUZZ_DIR)/fuzz_kvconf,$(FUZZ_DIR)/obj-d,$(FUZZ_SRC_kvconf)))
 $(eval $(call fuzz_link,$(FUZZ_DIR)/fuzz_proto,$(FUZZ_DIR)/obj-d,$(FUZZ_SRC_proto)))
+$(eval $(call fuzz_link,$(FUZZ_DIR)/fuzz_cmac,$(FUZZ_DIR)/obj-d,$(FUZZ_SRC_cmac)))
 
 # seeds: the controller's from fuzz_seed_gen; the parser's from the shipped
 # configurations, tools and scenes; the decoders' from fuzz_proto_seed
@@ -68,6 +72,11 @@ $(FUZZ_SEED)/kvconf/.done: $(wildcard config/*.conf sim/tools/*.tool sim/scenes/
 	@rm -rf $(@D) && mkdir -p $(@D)
 	cp $^ $(@D)/
 	@touch $@
+# messages of 0, 16, 17 and 48 bytes of 0x08, key bytes 0x08, tag length 8
+$(FUZZ_SEED)/cmac/.done:
+	@rm -rf $(@D) && mkdir -p $(@D)
+	@set -e; for n in 0 16 17 48; do head -c $$((18 + n)) /dev/zero | tr '\000' '\010' > $(@D)/len$$n; done
+	@touch $@
 $(FUZZ_SEED)/proto/.done: $(FUZZ_DIR)/fuzz_proto
 	@rm -rf $(@D) && mkdir -p $(@D)
 	FUZZ_PROTO_SEED=$(@D) $(FUZZ_DIR)/fuzz_proto -runs=0 -artifact_prefix=$(FUZZ_DIR)/ >/dev/null 2>&1 || { echo "fuzz: fuzz_proto could not write its seeds" >&2; exit 1; }
@@ -76,10 +85,12 @@ FUZZ_SEED_ctrl := $(FUZZ_SEED)/ctrl
 FUZZ_SEED_ctrl_f := $(FUZZ_SEED)/ctrl
 FUZZ_SEED_kvconf := $(FUZZ_SEED)/kvconf
 FUZZ_SEED_proto := $(FUZZ_SEED)/proto
+FUZZ_SEED_cmac := $(FUZZ_SEED)/cmac
 FUZZ_MAXLEN_ctrl := 1024
 FUZZ_MAXLEN_ctrl_f := 1024
 FUZZ_MAXLEN_kvconf := 4096
 FUZZ_MAXLEN_proto := 80
+FUZZ_MAXLEN_cmac := 82
 
 # $(call fuzz_run,TARGET,SECONDS)
 fuzz_run = tests/fuzz/run.sh fuzz_$(1) $(FUZZ_DIR)/fuzz_$(1) $(2) $(FUZZ_MAXLEN_$(1)) $(FUZZ_DIR)/corpus-$(1) $(FUZZ_SEED_$(1))
@@ -94,7 +105,7 @@ fuzz: $(call FUZZ_DEPS,$(FUZZ_TARGETS))
 	@$(call fuzz_all,fuzz,$(FUZZ_TARGETS),$(FUZZ_TIME))
 fuzz-ctrl-smoke: $(call FUZZ_DEPS,ctrl ctrl_f)
 	@$(call fuzz_all,fuzz-ctrl-smoke,ctrl ctrl_f,$(FUZZ_SMOKE_TIME))
-test-fuzz: $(call FUZZ_DEPS,kvconf proto)
-	@$(call fuzz_all,test-fuzz,kvconf proto,$(FUZZ_SMOKE_TIME_SMALL))
+test-fuzz: $(call FUZZ_DEPS,kvconf proto cmac)
+	@$(call fuzz_all,test-fuzz,kvconf proto cmac,$(FUZZ_SMOKE_TIME_SMALL))
 
 TEST_TARGETS += test-fuzz

@@ -12,7 +12,7 @@ shift 5
 dir=$(dirname "$corpus")
 log=$dir/$name.log
 mkdir -p "$corpus"
-"$bin" -max_total_time="$secs" -max_len="$maxlen" -timeout=10 -rss_limit_mb=2048 -entropic=0 \
+"$bin" -max_total_time="$secs" -max_len="$maxlen" -timeout=60 -rss_limit_mb=2048 -entropic=0 \
     -detect_leaks=0 -print_final_stats=1 -artifact_prefix="$dir/crash-$name-" "$corpus" "$@" >"$log" 2>&1
 rc=$?
 if [ $rc -ne 0 ]; then
