@@ -226,7 +226,7 @@ static const char *fault_name(unsigned i)
 static fz_table states_tab = {"states", 32u, state_name, {0}};
 static fz_table faults_tab = {"latches", 32u, fault_name, {0}};
 static fz_ratios ratios = {{"tool-point speed", "tool rate", "joint speed", "joint acceleration"}, {0, 0, 0, 0}};
-static unsigned long long inputs, total_steps;
+static unsigned long long inputs, total_steps, inputs_jumped;
 static int trace_steps; /* FUZZ_CTRL_TRACE=steps: one line per step */
 
 static void print_stats(void)
@@ -234,6 +234,7 @@ static void print_stats(void)
     fprintf(stderr, "fuzz_ctrl: %llu inputs (%s), %.1f controller steps per input (at most %u)\n", inputs,
             sizeof(sc_real) == sizeof(float) ? "float" : "double",
             inputs > 0u ? (double)total_steps / (double)inputs : 0.0, FZ_MAX_STEPS);
+    fprintf(stderr, "fuzz_ctrl: tool caps unchecked after a jump of the joint state in %llu inputs\n", inputs_jumped);
     fz_table_print(stderr, "fuzz_ctrl", &states_tab);
     fz_table_print(stderr, "fuzz_ctrl", &faults_tab);
     fz_ratios_print(stderr, "fuzz_ctrl", &ratios);
@@ -262,8 +263,16 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
  *    its tool point, times 1 + FZ_TWIST_REL_TOL (the damped solution with
  *    its refinement step, and the acceleration blend with the previous
  *    command, which was solved at the previous joint state), plus the
- *    rounding: sum_i |column_i| QD_RES. */
+ *    rounding: sum_i |column_i| QD_RES. The acceleration limit blends the
+ *    new command with joint velocities solved at earlier joint states, so
+ *    this holds while the controller's joint state moves as an arm can:
+ *    after a jump (a joint faster than twice its qd_max between two checks:
+ *    a forged JOINT_STATE, FZ_D_JOINT_JUMP) the input's later commands are
+ *    checked against the joint caps only (counted: "tool caps unchecked"). */
 #define FZ_TWIST_REL_TOL 0.01
+static sc_real q_checked[6]; /* the controller's joint state at the last check */
+static unsigned step_checked; /* ... and the step count then */
+static int q_jumped;          /* the joint state jumped in this input */
 static void check_caps(const sc_proto_joint_cmd *cmd, const sc_proto_joint_cmd *prev)
 {
     const double res = (double)SC_PROTO_JOINT_CMD_QD_RES;
@@ -282,6 +291,17 @@ static void check_caps(const sc_proto_joint_cmd *cmd, const sc_proto_joint_cmd *
         fz_ratio(&ratios, 3u, fabs((double)cmd->qd_radps[i] - q_prev) / dmax);
         CHECK(fabs((double)cmd->qd_radps[i]) <= cap * (1.0 + 1e-6));
         CHECK(fabs((double)cmd->qd_radps[i] - q_prev) <= dmax * (1.0 + 1e-6));
+    }
+    for (i = 0; i < 6u; ++i) {
+        const double dt = 1e-6 * (double)params.period_us * (double)(steps - step_checked);
+        if (step_checked > 0u && !(fabs((double)(ctrl.js.q_rad[i] - q_checked[i])) <= 2.0 * (double)arm.qd_max_rad_s[i] * dt)) {
+            q_jumped = 1;
+        }
+        q_checked[i] = ctrl.js.q_rad[i];
+    }
+    step_checked = steps;
+    if (q_jumped) {
+        return;
     }
     CHECK(sc_kin_jacobian(&arm, ctrl.js.q_rad, &jac) == SC_OK);
     for (i = 0; i < 6u; ++i) {
@@ -625,6 +645,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     states_seen = 0;
     faults_seen = 0;
     steps = 0;
+    step_checked = 0;
+    q_jumped = 0;
     while (steps < FZ_MAX_STEPS && take(&r, &op)) {
         if (op % FZ_OP_COUNT == FZ_REPEAT) {
             uint8_t n, next;
@@ -647,6 +669,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
     }
     ++inputs;
+    inputs_jumped += q_jumped ? 1u : 0u;
     total_steps += steps;
     fz_table_mask(&states_tab, states_seen);
     fz_table_mask(&faults_tab, faults_seen);

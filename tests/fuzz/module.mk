@@ -92,8 +92,14 @@ FUZZ_MAXLEN_kvconf := 4096
 FUZZ_MAXLEN_proto := 80
 FUZZ_MAXLEN_cmac := 82
 
+# inputs kept from earlier runs, run as seeds too (tests/ctrl/fuzz_corpus/:
+# what once aborted a check that was wrong, docs/fuzzing.md)
+FUZZ_KEPT_ctrl := tests/ctrl/fuzz_corpus
+FUZZ_KEPT_ctrl_f := tests/ctrl/fuzz_corpus
+
 # $(call fuzz_run,TARGET,SECONDS)
-fuzz_run = tests/fuzz/run.sh fuzz_$(1) $(FUZZ_DIR)/fuzz_$(1) $(2) $(FUZZ_MAXLEN_$(1)) $(FUZZ_DIR)/corpus-$(1) $(FUZZ_SEED_$(1))
+fuzz_run = tests/fuzz/run.sh fuzz_$(1) $(FUZZ_DIR)/fuzz_$(1) $(2) $(FUZZ_MAXLEN_$(1)) $(FUZZ_DIR)/corpus-$(1) \
+           $(FUZZ_SEED_$(1)) $(FUZZ_KEPT_$(1))
 FUZZ_DEPS = $(addprefix $(FUZZ_DIR)/fuzz_,$(1)) $(foreach t,$(1),$(FUZZ_SEED_$(t))/.done)
 
 # $(call fuzz_all,NAME,TARGETS,SECONDS): every target, even after a failure
