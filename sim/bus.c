@@ -29,6 +29,8 @@ void sim_bus_init(sim_bus *bus, sim_world *world, sc_can_port *port, const sim_b
     sc_e2e_tx_init(&bus->tx_state);
     sc_e2e_tx_init(&bus->tx_ft);
     sc_e2e_rx_init(&bus->rx_cmd);
+    sc_e2e_tx_init(&bus->tx_drive);
+    sc_secoc_rx_init(&bus->sec, cfg->has_key ? cfg->drive_key : NULL, cfg->epoch);
     sim_fault_init(&bus->txf, &cfg->tx_fault);
     sim_fault_init(&bus->rxf, &cfg->rx_fault);
     bus->cmd.mode = SC_JOINT_MODE_STOP;
@@ -115,6 +117,21 @@ sc_status sim_bus_publish(sim_bus *bus)
     ft.step = js.step;
     ft.sensor_status = s->sensor_status;
 
+    if (s->step % SIM_BUS_DRIVE_STATUS_STEPS == 0u) {
+        sc_proto_drive_status ds;
+        memset(&ds, 0, sizeof ds);
+        ds.epoch = bus->sec.epoch;
+        ds.rejected = (uint16_t)(bus->rejected > 0xFFFFu ? 0xFFFFu : bus->rejected);
+        ds.reject_id = bus->reject_id;
+        ds.reject_reason = bus->reject_reason;
+        st = sc_proto_encode_drive_status(&ds, sc_e2e_tx_next(&bus->tx_drive), &fr);
+        if (st == SC_OK) {
+            st = send_one(bus, &fr);
+        }
+        if (first == SC_OK) {
+            first = st;
+        }
+    }
     st = sc_proto_encode_joint_state(&js, sc_e2e_tx_next(&bus->tx_state), &fr);
     if (st == SC_OK) {
         st = send_faulty(bus, &fr, s->step);
@@ -132,6 +149,15 @@ sc_status sim_bus_publish(sim_bus *bus)
     return first;
 }
 
+static void reject(sim_bus *bus, const sc_can_frame *fr, uint8_t reason)
+{
+    if (bus->rejected < UINT32_MAX) {
+        bus->rejected++;
+    }
+    bus->reject_id = (uint16_t)(fr->id & 0x7FFu);
+    bus->reject_reason = reason;
+}
+
 /* One frame after the receive fault injector. */
 static int handle(sim_bus *bus, const sc_can_frame *fr, int lockstep)
 {
@@ -147,10 +173,23 @@ static int handle(sim_bus *bus, const sc_can_frame *fr, int lockstep)
     st = sc_proto_decode_joint_cmd(fr, &cmd, &counter);
     if (st == SC_ERR_CRC) {
         bus->count.rx_crc++;
+        reject(bus, fr, SC_REJECT_CRC);
         return 0;
     }
     if (st != SC_OK) {
         bus->count.rx_bad++;
+        reject(bus, fr, st == SC_ERR_RANGE ? SC_REJECT_RANGE : SC_REJECT_LENGTH);
+        return 0;
+    }
+    /* only an authentic, fresh command moves the arm (or touches the counter check) */
+    st = sc_secoc_verify(&bus->sec, fr);
+    if (st != SC_OK) {
+        if (st == SC_ERR_FRESHNESS) {
+            bus->count.rx_replay++;
+        } else {
+            bus->count.rx_auth++;
+        }
+        reject(bus, fr, st == SC_ERR_FRESHNESS ? SC_REJECT_FRESHNESS : SC_REJECT_MAC);
         return 0;
     }
     verdict = sc_e2e_check(&bus->rx_cmd, counter);

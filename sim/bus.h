@@ -34,6 +34,7 @@
 
 #include "seamctl/port.h"
 #include "seamctl/protocol.h"
+#include "seamctl/secoc.h"
 #include "fault.h"
 #include "world.h"
 
@@ -54,6 +55,9 @@ typedef struct {
     unsigned spike_axis;            /**< 0..5: fx fy fz mx my mz (sensor frame) */
     int stuck_joint;                /**< 0-based joint that gets stuck, -1 none */
     uint64_t stuck_step;            /**< from this step on */
+    uint8_t drive_key[SC_SECOC_KEY_LEN]; /**< SecOC key of the controller -> drives link (JOINT_CMD) */
+    int has_key;                    /**< drive_key is set; without it every JOINT_CMD is rejected (MAC) */
+    uint32_t epoch;                 /**< the drives' SecOC epoch, announced in DRIVE_STATUS (random per start) */
 } sim_bus_config;
 
 /** What the bus side counted. */
@@ -70,6 +74,8 @@ typedef struct {
     uint32_t late;           /**< steps without a fresh command (previous one held) */
     uint32_t watchdog_trips; /**< times the watchdog stopped the drives */
     uint32_t rx_port_errors; /**< receive calls that failed (SC_ERR_IO, SC_ERR_BUS_OFF) */
+    uint32_t rx_auth;        /**< JOINT_CMD frames with a wrong authenticator (no key, forged, altered, another epoch) */
+    uint32_t rx_replay;      /**< JOINT_CMD frames whose freshness value was not newer (replayed) */
 } sim_bus_counts;
 
 /** Optional hooks of the process (NULL members: none). */
@@ -88,6 +94,11 @@ typedef struct {
     sc_e2e_tx tx_state;             /**< JOINT_STATE alive counter */
     sc_e2e_tx tx_ft;                /**< FT_SENSOR alive counter */
     sc_e2e_rx rx_cmd;               /**< JOINT_CMD counter check */
+    sc_e2e_tx tx_drive;             /**< DRIVE_STATUS alive counter */
+    sc_secoc_rx sec;                /**< JOINT_CMD authentication (drive key, epoch, last freshness) */
+    uint32_t rejected;              /**< JOINT_CMD frames rejected (any reason), saturating */
+    uint16_t reject_id;             /**< ID of the last rejected frame */
+    uint8_t reject_reason;          /**< ::sc_reject_reason of the last rejected frame */
     sc_proto_joint_cmd cmd;         /**< the command held (last accepted) */
     int have_cmd;                   /**< a command was ever accepted */
     int fresh;                      /**< a command for the current step arrived */
@@ -108,9 +119,14 @@ void sim_bus_config_default(sim_bus_config *cfg);
 void sim_bus_init(sim_bus *bus, sim_world *world, sc_can_port *port, const sim_bus_config *cfg,
                   const sim_bus_hooks *hooks);
 
+/** Steps between two DRIVE_STATUS frames (10 ms at 1 kHz; the first at step 0). */
+#define SIM_BUS_DRIVE_STATUS_STEPS 10u
+
 /**
  * Publish JOINT_STATE and FT_SENSOR of the current step (and release
- * delayed frames due now, first).
+ * delayed frames due now, first), and DRIVE_STATUS every
+ * SIM_BUS_DRIVE_STATUS_STEPS steps (never faulted: the injectors' random
+ * draws stay where they were).
  * @retval SC_OK, or the first error the port's send returned (the frames
  *         after it are still attempted).
  */

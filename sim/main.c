@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "seamctl/keyfile.h"
 #include "seamctl/port_socketcan.h"
 #include "seamctl/proc.h"
 #include "bus.h"
@@ -28,6 +29,9 @@ static void usage(FILE *f)
           "  --can IFACE            SocketCAN interface (e.g. vcan0)\n"
           "  --scene FILE           scene file (sim/scenes/*.scene, see docs/scenes.md)\n"
           "  --check                load the scene, solve the start pose, print it as JSON, exit\n"
+          "  --keys DIR             SecOC key directory: the drives accept only JOINT_CMD frames\n"
+          "                         authenticated with DIR/drive.key (seamctl keygen DIR; default\n"
+          "                         $SEAMCTL_KEYS; docs/security.md)\n"
           "  --truth FILE.jsonl     ground-truth log, one JSON line per step (never on the bus)\n"
           "  --lockstep             (default) publish step n, wait for JOINT_CMD with step n, then step\n"
           "  --realtime             step on the wall clock at the scene's period with the latest command\n"
@@ -120,7 +124,7 @@ static int parse_u64_list(const char *s, int base, uint64_t max, uint64_t *out, 
 }
 
 typedef struct {
-    const char *can, *scene, *truth;
+    const char *can, *scene, *truth, *keys;
     int check, realtime, quiet;
     uint64_t steps, cmd_timeout_ms, start_timeout_ms, watchdog, fault_seed, sensor_seed;
     int have_sensor_seed;
@@ -170,6 +174,9 @@ static int parse_args(int argc, char **argv, options *o)
         } else if (strcmp(a, "--scene") == 0) {
             NEEDS_VALUE();
             o->scene = v;
+        } else if (strcmp(a, "--keys") == 0) {
+            NEEDS_VALUE();
+            o->keys = v;
         } else if (strcmp(a, "--truth") == 0) {
             NEEDS_VALUE();
             o->truth = v;
@@ -406,6 +413,27 @@ int main(int argc, char **argv)
         print_check(world);
         sim_world_destroy(world);
         return 0;
+    }
+
+    {
+        char kerr[512];
+        const char *dir = o.keys != NULL ? o.keys : getenv("SEAMCTL_KEYS");
+        if (dir == NULL || dir[0] == '\0') {
+            fprintf(stderr, "seamctl-sim: no key directory: give --keys DIR or set SEAMCTL_KEYS (make one with: seamctl keygen DIR)\n");
+            sim_world_destroy(world);
+            return SC_EXIT_USAGE;
+        }
+        if (sc_key_read(dir, SC_KEY_DRIVE, o.bus.drive_key, kerr, sizeof kerr) != SC_OK) {
+            fprintf(stderr, "seamctl-sim: %s\n", kerr);
+            sim_world_destroy(world);
+            return SC_EXIT_USAGE;
+        }
+        if (sc_key_epoch(&o.bus.epoch) != SC_OK) {
+            fprintf(stderr, "seamctl-sim: no random epoch: getrandom failed (%s)\n", strerror(errno));
+            sim_world_destroy(world);
+            return SC_EXIT_ENV;
+        }
+        o.bus.has_key = 1;
     }
 
     sc_proc_catch_stop();

@@ -101,6 +101,7 @@
 #include "seamctl/motion.h"
 #include "seamctl/port.h"
 #include "seamctl/protocol.h"
+#include "seamctl/secoc.h"
 #include "seamctl/three_point.h"
 #include "seamctl/two_point.h"
 
@@ -286,6 +287,10 @@ typedef struct {
     int js_seen, ft_seen;                /**< ever received since init/RESET */
     uint32_t js_stale, ft_stale;         /**< consecutive steps without a fresh frame */
     int bus_off;                         /**< bus-off reported */
+    sc_secoc_rx sec_rx;                  /**< operator link: key of the TASK_* frames, this controller's epoch, last freshness per ID (kept over RESET) */
+    sc_secoc_tx sec_tx;                  /**< drive link: key of the JOINT_CMD frames, the drives' epoch (DRIVE_STATUS), freshness counter */
+    sc_proto_drive_status drive;         /**< last DRIVE_STATUS (the drives' epoch and their rejected commands) */
+    uint32_t auth_errors;                /**< secured frames rejected for their MAC or freshness since init (saturating) */
 
     /* task (from TASK_* frames) */
     sc_proto_task_config task;           /**< last TASK_CONFIG */
@@ -410,6 +415,23 @@ sc_status sc_ctrl_tool_check(const sc_ctrl_tool *tool, const char **field);
  * Cost: O(1), no FK.
  */
 sc_status sc_ctrl_init(sc_ctrl *ctrl, const sc_arm *arm, const sc_ctrl_tool *tool, const sc_ctrl_params *params);
+
+/**
+ * Install the two link keys (SC_SECOC_KEY_LEN bytes each, secoc.h) and this
+ * controller's SecOC epoch, a random value the caller draws at start
+ * (CTRL_STATUS announces it; an operator authenticates TASK_* frames for it).
+ * `operator_key` authenticates the TASK_* frames the controller accepts;
+ * `drive_key` signs its JOINT_CMD frames, for the epoch the drives announce
+ * in DRIVE_STATUS. Until keys are installed (sc_ctrl_init clears them) every
+ * TASK_* frame is rejected (SC_ERR_MAC) and every JOINT_CMD goes out
+ * unsigned (fv = mac = 0), which the drives reject: nothing moves.
+ * Calling it again installs new keys and restarts the freshness state.
+ * @retval SC_OK
+ * @retval SC_ERR_NULL_ARG a pointer is NULL
+ * @retval SC_ERR_BAD_PARAM not initialised
+ * Cost: two AES key expansions and two AES blocks.
+ */
+sc_status sc_ctrl_set_keys(sc_ctrl *ctrl, const uint8_t *operator_key, const uint8_t *drive_key, uint32_t epoch);
 
 /** Name of the key that made sc_ctrl_init() fail (a static string), or NULL. O(1). */
 const char *sc_ctrl_init_error(const sc_ctrl *ctrl);

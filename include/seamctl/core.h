@@ -94,6 +94,8 @@ typedef enum {
     SC_ERR_NOT_FD,               /**< the interface cannot carry CAN FD frames (MTU) */
     SC_ERR_BUS_OFF,              /**< the CAN controller reported bus-off */
     SC_ERR_BAD_CONFIG,           /**< a configuration value is missing or invalid */
+    SC_ERR_MAC,                  /**< a secured frame's authenticator (SecOC MAC) is wrong */
+    SC_ERR_FRESHNESS,            /**< a secured frame's freshness value is not newer than the last accepted one (replay), or a sender's freshness is exhausted */
     SC_STATUS_COUNT              /**< number of status codes (not a status) */
 } sc_status;
 

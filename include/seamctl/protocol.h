@@ -73,7 +73,7 @@
 /** JOINT_CMD: CTRL -> ARM, joint velocity command, 1 ms. */
 #define SC_PROTO_JOINT_CMD_ID 0x080u
 /** JOINT_CMD payload length (bytes). */
-#define SC_PROTO_JOINT_CMD_LEN 20u
+#define SC_PROTO_JOINT_CMD_LEN 32u
 /** JOINT_STATE: ARM -> CTRL, joint positions, velocities, torques, 1 ms. */
 #define SC_PROTO_JOINT_STATE_ID 0x100u
 /** JOINT_STATE payload length (bytes). */
@@ -82,10 +82,14 @@
 #define SC_PROTO_FT_SENSOR_ID 0x110u
 /** FT_SENSOR payload length (bytes). */
 #define SC_PROTO_FT_SENSOR_LEN 24u
+/** DRIVE_STATUS: ARM -> CTRL, the drives' SecOC epoch and rejected commands, 10 ms. */
+#define SC_PROTO_DRIVE_STATUS_ID 0x120u
+/** DRIVE_STATUS payload length (bytes). */
+#define SC_PROTO_DRIVE_STATUS_LEN 12u
 /** CTRL_STATUS: CTRL -> SCRIPT, state and heartbeat, 10 ms and on change. */
 #define SC_PROTO_CTRL_STATUS_ID 0x200u
 /** CTRL_STATUS payload length (bytes). */
-#define SC_PROTO_CTRL_STATUS_LEN 32u
+#define SC_PROTO_CTRL_STATUS_LEN 48u
 /** CTRL_MODEL: CTRL -> SCRIPT, contact-model diagnostics, 10 ms. */
 #define SC_PROTO_CTRL_MODEL_ID 0x210u
 /** CTRL_MODEL payload length (bytes). */
@@ -93,23 +97,23 @@
 /** TASK_CMD: SCRIPT -> CTRL, task command, on event. */
 #define SC_PROTO_TASK_CMD_ID 0x300u
 /** TASK_CMD payload length (bytes). */
-#define SC_PROTO_TASK_CMD_LEN 8u
+#define SC_PROTO_TASK_CMD_LEN 20u
 /** TASK_CONFIG: SCRIPT -> CTRL, task configuration, on event. */
 #define SC_PROTO_TASK_CONFIG_ID 0x310u
 /** TASK_CONFIG payload length (bytes). */
-#define SC_PROTO_TASK_CONFIG_LEN 24u
+#define SC_PROTO_TASK_CONFIG_LEN 48u
 /** TASK_NORMAL: SCRIPT -> CTRL, initial normal estimate of one slot, on event. */
 #define SC_PROTO_TASK_NORMAL_ID 0x320u
 /** TASK_NORMAL payload length (bytes). */
-#define SC_PROTO_TASK_NORMAL_LEN 16u
+#define SC_PROTO_TASK_NORMAL_LEN 32u
 /** TASK_FORCE: SCRIPT -> CTRL, contact force set-points, on event. */
 #define SC_PROTO_TASK_FORCE_ID 0x330u
 /** TASK_FORCE payload length (bytes). */
-#define SC_PROTO_TASK_FORCE_LEN 12u
+#define SC_PROTO_TASK_FORCE_LEN 24u
 /** TASK_MOTION: SCRIPT -> CTRL, motion specification, on event or streamed. */
 #define SC_PROTO_TASK_MOTION_ID 0x340u
 /** TASK_MOTION payload length (bytes). */
-#define SC_PROTO_TASK_MOTION_LEN 32u
+#define SC_PROTO_TASK_MOTION_LEN 48u
 
 /** Number of contact slots carried by the protocol (TASK_*, CTRL_*). */
 #define SC_PROTO_SLOTS 3u
@@ -192,7 +196,7 @@ enum {
 /* accepted when it rounds (half away from zero) to an in-range raw value.   */
 /* ======================================================================== */
 
-/** JOINT_CMD (0x080, 20 bytes, CTRL -> ARM, every 1 ms). */
+/** JOINT_CMD (0x080, 32 bytes, SecOC-secured, CTRL -> ARM, every 1 ms). */
 typedef struct {
     sc_real qd_radps[6];  /**< commanded joint velocities (rad/s), [-3.2768, 3.2767], resolution 1e-4 */
     uint16_t step;        /**< step number of the JOINT_STATE this command answers (lockstep), wraps */
@@ -220,7 +224,26 @@ typedef struct {
     uint8_t sensor_status;    /**< SC_SENSOR_* bits */
 } sc_proto_ft_sensor;
 
-/** CTRL_STATUS (0x200, 32 bytes, CTRL -> SCRIPT, every 10 ms and at once on a state or fault change). */
+/** Why a receiver rejected a frame (DRIVE_STATUS.reject_reason; the DBC's VAL_ table). */
+typedef enum {
+    SC_REJECT_NONE = 0,       /**< nothing rejected */
+    SC_REJECT_LENGTH = 1,     /**< wrong length, flags or an error frame */
+    SC_REJECT_CRC = 2,        /**< E2E CRC mismatch */
+    SC_REJECT_RANGE = 3,      /**< a signal out of its DBC range */
+    SC_REJECT_COUNTER = 4,    /**< alive counter repeated or skipped */
+    SC_REJECT_MAC = 5,        /**< SecOC authenticator wrong (no key, wrong key, forged or altered) */
+    SC_REJECT_FRESHNESS = 6   /**< SecOC freshness value not newer than the last accepted one (replay) */
+} sc_reject_reason;
+
+/** DRIVE_STATUS (0x120, 12 bytes, ARM -> CTRL, every 10 ms). */
+typedef struct {
+    uint32_t epoch;          /**< the drives' SecOC epoch: JOINT_CMD must be authenticated for it */
+    uint16_t rejected;       /**< JOINT_CMD frames rejected since the drives started (saturating) */
+    uint16_t reject_id;      /**< CAN ID of the last rejected frame, 0..2047 */
+    uint8_t reject_reason;   /**< ::sc_reject_reason of the last rejected frame, 0..6 */
+} sc_proto_drive_status;
+
+/** CTRL_STATUS (0x200, 48 bytes, CTRL -> SCRIPT, every 10 ms and at once on a state or fault change). */
 typedef struct {
     uint8_t state;        /**< ::sc_ctrl_state, 0..5 */
     uint8_t model;        /**< active contact model: number of contacts, 0..3 */
@@ -234,6 +257,7 @@ typedef struct {
     uint16_t late;        /**< cycles whose computation overran the budget */
     sc_real exec_us;      /**< execution time of the last cycle (us), [0, 6553.5], resolution 0.1 */
     sc_real travel_m;     /**< distance travelled in the current approach (m), [0, 6.5535], resolution 1e-4 */
+    uint32_t epoch;       /**< the controller's SecOC epoch (secoc.h): TASK_* frames are authenticated for it */
 } sc_proto_ctrl_status;
 
 /** CTRL_MODEL (0x210, 48 bytes, CTRL -> SCRIPT, every 10 ms): diagnostics for logs and plots. */
@@ -246,13 +270,13 @@ typedef struct {
     sc_real force_setpoint_n[SC_PROTO_SLOTS]; /**< force set-point of each slot (N), [-327.68, 327.67] */
 } sc_proto_ctrl_model;
 
-/** TASK_CMD (0x300, 8 bytes, SCRIPT -> CTRL, on event). */
+/** TASK_CMD (0x300, 20 bytes, SecOC-secured, SCRIPT -> CTRL, on event). */
 typedef struct {
     uint8_t command;      /**< ::sc_task_command, 0..6 */
     uint8_t arg;          /**< command argument, 0..255 */
 } sc_proto_task_cmd;
 
-/** TASK_CONFIG (0x310, 24 bytes, SCRIPT -> CTRL, on event). */
+/** TASK_CONFIG (0x310, 48 bytes, SecOC-secured, SCRIPT -> CTRL, on event). */
 typedef struct {
     uint8_t model;                /**< expected number of contacts, 0 (free motion)..3 */
     uint8_t vertices;             /**< bit v set: tool vertex v is expected to touch; slots are assigned in vertex order */
@@ -430,6 +454,10 @@ sc_status sc_proto_decode_joint_state(const sc_can_frame *frame, sc_proto_joint_
 sc_status sc_proto_encode_ft_sensor(const sc_proto_ft_sensor *msg, uint8_t counter, sc_can_frame *out);
 /** Decodes FT_SENSOR (see the decoder contract above). */
 sc_status sc_proto_decode_ft_sensor(const sc_can_frame *frame, sc_proto_ft_sensor *msg, uint8_t *counter);
+/** Encodes DRIVE_STATUS (see the encoder contract above). */
+sc_status sc_proto_encode_drive_status(const sc_proto_drive_status *msg, uint8_t counter, sc_can_frame *out);
+/** Decodes DRIVE_STATUS (see the decoder contract above). */
+sc_status sc_proto_decode_drive_status(const sc_can_frame *frame, sc_proto_drive_status *msg, uint8_t *counter);
 /** Encodes CTRL_STATUS (see the encoder contract above). */
 sc_status sc_proto_encode_ctrl_status(const sc_proto_ctrl_status *msg, uint8_t counter, sc_can_frame *out);
 /** Decodes CTRL_STATUS (see the decoder contract above). */
@@ -504,6 +532,7 @@ typedef enum {
     SC_PROTO_JOINT_CMD = 0,  /**< 0x080 sc_proto_joint_cmd */
     SC_PROTO_JOINT_STATE,    /**< 0x100 sc_proto_joint_state */
     SC_PROTO_FT_SENSOR,      /**< 0x110 sc_proto_ft_sensor */
+    SC_PROTO_DRIVE_STATUS,   /**< 0x120 sc_proto_drive_status */
     SC_PROTO_CTRL_STATUS,    /**< 0x200 sc_proto_ctrl_status */
     SC_PROTO_CTRL_MODEL,     /**< 0x210 sc_proto_ctrl_model */
     SC_PROTO_TASK_CMD,       /**< 0x300 sc_proto_task_cmd */
@@ -526,7 +555,7 @@ typedef struct {
 const sc_proto_info *sc_proto_msg_info(sc_proto_kind kind);
 
 /** The message with CAN ID `id`, or SC_PROTO_MSG_COUNT for an unknown ID.
- *  Cost: O(SC_PROTO_MSG_COUNT) = 10 compares. Cannot fail. */
+ *  Cost: O(SC_PROTO_MSG_COUNT) = 11 compares. Cannot fail. */
 sc_proto_kind sc_proto_kind_of(uint32_t id);
 
 /** Any message, tagged by `kind`. */
@@ -537,6 +566,7 @@ typedef struct {
         sc_proto_joint_cmd joint_cmd;       /**< kind SC_PROTO_JOINT_CMD */
         sc_proto_joint_state joint_state;   /**< kind SC_PROTO_JOINT_STATE */
         sc_proto_ft_sensor ft_sensor;       /**< kind SC_PROTO_FT_SENSOR */
+        sc_proto_drive_status drive_status; /**< kind SC_PROTO_DRIVE_STATUS */
         sc_proto_ctrl_status ctrl_status;   /**< kind SC_PROTO_CTRL_STATUS */
         sc_proto_ctrl_model ctrl_model;     /**< kind SC_PROTO_CTRL_MODEL */
         sc_proto_task_cmd task_cmd;         /**< kind SC_PROTO_TASK_CMD */

@@ -160,4 +160,21 @@
 #define SC_PROTO_TASK_MOTION_V_MAX 2147.483647
 #define SC_PROTO_TASK_MOTION_V_SAFE_MAX 2147.483646
 
+/* SecOC-secured messages: byte offsets of the freshness value (4 bytes LE) and
+ * the truncated MAC (8 bytes) in the payload (docs/security.md). */
+#define SC_PROTO_JOINT_CMD_FV_BYTE 18u
+#define SC_PROTO_JOINT_CMD_MAC_BYTE 22u
+#define SC_PROTO_TASK_CMD_FV_BYTE 6u
+#define SC_PROTO_TASK_CMD_MAC_BYTE 10u
+#define SC_PROTO_TASK_CONFIG_FV_BYTE 22u
+#define SC_PROTO_TASK_CONFIG_MAC_BYTE 26u
+#define SC_PROTO_TASK_NORMAL_FV_BYTE 14u
+#define SC_PROTO_TASK_NORMAL_MAC_BYTE 18u
+#define SC_PROTO_TASK_FORCE_FV_BYTE 10u
+#define SC_PROTO_TASK_FORCE_MAC_BYTE 14u
+#define SC_PROTO_TASK_MOTION_FV_BYTE 30u
+#define SC_PROTO_TASK_MOTION_MAC_BYTE 34u
+/* X(MSG) for every secured message, in DBC order. */
+#define SC_PROTO_SECURED_TABLE(X) X(JOINT_CMD) X(TASK_CMD) X(TASK_CONFIG) X(TASK_NORMAL) X(TASK_FORCE) X(TASK_MOTION)
+
 #endif /* SEAMCTL_PROTOCOL_WIRE_H */

@@ -22,6 +22,7 @@
 #include "app.h"
 #include "seamctl/controller.h"
 #include "seamctl/kvconf.h"
+#include "seamctl/keyfile.h"
 #include "seamctl/proc.h"
 #include "seamctl/port_socketcan.h"
 
@@ -30,13 +31,15 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: " PROG " --can IFACE --config FILE [--log FILE] [--timeout-us N] [--quiet]\n"
+            "usage: " PROG " --can IFACE --config FILE [--keys DIR] [--log FILE] [--timeout-us N] [--quiet]\n"
             "\n"
             "The seamctl compliant-motion controller on a CAN FD interface (SocketCAN).\n"
             "\n"
             "  --can IFACE       CAN FD interface, e.g. vcan0 or can0\n"
             "  --config FILE     controller configuration (key = value; see docs/controller.md\n"
             "                    and config/*.conf); names the tool file\n"
+            "  --keys DIR        SecOC key directory (operator.key, drive.key; made by\n"
+            "                    `seamctl keygen DIR`; default: $SEAMCTL_KEYS; docs/security.md)\n"
             "  --log FILE        write every frame received and sent in candump -L format\n"
             "  --timeout-us N    step without a fresh JOINT_STATE/FT_SENSOR pair after N us\n"
             "                    (default: 1.5 control periods); those cycles count as stale\n"
@@ -66,7 +69,10 @@ int main(int argc, char **argv)
     static sc_ctrl ctrl;
     static sc_socketcan sock;
     static char tool_path[SC_CTRL_PATH_MAX];
-    const char *ifname = NULL, *config = NULL, *log_path = NULL;
+    const char *ifname = NULL, *config = NULL, *log_path = NULL, *key_dir = getenv("SEAMCTL_KEYS");
+    uint8_t operator_key[SC_KEY_LEN], drive_key[SC_KEY_LEN];
+    uint32_t epoch = 0u;
+    char key_err[512];
     uint32_t timeout_us = 0, ids[8];
     int quiet = 0, i, code = SC_EXIT_OK;
     sc_ctrl_params params;
@@ -86,6 +92,8 @@ int main(int argc, char **argv)
             ifname = argv[++i];
         } else if (strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
             config = argv[++i];
+        } else if (strcmp(argv[i], "--keys") == 0 && i + 1 < argc) {
+            key_dir = argv[++i];
         } else if (strcmp(argv[i], "--log") == 0 && i + 1 < argc) {
             log_path = argv[++i];
         } else if (strcmp(argv[i], "--timeout-us") == 0 && i + 1 < argc) {
@@ -132,6 +140,25 @@ int main(int argc, char **argv)
     if (timeout_us == 0u) {
         timeout_us = params.period_us + params.period_us / 2u;
     }
+    if (key_dir == NULL || key_dir[0] == '\0') {
+        fprintf(stderr, PROG ": no key directory: give --keys DIR or set SEAMCTL_KEYS (make one with: seamctl keygen DIR)\n");
+        return SC_EXIT_USAGE;
+    }
+    st = sc_key_read(key_dir, SC_KEY_OPERATOR, operator_key, key_err, sizeof key_err);
+    if (st == SC_OK) {
+        st = sc_key_read(key_dir, SC_KEY_DRIVE, drive_key, key_err, sizeof key_err);
+    }
+    if (st != SC_OK) {
+        fprintf(stderr, PROG ": %s\n", key_err);
+        return SC_EXIT_USAGE;
+    }
+    if (sc_key_epoch(&epoch) != SC_OK) {
+        fprintf(stderr, PROG ": no random epoch: getrandom failed (%s)\n", strerror(errno));
+        return SC_EXIT_ENV;
+    }
+    (void)sc_ctrl_set_keys(&ctrl, operator_key, drive_key, epoch);
+    memset(operator_key, 0, sizeof operator_key);
+    memset(drive_key, 0, sizeof drive_key);
 
     /* the bus: only the frames the controller reads, plus error frames */
     memset(&scfg, 0, sizeof scfg);

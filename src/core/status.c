@@ -35,6 +35,8 @@ static const char *const status_names[] = {
     "SC_ERR_NOT_FD",
     "SC_ERR_BUS_OFF",
     "SC_ERR_BAD_CONFIG",
+    "SC_ERR_MAC",
+    "SC_ERR_FRESHNESS",
 };
 
 /* one name per status, no more, no fewer (compile-time check) */

@@ -161,6 +161,9 @@ CTRL_STAGE void ctrl_joint_cmd(sc_ctrl *c, sc_ctrl_out *out)
         (void)sc_proto_encode_joint_cmd_raw(qd_raw, cmd.step, cmd.mode, c->tx_cmd.next, &out->frame[0]);
     }
     (void)sc_e2e_tx_next(&c->tx_cmd);
+    /* authenticated for the drives' epoch; before DRIVE_STATUS announced it
+     * (or without a drive key) the frame stays unsigned and the drives reject it */
+    (void)sc_secoc_sign(&c->sec_tx, &out->frame[0]);
     out->n_frames = 1u;
     out->cmd = cmd;
     for (i = 0; i < 6u; ++i) {
@@ -182,6 +185,7 @@ sc_status sc_ctrl_stop_frame(sc_ctrl *c, sc_can_frame *frame)
     st = sc_proto_encode_joint_cmd(&cmd, c->tx_cmd.next, frame);
     if (st == SC_OK) {
         (void)sc_e2e_tx_next(&c->tx_cmd);
+        (void)sc_secoc_sign(&c->sec_tx, frame);
     }
     return st;
 }

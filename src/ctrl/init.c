@@ -28,14 +28,15 @@ const char *sc_ctrl_fault_name(unsigned fault)
 
 unsigned sc_ctrl_rx_ids(uint32_t *ids, unsigned n)
 {
-    static const uint32_t rx[7] = {SC_PROTO_JOINT_STATE_ID, SC_PROTO_FT_SENSOR_ID,   SC_PROTO_TASK_CMD_ID,
-                                   SC_PROTO_TASK_CONFIG_ID, SC_PROTO_TASK_NORMAL_ID, SC_PROTO_TASK_FORCE_ID,
-                                   SC_PROTO_TASK_MOTION_ID};
+    static const uint32_t rx[] = {SC_PROTO_JOINT_STATE_ID, SC_PROTO_FT_SENSOR_ID,   SC_PROTO_DRIVE_STATUS_ID,
+                                  SC_PROTO_TASK_CMD_ID,    SC_PROTO_TASK_CONFIG_ID, SC_PROTO_TASK_NORMAL_ID,
+                                  SC_PROTO_TASK_FORCE_ID,  SC_PROTO_TASK_MOTION_ID};
+    const unsigned count = (unsigned)(sizeof rx / sizeof rx[0]);
     unsigned i;
-    for (i = 0; ids != NULL && i < n && i < 7u; ++i) {
+    for (i = 0; ids != NULL && i < n && i < count; ++i) {
         ids[i] = rx[i];
     }
-    return 7u;
+    return count;
 }
 
 sc_status sc_ctrl_tool_check(const sc_ctrl_tool *tool, const char **field)
@@ -151,6 +152,26 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     }
     c->initialised = 1;
     c->diag.state = SC_CTRL_STATE_IDLE;
+    return SC_OK;
+}
+
+sc_status sc_ctrl_set_keys(sc_ctrl *c, const uint8_t *operator_key, const uint8_t *drive_key, uint32_t epoch)
+{
+    uint32_t drive_epoch;
+    int drive_known;
+    if (c == NULL || operator_key == NULL || drive_key == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    if (!c->initialised) {
+        return SC_ERR_BAD_PARAM;
+    }
+    drive_epoch = c->sec_tx.epoch;
+    drive_known = c->sec_tx.has_epoch;
+    sc_secoc_rx_init(&c->sec_rx, operator_key, epoch);
+    sc_secoc_tx_init(&c->sec_tx, drive_key);
+    if (drive_known) {
+        sc_secoc_tx_epoch(&c->sec_tx, drive_epoch);
+    }
     return SC_OK;
 }
 

@@ -71,6 +71,12 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         c->js_new = 1;
         c->js_seen = 1;
         break;
+    case SC_PROTO_DRIVE_STATUS:
+        c->drive = m->u.drive_status;
+        if (!c->sec_tx.has_epoch || c->sec_tx.epoch != c->drive.epoch) {
+            sc_secoc_tx_epoch(&c->sec_tx, c->drive.epoch);
+        }
+        break;
     case SC_PROTO_FT_SENSOR:
         c->ft = m->u.ft_sensor;
         c->ft_new = 1;
@@ -166,11 +172,26 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     switch (kind) {
     case SC_PROTO_JOINT_STATE:
     case SC_PROTO_FT_SENSOR:
+    case SC_PROTO_DRIVE_STATUS:
+        break;
     case SC_PROTO_TASK_CMD:
     case SC_PROTO_TASK_CONFIG:
     case SC_PROTO_TASK_NORMAL:
     case SC_PROTO_TASK_FORCE:
     case SC_PROTO_TASK_MOTION:
+        break;
+        /* authentic and fresh before anything else is looked at (a forged
+         * frame must not reach the range checks or the alive counters);
+         * a CRC or length error is left to the decode below */
+        if (sc_e2e_verify(f) == SC_OK) {
+            st = sc_secoc_verify(&c->sec_rx, f);
+            if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
+                if (c->auth_errors < UINT32_MAX) {
+                    ++c->auth_errors;
+                }
+                return st;
+            }
+        }
         break;
     default:
         return SC_OK; /* not ours (our own frames, other nodes) */

@@ -68,6 +68,7 @@ static void status_snapshot(const sc_ctrl *c, sc_proto_ctrl_status *m)
     m->late = sat16(c->late_total);
     m->exec_us = cm_clamp((sc_real)c->exec_ns * (sc_real)1e-3, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_EXEC_US_SAFE_MAX);
     m->travel_m = cm_clamp(d->travel_m, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_TRAVEL_SAFE_MAX);
+    m->epoch = c->sec_rx.epoch;
 }
 
 /* The snapshot of CTRL_MODEL. */

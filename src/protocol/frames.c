@@ -32,6 +32,7 @@
 CHECK_MSG(JOINT_CMD, joint_cmd);
 CHECK_MSG(JOINT_STATE, joint_state);
 CHECK_MSG(FT_SENSOR, ft_sensor);
+CHECK_MSG(DRIVE_STATUS, drive_status);
 CHECK_MSG(CTRL_STATUS, ctrl_status);
 CHECK_MSG(CTRL_MODEL, ctrl_model);
 CHECK_MSG(TASK_CMD, task_cmd);
@@ -296,6 +297,23 @@ sc_status sc_proto_decode_ft_sensor(const sc_can_frame *frame, sc_proto_ft_senso
     DECODE_END();
 }
 
+/* ---- DRIVE_STATUS --------------------------------------------------------- */
+sc_status sc_proto_encode_drive_status(const sc_proto_drive_status *msg, uint8_t counter, sc_can_frame *out)
+{
+    ENCODE_BEGIN(drive_status);
+    ok = ENC_INT(drive_status, epoch, msg->epoch) && ENC_INT(drive_status, rejected, msg->rejected) &&
+         ENC_INT(drive_status, reject_id, msg->reject_id) && ENC_INT(drive_status, reject_reason, msg->reject_reason);
+    ENCODE_END(drive_status, DRIVE_STATUS);
+}
+
+sc_status sc_proto_decode_drive_status(const sc_can_frame *frame, sc_proto_drive_status *msg, uint8_t *counter)
+{
+    DECODE_BEGIN(drive_status, DRIVE_STATUS);
+    ok = DEC_INT(drive_status, epoch, msg->epoch) && DEC_INT(drive_status, rejected, msg->rejected) &&
+         DEC_INT(drive_status, reject_id, msg->reject_id) && DEC_INT(drive_status, reject_reason, msg->reject_reason);
+    DECODE_END();
+}
+
 /* ---- CTRL_STATUS ---------------------------------------------------------- */
 sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_status *msg, uint8_t *counter)
 {
@@ -306,7 +324,8 @@ sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_s
          DEC_SCALED(ctrl_status, f3, msg->force_n[2]) && DEC_SCALED(ctrl_status, residual, msg->residual_n) &&
          DEC_INT(ctrl_status, cycle, msg->cycle) && DEC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
          DEC_INT(ctrl_status, stale, msg->stale) && DEC_INT(ctrl_status, late, msg->late) &&
-         DEC_SCALED(ctrl_status, exec_us, msg->exec_us) && DEC_SCALED(ctrl_status, travel, msg->travel_m);
+         DEC_SCALED(ctrl_status, exec_us, msg->exec_us) && DEC_SCALED(ctrl_status, travel, msg->travel_m) &&
+         DEC_INT(ctrl_status, epoch, msg->epoch);
     DECODE_END();
 }
 
@@ -387,7 +406,8 @@ sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uin
     } else {
         ok = ENC_U16(ctrl_status, residual, msg->residual_n) && ENC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
              ENC_INT(ctrl_status, stale, msg->stale) && ENC_INT(ctrl_status, late, msg->late) &&
-             ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m);
+             ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m) &&
+             ENC_INT(ctrl_status, epoch, msg->epoch);
     }
     STAGE_END(ctrl_status, CTRL_STATUS, SC_PROTO_CTRL_STATUS_STAGES);
 }
@@ -569,8 +589,9 @@ sc_status sc_proto_decode_task_motion(const sc_can_frame *frame, sc_proto_task_m
 #define INFO(NAME) \
     { SC_PROTO_##NAME##_ID, (uint8_t)SC_PROTO_##NAME##_LEN, (uint16_t)(SEAMCTL_DBC_##NAME##_CYCLE_TIME_MS), SEAMCTL_DBC_##NAME##_NAME }
 static const sc_proto_info msg_info[SC_PROTO_MSG_COUNT] = {
-    INFO(JOINT_CMD),   INFO(JOINT_STATE), INFO(FT_SENSOR),   INFO(CTRL_STATUS), INFO(CTRL_MODEL),
-    INFO(TASK_CMD),    INFO(TASK_CONFIG), INFO(TASK_NORMAL), INFO(TASK_FORCE),  INFO(TASK_MOTION),
+    INFO(JOINT_CMD),   INFO(JOINT_STATE), INFO(FT_SENSOR),   INFO(DRIVE_STATUS), INFO(CTRL_STATUS),
+    INFO(CTRL_MODEL),  INFO(TASK_CMD),    INFO(TASK_CONFIG), INFO(TASK_NORMAL),  INFO(TASK_FORCE),
+    INFO(TASK_MOTION),
 };
 
 const sc_proto_info *sc_proto_msg_info(sc_proto_kind kind)
@@ -605,6 +626,7 @@ sc_status sc_proto_decode(const sc_can_frame *frame, sc_proto_msg *msg)
     case SC_PROTO_JOINT_CMD: st = sc_proto_decode_joint_cmd(frame, &msg->u.joint_cmd, &msg->counter); break;
     case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(frame, &msg->u.joint_state, &msg->counter); break;
     case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(frame, &msg->u.ft_sensor, &msg->counter); break;
+    case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(frame, &msg->u.drive_status, &msg->counter); break;
     case SC_PROTO_CTRL_STATUS: st = sc_proto_decode_ctrl_status(frame, &msg->u.ctrl_status, &msg->counter); break;
     case SC_PROTO_CTRL_MODEL: st = sc_proto_decode_ctrl_model(frame, &msg->u.ctrl_model, &msg->counter); break;
     case SC_PROTO_TASK_CMD: st = sc_proto_decode_task_cmd(frame, &msg->u.task_cmd, &msg->counter); break;
@@ -636,6 +658,7 @@ sc_status sc_proto_encode(const sc_proto_msg *msg, sc_can_frame *out)
     case SC_PROTO_JOINT_CMD: return sc_proto_encode_joint_cmd(&msg->u.joint_cmd, msg->counter, out);
     case SC_PROTO_JOINT_STATE: return sc_proto_encode_joint_state(&msg->u.joint_state, msg->counter, out);
     case SC_PROTO_FT_SENSOR: return sc_proto_encode_ft_sensor(&msg->u.ft_sensor, msg->counter, out);
+    case SC_PROTO_DRIVE_STATUS: return sc_proto_encode_drive_status(&msg->u.drive_status, msg->counter, out);
     case SC_PROTO_CTRL_STATUS: return sc_proto_encode_ctrl_status(&msg->u.ctrl_status, msg->counter, out);
     case SC_PROTO_CTRL_MODEL: return sc_proto_encode_ctrl_model(&msg->u.ctrl_model, msg->counter, out);
     case SC_PROTO_TASK_CMD: return sc_proto_encode_task_cmd(&msg->u.task_cmd, msg->counter, out);

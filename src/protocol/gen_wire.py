@@ -11,6 +11,16 @@ signal's physical unit:
                                  signal) so that rounding to RES never
                                  leaves [min|max]
 
+For every message with a `fv` and a `mac` signal (SecOC-secured,
+docs/security.md) it defines the byte offsets of the two fields
+
+  SC_PROTO_<MSG>_FV_BYTE, SC_PROTO_<MSG>_MAC_BYTE
+
+and SC_PROTO_SECURED_TABLE(X), one X(MSG) per secured message in DBC
+order; the script stops when the fields are not whole bytes, the 4-byte
+freshness value is not right before the 8-byte tag, or the tag does not end
+where the CRC's two last bytes begin (at most padding between).
+
 Signals that differ only by a trailing index (qd1..qd6, f1..f3, n1x..n3z)
 share one name (QD, F, N) when their scale and range agree; the script stops
 with the signal's name when they do not. Numbers are copied as exact decimals
@@ -31,6 +41,8 @@ import sys
 from decimal import Decimal
 from typing import Dict, List, Tuple
 
+SGPOS = re.compile(r"^\s*SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@")
+BOLEN = re.compile(r"^BO_\s+\d+\s+(\w+)\s*:\s*(\d+)")
 SG = re.compile(r"^\s*SG_\s+(\w+)\s*:\s*\d+\|\d+@[01][+-]\s*\(([^,]+),([^)]+)\)\s*\[([^|]+)\|([^\]]+)\]")
 BO = re.compile(r"^BO_\s+\d+\s+(\w+)\s*:")
 
@@ -56,6 +68,40 @@ def parse(path: str) -> List[Tuple[str, str, Decimal, Decimal, Decimal]]:
                     raise SystemExit(f"gen_wire: {msg}.{name}: offset {offset} not supported")
                 if Decimal(scale) != 1:
                     rows.append((msg, name, Decimal(scale), Decimal(lo), Decimal(hi)))
+    return rows
+
+
+def secured(path: str) -> List[Tuple[str, int, int]]:
+    """(message, fv byte, mac byte) of every message with fv and mac signals."""
+    msgs: Dict[str, Dict[str, Tuple[int, int]]] = {}
+    lens: Dict[str, int] = {}
+    order: List[str] = []
+    msg = None
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            m = BOLEN.match(line)
+            if m:
+                msg = m.group(1)
+                lens[msg] = int(m.group(2))
+                msgs[msg] = {}
+                order.append(msg)
+                continue
+            m = SGPOS.match(line)
+            if m and msg is not None:
+                msgs[msg][m.group(1)] = (int(m.group(2)), int(m.group(3)))
+    rows = []
+    for name in order:
+        sig = msgs[name]
+        if "fv" not in sig and "mac" not in sig:
+            continue
+        fv, mac, crc = sig.get("fv"), sig.get("mac"), sig.get("crc")
+        if fv is None or mac is None or crc is None:
+            raise SystemExit(f"gen_wire: {name}: a secured message needs fv, mac and crc signals")
+        if fv[1] != 32 or mac[1] != 64 or fv[0] % 8 or mac[0] != fv[0] + 32:
+            raise SystemExit(f"gen_wire: {name}: fv (32 bits) must be whole bytes right before mac (64 bits)")
+        if crc[0] != (lens[name] - 2) * 8 or mac[0] + 64 > crc[0]:
+            raise SystemExit(f"gen_wire: {name}: mac must end before the crc in the last two bytes")
+        rows.append((name, fv[0] // 8, mac[0] // 8))
     return rows
 
 
@@ -88,6 +134,14 @@ def render(dbc: str) -> str:
         out.append(f"#define {p}_MIN {'(' + fmt(lo) + ')' if lo < 0 else fmt(lo)}")
         out.append(f"#define {p}_MAX {fmt(hi)}")
         out.append(f"#define {p}_SAFE_MAX {fmt(hi - res)}")
+    rows = secured(dbc)
+    if rows:
+        out += ["", "/* SecOC-secured messages: byte offsets of the freshness value (4 bytes LE) and", " * the truncated MAC (8 bytes) in the payload (docs/security.md). */"]
+        for name, fvb, macb in rows:
+            out.append(f"#define SC_PROTO_{name}_FV_BYTE {fvb}u")
+            out.append(f"#define SC_PROTO_{name}_MAC_BYTE {macb}u")
+        out.append("/* X(MSG) for every secured message, in DBC order. */")
+        out.append("#define SC_PROTO_SECURED_TABLE(X) " + " ".join(f"X({n})" for n, _, _ in rows))
     out += ["", "#endif /* SEAMCTL_PROTOCOL_WIRE_H */", ""]
     return "\n".join(out)
 

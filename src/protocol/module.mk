@@ -49,7 +49,7 @@ $(eval $(call archive,$(PROTO_LIB),$(PROTO_OBJ_rel-d)))
 $(eval $(call archive,$(PROTO_LIB_F),$(PROTO_OBJ_rel-f)))
 
 # ---- tests -----------------------------------------------------------------
-PROTO_TEST_NAMES := test_e2e test_frames test_cmac
+PROTO_TEST_NAMES := test_e2e test_frames test_cmac test_secoc
 PROTO_STATUS_d := $(filter %/status.o,$(CORE_TEST_OBJ_d))
 PROTO_STATUS_f := $(filter %/status.o,$(CORE_TEST_OBJ_f))
 $(eval $(call compile_rule,$(BUILD)/tests/protocol/obj-d,tests/protocol,$(TEST_PROG_CFLAGS) -D_GNU_SOURCE \

@@ -65,7 +65,11 @@ static const field f_ctrl_status[] = {
     FR("f3", sc_proto_ctrl_status, force_n[2]), FR("residual", sc_proto_ctrl_status, residual_n),
     FW("cycle", sc_proto_ctrl_status, cycle), FH("rx_errors", sc_proto_ctrl_status, rx_errors),
     FH("stale", sc_proto_ctrl_status, stale), FH("late", sc_proto_ctrl_status, late),
-    FR("exec_us", sc_proto_ctrl_status, exec_us), FR("travel", sc_proto_ctrl_status, travel_m), END};
+    FR("exec_us", sc_proto_ctrl_status, exec_us), FR("travel", sc_proto_ctrl_status, travel_m),
+    FW("epoch", sc_proto_ctrl_status, epoch), END};
+static const field f_drive_status[] = {
+    FW("epoch", sc_proto_drive_status, epoch), FH("rejected", sc_proto_drive_status, rejected),
+    FH("reject_id", sc_proto_drive_status, reject_id), FB("reject_reason", sc_proto_drive_status, reject_reason), END};
 static const field f_ctrl_model[] = {
     FR("sigma", sc_proto_ctrl_model, sigma_rad), FR("d1", sc_proto_ctrl_model, d1_m),
     FR("d2", sc_proto_ctrl_model, d2_m),
@@ -105,7 +109,7 @@ static const field f_task_motion[] = {
     FR("v5", sc_proto_task_motion, value[4]), FR("v6", sc_proto_task_motion, value[5]), END};
 
 static const field *const fields[SC_PROTO_MSG_COUNT] = {
-    f_joint_cmd, f_joint_state, f_ft_sensor, f_ctrl_status, f_ctrl_model,
+    f_joint_cmd, f_joint_state, f_ft_sensor, f_drive_status, f_ctrl_status, f_ctrl_model,
     f_task_cmd, f_task_config, f_task_normal, f_task_force, f_task_motion};
 
 static sc_proto_kind kind_by_name(const char *name)

@@ -21,7 +21,7 @@ from fractions import Fraction
 import pytest
 from conftest import Codec, e2e_crc, f32, f32_step
 
-E2E = {"counter", "crc"}
+E2E = {"counter", "crc", "fv", "mac"}  # set by the E2E and SecOC layers, not the encoder
 N_RANDOM = 150
 
 
@@ -76,6 +76,7 @@ def cantools_frame(db, msg, values: dict, counter: int, strict: bool = True) -> 
     """cantools encoding with counter and the E2E CRC filled in. (strict=False
     for float32 values: at a range end those may lie a hair outside [min|max]
     while still rounding onto it.)"""
+    values = {**{s.name: 0 for s in msg.signals if s.name in ("fv", "mac")}, **values}
     data = msg.encode({**values, "counter": counter, "crc": 0}, strict=strict)
     crc = e2e_crc(msg.frame_id, data)
     data = msg.encode({**values, "counter": counter, "crc": crc}, strict=strict)

@@ -20,7 +20,10 @@ ENUMS = {
     ("TASK_CMD", "command"): "SC_TASK_COMMAND_",
     ("TASK_CONFIG", "motion_mode"): "SC_MOTION_MODE_",
     ("TASK_MOTION", "mode"): "SC_MOTION_MODE_",
+    ("DRIVE_STATUS", "reject_reason"): "SC_REJECT_",
 }
+# the SecOC-secured messages (docs/security.md): everything that can move the arm or change the controller's state
+SECURED = {"JOINT_CMD", "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE", "TASK_MOTION"}
 
 
 def header_enum(prefix: str) -> dict[str, int]:
@@ -71,16 +74,34 @@ def test_e2e_layout(db):
         assert (counter.length, counter.is_signed, counter.scale, counter.offset) == (8, False, 1, 0), m.name
         assert counter.start % 8 == 0 and counter.start < crc.start, m.name
         assert (counter.minimum, counter.maximum) == (0, 255), m.name
-        # the counter and the CRC are the only E2E signals; nothing overlaps them
-        others = [s for s in m.signals if s.name not in ("crc", "counter")]
+        # the counter and the CRC are the only E2E signals, the SecOC fields follow the counter; nothing overlaps them
+        others = [s for s in m.signals if s.name not in ("crc", "counter", "fv", "mac")]
         for s in others:
             assert s.byte_order == "little_endian", (m.name, s.name)
             assert s.start + s.length <= counter.start, (m.name, s.name)
 
 
+def test_secoc_layout(db):
+    """Secured messages carry a 32-bit freshness value right after the counter, then the
+    64-bit tag, before the CRC; no other message has either (secoc.h)."""
+    for m in db.messages:
+        names = {s.name for s in m.signals}
+        if m.name not in SECURED:
+            assert not names & {"fv", "mac"}, m.name
+            continue
+        counter, fv, mac, crc = (m.get_signal_by_name(n) for n in ("counter", "fv", "mac", "crc"))
+        assert (fv.start, fv.length, fv.is_signed) == (counter.start + 8, 32, False), m.name
+        assert (mac.start, mac.length, mac.is_signed) == (fv.start + 32, 64, False), m.name
+        assert mac.start + 64 <= crc.start, m.name
+        assert fv.byte_order == mac.byte_order == "little_endian", m.name
+
+
 def test_every_range_fits_its_bits(db):
     for m in db.messages:
         for s in m.signals:
+            if s.name == "mac":  # the 64-bit tag: raw bytes, the whole range (a float cannot hold 2**64 - 1)
+                assert (s.scale, s.offset, s.minimum, s.maximum) == (1, 0, 0, (1 << 64) - 1), m.name
+                continue
             lo = round((s.minimum - s.offset) / s.scale)
             hi = round((s.maximum - s.offset) / s.scale)
             if s.is_signed:
@@ -119,7 +140,8 @@ def test_wire_limits_header_is_generated_from_the_dbc():
 def test_wire_limits_agree_with_cantools(db):
     """Each SAFE_MAX is one resolution step inside the DBC maximum, from cantools' own reading."""
     text = (ROOT / "include" / "seamctl" / "protocol_wire.h").read_text()
-    defs = {m.group(1): float(m.group(2).strip("()")) for m in re.finditer(r"#define (SC_PROTO_\w+) (\S+)", text)}
+    defs = {m.group(1): float(m.group(2).strip("()").rstrip("u"))
+            for m in re.finditer(r"#define (SC_PROTO_\w+) (\S+)", text)}
     sig = db.get_message_by_name("JOINT_CMD").get_signal_by_name("qd1")
     assert defs["SC_PROTO_JOINT_CMD_QD_RES"] == sig.scale
     assert defs["SC_PROTO_JOINT_CMD_QD_MAX"] == sig.maximum

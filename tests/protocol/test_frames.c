@@ -417,6 +417,7 @@ static void test_wrong_id_length_or_kind(void **state)
             case SC_PROTO_JOINT_CMD: st = sc_proto_decode_joint_cmd(&f, &other.u.joint_cmd, &counter); break;
             case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(&f, &other.u.joint_state, &counter); break;
             case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(&f, &other.u.ft_sensor, &counter); break;
+            case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(&f, &other.u.drive_status, &counter); break;
             case SC_PROTO_CTRL_STATUS: st = sc_proto_decode_ctrl_status(&f, &other.u.ctrl_status, &counter); break;
             case SC_PROTO_CTRL_MODEL: st = sc_proto_decode_ctrl_model(&f, &other.u.ctrl_model, &counter); break;
             case SC_PROTO_TASK_CMD: st = sc_proto_decode_task_cmd(&f, &other.u.task_cmd, &counter); break;
@@ -512,12 +513,12 @@ static void test_null_arguments(void **state)
 
 static void test_message_table(void **state)
 {
-    static const uint32_t ids[SC_PROTO_MSG_COUNT] = {0x080u, 0x100u, 0x110u, 0x200u, 0x210u,
+    static const uint32_t ids[SC_PROTO_MSG_COUNT] = {0x080u, 0x100u, 0x110u, 0x120u, 0x200u, 0x210u,
                                                      0x300u, 0x310u, 0x320u, 0x330u, 0x340u};
-    static const uint8_t lens[SC_PROTO_MSG_COUNT] = {20u, 48u, 24u, 32u, 48u, 8u, 24u, 16u, 12u, 32u};
-    static const uint16_t cycles[SC_PROTO_MSG_COUNT] = {1u, 1u, 1u, 10u, 10u, 0u, 0u, 0u, 0u, 0u};
+    static const uint8_t lens[SC_PROTO_MSG_COUNT] = {32u, 48u, 24u, 12u, 48u, 48u, 20u, 48u, 32u, 24u, 48u};
+    static const uint16_t cycles[SC_PROTO_MSG_COUNT] = {1u, 1u, 1u, 10u, 10u, 10u, 0u, 0u, 0u, 0u, 0u};
     static const char *const names[SC_PROTO_MSG_COUNT] = {
-        "JOINT_CMD", "JOINT_STATE", "FT_SENSOR", "CTRL_STATUS", "CTRL_MODEL",
+        "JOINT_CMD", "JOINT_STATE", "FT_SENSOR", "DRIVE_STATUS", "CTRL_STATUS", "CTRL_MODEL",
         "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE", "TASK_MOTION"};
     unsigned k;
     (void)state;

@@ -87,6 +87,8 @@ STATUS_NAMES: tuple[str, ...] = (
     "SC_ERR_NOT_FD",
     "SC_ERR_BUS_OFF",
     "SC_ERR_BAD_CONFIG",
+    "SC_ERR_MAC",
+    "SC_ERR_FRESHNESS",
 )
 MAX_CONTACTS = 5        #: SC_MAX_CONTACTS
 MAX_DOF = 6             #: SC_MAX_DOF
