@@ -9,6 +9,7 @@
 
 #include "seamctl/kinematics.h"
 #include "seamctl/port_loopback.h"
+#include "seamctl/keyfile.h"
 #include "bus.h"
 #include "ik.h"
 #include "scene.h"
@@ -113,12 +114,20 @@ int main(int argc, char **argv)
         }
         (void)sc_loopback_init(&lb, &ctrl, &arm);
         sim_bus_config_default(&cfg);
+        /* a fresh drive key for this run: the drives check every command as on the bus */
+        if (sc_key_random(cfg.drive_key, sizeof cfg.drive_key) != SC_OK || sc_key_epoch(&cfg.epoch) != SC_OK) {
+            fprintf(stderr, "seamctl-sim-bench: no random key: getrandom failed\n");
+            sim_world_destroy(world);
+            return 1;
+        }
+        cfg.has_key = 1;
         sim_bus_init(&bus, world, &arm, &cfg, NULL);
         ctx.arm = sim_world_arm(world);
         ctx.scene = &scene;
         ctx.world = world;
         ctx.speed_mps = 0.01;
         sim_script_init(&script, &ctrl, policy, &ctx);
+        sim_script_set_key(&script, cfg.drive_key);
         t0 = wall_s();
         for (n = 0; n < steps; ++n) {
             (void)sim_bus_publish(&bus);

@@ -12,6 +12,11 @@ void sim_script_init(sim_script *s, sc_can_port *port, sim_script_policy policy,
     sc_e2e_tx_init(&s->tx);
 }
 
+void sim_script_set_key(sim_script *s, const uint8_t *key)
+{
+    sc_secoc_tx_init(&s->sec, key);
+}
+
 int sim_script_respond(sim_script *s)
 {
     int got_state = 0, got_ft = 0;
@@ -31,6 +36,8 @@ int sim_script_respond(sim_script *s)
             s->states++;
             got_state = 1;
             got_ft = 0;
+        } else if (msg.kind == SC_PROTO_DRIVE_STATUS) {
+            sc_secoc_tx_epoch(&s->sec, msg.u.drive_status.epoch);
         } else if (msg.kind == SC_PROTO_FT_SENSOR) {
             s->ft = msg.u.ft_sensor;
             s->fts++;
@@ -52,8 +59,11 @@ int sim_script_respond(sim_script *s)
         }
         cmd.step = s->js.step;
         cmd.mode = mode;
-        if (sc_proto_encode_joint_cmd(&cmd, sc_e2e_tx_next(&s->tx), &fr) == SC_OK &&
-            s->port->send(s->port, &fr) == SC_OK) {
+        if (sc_proto_encode_joint_cmd(&cmd, sc_e2e_tx_next(&s->tx), &fr) != SC_OK) {
+            return 0;
+        }
+        (void)sc_secoc_sign(&s->sec, &fr); /* unsigned without a key or an epoch */
+        if (s->port->send(s->port, &fr) == SC_OK) {
             s->sent++;
             return 1;
         }

@@ -12,6 +12,7 @@
 
 #include "seamctl/port.h"
 #include "seamctl/protocol.h"
+#include "seamctl/secoc.h"
 
 /**
  * Policy: given the latest joint state and F/T reading (`ft` may be NULL if
@@ -33,10 +34,16 @@ typedef struct {
     uint32_t fts;               /**< FT_SENSOR frames decoded */
     uint32_t bad;               /**< frames that failed to decode */
     uint32_t sent;              /**< commands sent */
+    sc_secoc_tx sec;            /**< signer of the commands (sim_script_set_key), for the epoch DRIVE_STATUS announces */
 } sim_script;
 
 /** Set up a command source on `port`. Cannot fail. */
 void sim_script_init(sim_script *s, sc_can_port *port, sim_script_policy policy, void *ctx);
+
+/** Sign every command with `key` (SC_SECOC_KEY_LEN bytes), as the controller
+ *  does, once DRIVE_STATUS announced the drives' epoch. Without it (or before
+ *  the announcement) the commands go out unsigned and the drives reject them. */
+void sim_script_set_key(sim_script *s, const uint8_t *key);
 
 /**
  * Read every frame waiting on the port; if a JOINT_STATE arrived, call the

@@ -43,6 +43,13 @@
 sc_status sc_key_read(const char *dir, const char *name, uint8_t key[SC_KEY_LEN], char *err, size_t errlen);
 
 /**
+ * `n` random bytes from the kernel (getrandom): fresh keys for a run that
+ * makes its own (benchmarks, the firmware trace recorder).
+ * @retval SC_OK, SC_ERR_NULL_ARG, SC_ERR_IO
+ */
+sc_status sc_key_random(uint8_t *buf, size_t n);
+
+/**
  * A random 32-bit SecOC epoch from the kernel (getrandom), never 0.
  * @retval SC_OK, SC_ERR_NULL_ARG, SC_ERR_IO (no entropy source)
  */

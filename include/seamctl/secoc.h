@@ -113,7 +113,7 @@ void sc_secoc_rx_init(sc_secoc_rx *rx, const uint8_t *key, uint32_t epoch);
  * @retval SC_ERR_NULL_ARG
  * @retval SC_ERR_BAD_FRAME not a secured ID, or not its DBC length
  * @retval SC_ERR_FRESHNESS fv not greater than the last accepted fv of its ID
- * @retval SC_ERR_MAC no key, or the tag does not match
+ * @retval SC_ERR_MAC no key, an unsigned frame (fv 0), or the tag does not match
  * Cost: one CMAC (2 or 3 AES blocks) when the frame is fresh, O(1) otherwise.
  */
 sc_status sc_secoc_verify(sc_secoc_rx *rx, const sc_can_frame *frame);

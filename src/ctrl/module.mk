@@ -52,7 +52,7 @@ $(eval $(call archive,$(CTRL_LIB_F),$(CTRL_STEP_OBJ_rel-f) $(BUILD)/ctrl/rel-f/c
 # ---- tests ------------------------------------------------------------------
 # Both precisions, like the core: build/tests/ctrl/NAME (double) and
 # build/tests/ctrl/f/NAME (float, -DSC_REAL_FLOAT: what the firmware runs).
-CTRL_TEST_NAMES := test_controller test_faults test_config test_state test_params
+CTRL_TEST_NAMES := test_controller test_faults test_config test_state test_params test_auth
 CTRL_TEST_CFLAGS := $(TEST_PROG_CFLAGS) -Itests/ctrl -Itests/support -D_POSIX_C_SOURCE=200809L
 $(eval $(call compile_rule,$(BUILD)/tests/ctrl/obj-d,tests/ctrl,$(CTRL_TEST_CFLAGS)))
 $(eval $(call compile_rule,$(BUILD)/tests/ctrl/obj-f,tests/ctrl,$(CTRL_TEST_CFLAGS) -DSC_REAL_FLOAT))
@@ -87,7 +87,7 @@ CTRL_TESTS += $(CTRL_CLOSED_LOOP)
 
 # the step objects may use the core, the protocol, math.h and memset/memcpy only
 CTRL_ALLOWED := memset memcpy sqrtf? cosf? fabsf? roundf? floorf? \
-                sc_(proto|e2e|kin|arm|force|general|motion|two_point|three_point|contact|twist|wrench|qr)_.*
+                sc_(proto|e2e|secoc|kin|arm|force|general|motion|two_point|three_point|contact|twist|wrench|qr)_.*
 .PHONY: test-ctrl check-ctrl-symbols check-ctrl-configs check-ctrl-params fuzz fuzz-ctrl-smoke
 check-ctrl-symbols: $(CTRL_STEP_OBJ_rel-d) $(CTRL_STEP_OBJ_rel-f)
 	$(call check_symbols,check-ctrl-symbols,$(CTRL_ALLOWED),$(CTRL_STEP_OBJ_rel-d))

@@ -179,7 +179,6 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     case SC_PROTO_TASK_NORMAL:
     case SC_PROTO_TASK_FORCE:
     case SC_PROTO_TASK_MOTION:
-        break;
         /* authentic and fresh before anything else is looked at (a forged
          * frame must not reach the range checks or the alive counters);
          * a CRC or length error is left to the decode below */

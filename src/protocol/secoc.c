@@ -148,6 +148,9 @@ sc_status sc_secoc_verify(sc_secoc_rx *rx, const sc_can_frame *frame)
         return SC_ERR_MAC;
     }
     fv = get_u32(&frame->data[m->fv_byte]);
+    if (fv == 0u) {
+        return SC_ERR_MAC; /* never signed: senders start at 1 */
+    }
     if (fv <= rx->last_fv[k]) {
         return SC_ERR_FRESHNESS;
     }

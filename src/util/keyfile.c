@@ -101,6 +101,25 @@ sc_status sc_key_read(const char *dir, const char *name, uint8_t key[SC_KEY_LEN]
     return SC_OK;
 }
 
+sc_status sc_key_random(uint8_t *buf, size_t n)
+{
+    size_t got = 0;
+    if (buf == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    while (got < n) {
+        const ssize_t r = getrandom(buf + got, n - got, 0);
+        if (r <= 0) {
+            if (r < 0 && errno == EINTR) {
+                continue;
+            }
+            return SC_ERR_IO;
+        }
+        got += (size_t)r;
+    }
+    return SC_OK;
+}
+
 sc_status sc_key_epoch(uint32_t *epoch)
 {
     uint32_t v = 0u;

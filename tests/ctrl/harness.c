@@ -63,6 +63,10 @@ void h_init(harness *h, const sc_ctrl_tool *tool, const sc_ctrl_params *params)
         print_error("init: %s (%s)\n", sc_status_name(st), sc_ctrl_init_error(&h->ctrl));
     }
     assert_int_equal(st, SC_OK);
+    task_keys_make(2u, &h->keys);
+    assert_int_equal(sc_ctrl_set_keys(&h->ctrl, h->keys.operator_key, h->keys.drive_key, h->keys.ctrl_epoch), SC_OK);
+    sc_secoc_tx_init(&h->op_tx, h->keys.operator_key);
+    sc_secoc_tx_epoch(&h->op_tx, h->keys.ctrl_epoch);
 }
 
 static void q_real(const harness *h, sc_real q[6])
@@ -125,6 +129,11 @@ double h_normal_speed(const double t[6], const double p[3], const double e[3])
 
 /* ---- script side ---------------------------------------------------------- */
 
+void h_sign(harness *h, sc_can_frame *f)
+{
+    assert_int_equal(sc_secoc_sign(&h->op_tx, f), SC_OK);
+}
+
 void h_send_raw(harness *h, const sc_can_frame *f)
 {
     assert_int_equal(h->pa.send(&h->pa, f), SC_OK);
@@ -133,7 +142,7 @@ void h_send_raw(harness *h, const sc_can_frame *f)
 static void send_msg(harness *h, sc_proto_msg *m)
 {
     sc_can_frame f;
-    assert_int_equal(task_msg_encode(h->tx_task, m, &f), SC_OK);
+    assert_int_equal(task_msg_encode(h->tx_task, &h->op_tx, m, &f), SC_OK);
     h_send_raw(h, &f);
 }
 
@@ -353,6 +362,7 @@ void h_cycle(harness *h)
         assert_int_equal(sc_proto_decode(&f, &m), SC_OK);
         if (m.kind == SC_PROTO_JOINT_CMD) {
             h->cmd = m.u.joint_cmd;
+            h->cmd_frame = f;
             ++h->n_cmd;
             ++got_cmd;
             check_cmd(h, &h->cmd);

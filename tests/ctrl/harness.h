@@ -41,6 +41,8 @@ typedef struct {
     double gravity;            /* m/s^2 */
     uint16_t step;
     sc_e2e_tx tx_js, tx_ft, tx_task[TASK_TX_COUNT];
+    task_keys keys;            /* made by h_init (seed 2); installed in the controller */
+    sc_secoc_tx op_tx;         /* the script's signer of the TASK_* frames */
     /* injections (one-shot ones reset themselves) */
     int drop_js, drop_ft;      /* stop publishing */
     int corrupt_js_once;       /* flip a payload bit of the next JOINT_STATE */
@@ -58,6 +60,7 @@ typedef struct {
     sc_proto_ctrl_model model;   /* last CTRL_MODEL */
     unsigned n_model;
     sc_proto_joint_cmd cmd;      /* last JOINT_CMD */
+    sc_can_frame cmd_frame;      /* ... as it was on the wire (fv and tag) */
     unsigned n_cmd;
     unsigned cycles;
     int violation;               /* a command beyond the limits, non-finite, or not answering the step */
@@ -89,6 +92,8 @@ void h_send_force(harness *h, double f0, double f1, double f2);
 void h_send_motion(harness *h, uint8_t mode, uint8_t slot, uint8_t mask, const double v[6]);
 void h_send_cmd(harness *h, uint8_t command);
 /** Send a raw frame from the plant/script end. */
+/* Sign a TASK_* frame encoded by the test itself with the script's key (as the script side does). */
+void h_sign(harness *h, sc_can_frame *f);
 void h_send_raw(harness *h, const sc_can_frame *f);
 
 /** One full cycle: publish, controller rx + step + tx, plant rx, integrate. */

@@ -617,6 +617,7 @@ static void test_command_table(void **state)
         tc.force_max_n = (sc_real)40;
         tc.speed_max_mps = (sc_real)0.05;
         assert_int_equal(sc_proto_encode_task_config(&tc, sc_e2e_tx_next(&H.tx_task[1]), &f), SC_OK);
+        h_sign(&H, &f);
         assert_int_equal(sc_ctrl_rx(&H.ctrl, &f), SC_ERR_BAD_CONFIG);
         h_send_normal(&H, 0u, 0u, up);
         h_cycle(&H);

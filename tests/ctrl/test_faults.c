@@ -444,6 +444,7 @@ static void test_bad_task_cmd(void **state)
     memset(&m, 0, sizeof m);
     m.command = SC_TASK_COMMAND_RESET; /* RESET while moving is not a valid command */
     assert_int_equal(sc_proto_encode_task_cmd(&m, sc_e2e_tx_next(&H.tx_task[0]), &f), SC_OK);
+    h_sign(&H, &f);
     h_send_raw(&H, &f);
     expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COMMAND, NULL);
 }

@@ -53,8 +53,19 @@ static void rig_open(rig *r, const sim_bus_config *cfg, sim_script_policy policy
         fail_msg("%s", msg);
     }
     assert_int_equal(sc_loopback_init(&lb, &r->ctrl, &r->arm), SC_OK);
-    sim_bus_init(&r->bus, r->world, &r->arm, cfg, NULL);
-    sim_script_init(&r->script, &r->ctrl, policy, ctx);
+    {
+        /* the drive key of this test, made here; the scripted controller signs with it */
+        sim_bus_config keyed = *cfg;
+        unsigned i;
+        for (i = 0; i < SC_SECOC_KEY_LEN; ++i) {
+            keyed.drive_key[i] = (uint8_t)(0xA5u ^ (i * 29u));
+        }
+        keyed.has_key = 1;
+        keyed.epoch = 0x1234567u;
+        sim_bus_init(&r->bus, r->world, &r->arm, &keyed, NULL);
+        sim_script_init(&r->script, &r->ctrl, policy, ctx);
+        sim_script_set_key(&r->script, keyed.drive_key);
+    }
     log_append(r, buf, sim_truth_header(buf, sizeof buf, &r->bus));
 }
 
@@ -290,6 +301,8 @@ static void test_stale_corrupt_repeated(void **state)
                 while (r.ctrl.recv(&r.ctrl, &got, 0) == SC_OK) {
                 }
                 assert_int_equal(sc_proto_encode_joint_cmd(&cmd, (uint8_t)n, &fr), SC_OK);
+                sc_secoc_tx_epoch(&r.script.sec, r.bus.sec.epoch);
+                assert_int_equal(sc_secoc_sign(&r.script.sec, &fr), SC_OK); /* authentic, only stale */
                 assert_int_equal(r.ctrl.send(&r.ctrl, &fr), SC_OK);
             }
             assert_int_equal(sim_bus_wait_command(&r.bus, 0u), 0);
@@ -312,14 +325,17 @@ static void test_stale_corrupt_repeated(void **state)
     assert_false(r.bus.have_cmd);
     assert_true(r.bus.watchdog);
     rig_close(&r);
-    /* every received frame twice: the second copy has a repeated alive counter */
+    /* every received frame twice: the second copy repeats the freshness value (and the alive
+     * counter); the authentication, which comes first, rejects it as a replay */
     cfg.rx_fault.corrupt_rate = 0.0;
     cfg.rx_fault.duplicate_rate = 1.0;
     rig_open(&r, &cfg, schedule_policy, &ctx);
     for (n = 0; n < 20; ++n) {
         rig_step(&r);
     }
-    assert_int_equal(r.bus.count.rx_repeated, 20);
+    assert_int_equal(r.bus.count.rx_replay, 20);
+    assert_int_equal(r.bus.count.rx_repeated, 0);
+    assert_int_equal(r.bus.reject_reason, SC_REJECT_FRESHNESS);
     assert_int_equal(r.bus.count.late, 0);
     assert_false(r.bus.watchdog);
     rig_close(&r);
@@ -394,7 +410,7 @@ static void test_tx_faults(void **state)
     }
     assert_int_equal(r.script.states, 20);
     assert_int_equal(r.script.fts, 20);
-    assert_int_equal(r.bus.count.tx_frames, 40);
+    assert_int_equal(r.bus.count.tx_frames, 41); /* 10 x 2 duplicated, and DRIVE_STATUS at step 0 (never faulted) */
     assert_int_equal(r.bus.count.late, 0);
     rig_close(&r);
 }

@@ -59,9 +59,23 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
     if (st != SC_OK) {
         return fail(l, st, "sc_loopback_init");
     }
+    task_keys_make(1u, &l->keys);
     sim_bus_config_default(&bc);
+    memcpy(bc.drive_key, l->keys.drive_key, sizeof bc.drive_key);
+    bc.has_key = 1;
+    bc.epoch = l->keys.drive_epoch;
     sim_bus_init(&l->bus, l->world, &l->pa, &bc, NULL);
-    return load_ctrl(l, config_path);
+    st = load_ctrl(l, config_path);
+    if (st != SC_OK) {
+        return st;
+    }
+    st = sc_ctrl_set_keys(&l->ctrl, l->keys.operator_key, l->keys.drive_key, l->keys.ctrl_epoch);
+    if (st != SC_OK) {
+        return fail(l, st, "sc_ctrl_set_keys: %s", sc_status_name(st));
+    }
+    sc_secoc_tx_init(&l->op_tx, l->keys.operator_key);
+    sc_secoc_tx_epoch(&l->op_tx, l->keys.ctrl_epoch);
+    return SC_OK;
 }
 
 void cl_destroy(cl_loop *l)
@@ -138,7 +152,7 @@ sc_status cl_task(cl_loop *l, sc_proto_msg *m)
 {
     sc_can_frame f;
     sc_status st;
-    st = task_msg_encode(l->tx_task, m, &f);
+    st = task_msg_encode(l->tx_task, &l->op_tx, m, &f);
     if (st != SC_OK) {
         return fail(l, st, "sc_proto_encode: task frame: %s", sc_status_name(st));
     }

@@ -36,6 +36,8 @@ typedef struct {
     sc_ctrl ctrl;
     sc_ctrl_params params;   /* as loaded from the configuration */
     sc_e2e_tx tx_task[TASK_TX_COUNT];
+    task_keys keys;          /* made by cl_setup (seed 1) */
+    sc_secoc_tx op_tx;       /* the operator's signer of the TASK_* frames */
     unsigned cycles;         /* cycles run */
     cl_hooks hooks;
     void *user;

@@ -19,10 +19,35 @@ static unsigned tx_index(sc_proto_kind kind)
     }
 }
 
-sc_status task_msg_encode(sc_e2e_tx tx[TASK_TX_COUNT], sc_proto_msg *m, sc_can_frame *f)
+static uint64_t splitmix64(uint64_t *x)
 {
+    uint64_t z = (*x += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+void task_keys_make(uint64_t seed, task_keys *k)
+{
+    uint64_t x = seed;
+    unsigned i;
+    for (i = 0; i < SC_SECOC_KEY_LEN; ++i) {
+        k->operator_key[i] = (uint8_t)(splitmix64(&x) >> 56);
+        k->drive_key[i] = (uint8_t)(splitmix64(&x) >> 56);
+    }
+    k->ctrl_epoch = (uint32_t)(splitmix64(&x) >> 32) | 1u;
+    k->drive_epoch = (uint32_t)(splitmix64(&x) >> 32) | 1u;
+}
+
+sc_status task_msg_encode(sc_e2e_tx tx[TASK_TX_COUNT], sc_secoc_tx *sec, sc_proto_msg *m, sc_can_frame *f)
+{
+    sc_status st;
     m->counter = sc_e2e_tx_next(&tx[tx_index(m->kind)]);
-    return sc_proto_encode(m, f);
+    st = sc_proto_encode(m, f);
+    if (st == SC_OK && sec != NULL) {
+        st = sc_secoc_sign(sec, f);
+    }
+    return st;
 }
 
 void task_msg_cmd(sc_proto_msg *m, uint8_t command)

@@ -9,12 +9,27 @@
 
 #include <stdint.h>
 #include "seamctl/protocol.h"
+#include "seamctl/secoc.h"
 
 /** Alive counters of the task side, one per TASK_* message. */
 #define TASK_TX_COUNT 5u
 
-/** Take the next counter of m's kind from tx (CMD 0, CONFIG 1, NORMAL 2, FORCE 3, MOTION 4), then encode. */
-sc_status task_msg_encode(sc_e2e_tx tx[TASK_TX_COUNT], sc_proto_msg *m, sc_can_frame *f);
+/** The SecOC material of one test run: both link keys and both epochs, made
+ *  at run time from `seed` (splitmix64; no key is stored anywhere), so a
+ *  recorded run can be replayed with the same keys. */
+typedef struct {
+    uint8_t operator_key[SC_SECOC_KEY_LEN]; /**< operator -> controller (TASK_*) */
+    uint8_t drive_key[SC_SECOC_KEY_LEN];    /**< controller -> drives (JOINT_CMD) */
+    uint32_t ctrl_epoch;                    /**< the controller's epoch */
+    uint32_t drive_epoch;                   /**< the drives' epoch */
+} task_keys;
+
+/** Fill `k` from `seed`. */
+void task_keys_make(uint64_t seed, task_keys *k);
+
+/** Take the next counter of m's kind from tx (CMD 0, CONFIG 1, NORMAL 2, FORCE 3, MOTION 4), encode, and sign
+ *  with `sec` (the operator's sender; NULL: leave the frame unsigned, as a node without the key would). */
+sc_status task_msg_encode(sc_e2e_tx tx[TASK_TX_COUNT], sc_secoc_tx *sec, sc_proto_msg *m, sc_can_frame *f);
 
 void task_msg_cmd(sc_proto_msg *m, uint8_t command);
 void task_msg_config(sc_proto_msg *m, uint8_t model, uint8_t vertices, uint8_t base_i, uint8_t motion_mode,
