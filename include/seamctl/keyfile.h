@@ -11,9 +11,10 @@
  *     DIR/operator.key   operator -> controller: the TASK_* frames
  *     DIR/drive.key      controller -> drives: the JOINT_CMD frames
  *
- * A key file must be a regular file owned by the user, with no permission
- * for group or others (mode 0600 or 0400): anything else is refused, so a
- * key another user could read is never used.
+ * A key file must be a regular file owned by the user (any owner when the
+ * reader is root, as in the microVM of tools/vbus), with no permission for
+ * group or others (mode 0600 or 0400): anything else is refused, so a key
+ * another user could read is never used.
  */
 #ifndef SEAMCTL_KEYFILE_H
 #define SEAMCTL_KEYFILE_H

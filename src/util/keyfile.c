@@ -80,7 +80,7 @@ sc_status sc_key_read(const char *dir, const char *name, uint8_t key[SC_KEY_LEN]
         (void)close(fd);
         return fail(SC_ERR_BAD_CONFIG, key, err, errlen, path, "not a regular file");
     }
-    if (sb.st_uid != geteuid()) {
+    if (sb.st_uid != geteuid() && geteuid() != 0) { /* root (e.g. in the microVM) may read anyone's */
         (void)close(fd);
         return fail(SC_ERR_BAD_CONFIG, key, err, errlen, path, "owned by another user");
     }

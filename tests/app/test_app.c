@@ -218,10 +218,10 @@ static void test_candump_log(void **state)
     assert_non_null(strstr(buf, " vcan0 080##1"));
     assert_non_null(strstr(buf, " vcan0 200##1"));
     {
-        /* the JOINT_CMD line: 20 bytes = 40 hex digits */
+        /* the JOINT_CMD line: SC_PROTO_JOINT_CMD_LEN bytes, two hex digits each */
         const char *l = strstr(buf, " vcan0 080##1");
         const char *e = strchr(l, '\n');
-        assert_int_equal((int)(e - l), (int)strlen(" vcan0 080##1") + 40);
+        assert_int_equal((int)(e - l), (int)strlen(" vcan0 080##1") + 2 * (int)SC_PROTO_JOINT_CMD_LEN);
     }
 }
 

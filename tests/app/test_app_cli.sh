@@ -76,6 +76,18 @@ printf '[tool]\n\0mass_kg = 1\n' >"$tmp/nul.tool"
 printf 'tool = nul.tool\n' >"$tmp/nultool.conf"
 expect 2 'nul.tool:2: NUL byte in column 1' --can vcan0 --config "$tmp/nultool.conf"
 
+# SecOC keys (docs/security.md), made here: none, readable by others, malformed, one missing
+keys="$tmp/keys"
+(umask 077 && mkdir "$keys" && for k in operator drive; do od -An -tx1 -N16 /dev/urandom | tr -d ' \n' >"$keys/$k.key"; echo >>"$keys/$k.key"; done)
+SEAMCTL_KEYS= expect 2 'no key directory: give --keys DIR or set SEAMCTL_KEYS' --can sc0nope --config config/vgroove.conf
+mkdir -p "$tmp/k2" && cp "$keys/operator.key" "$tmp/k2/" && chmod 640 "$tmp/k2/operator.key"
+expect 2 'k2/operator.key: mode 0640, must be 0600' --keys "$tmp/k2" --can sc0nope --config config/vgroove.conf
+chmod 600 "$tmp/k2/operator.key"
+expect 2 'k2/drive.key: No such file or directory \(make the keys with: seamctl keygen' --keys "$tmp/k2" --can sc0nope --config config/vgroove.conf
+printf '0123456789abcdef0123456789abcdeZ\n' >"$tmp/k2/drive.key" && chmod 600 "$tmp/k2/drive.key"
+expect 2 'k2/drive.key: not a key: 32 hexadecimal digits' --keys "$tmp/k2" --can sc0nope --config config/vgroove.conf
+export SEAMCTL_KEYS="$keys"
+
 # a valid configuration on an interface that does not exist (or no SocketCAN at all)
 expect 1 'sc0nope' --can sc0nope --config config/vgroove.conf
 

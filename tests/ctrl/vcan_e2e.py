@@ -16,6 +16,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -23,6 +24,8 @@ import can
 import cantools
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tools"))
+from seamctl import secoc  # noqa: E402  (the keys and the tag of the authenticated TASK_* frames)
 STATES = ["IDLE", "ARMED", "APPROACH", "CONTACT", "RETRACT", "FAULT"]
 
 
@@ -45,6 +48,8 @@ class Script:
         self.status: dict | None = None
         self.cmds = 0
         self.last_cmd: dict | None = None
+        self.key = secoc.load_key(secoc.key_dir(), "operator")
+        self.fv = 0
 
     def send(self, name: str, **signals: float) -> None:
         msg = self.db.get_message_by_name(name)
@@ -54,6 +59,13 @@ class Script:
         self.counters[name] = (values["counter"] + 1) % 256
         values["crc"] = 0
         data = bytearray(msg.encode(values, scaling=True, strict=True))
+        # SecOC: fv and the tag for the controller's epoch (CTRL_STATUS), then the CRC over all of it
+        self.fv += 1
+        fv_byte = msg.get_signal_by_name("fv").start // 8
+        mac_byte = msg.get_signal_by_name("mac").start // 8
+        data[fv_byte:fv_byte + 4] = self.fv.to_bytes(4, "little")
+        data[mac_byte:mac_byte + 8] = secoc.tag(self.key, msg.frame_id, int(self.status["epoch"]) if self.status else 0,
+                                                data, mac_byte)
         crc = crc16_ccitt_false(bytes([msg.frame_id & 0xFF, (msg.frame_id >> 8) & 0xFF]) + bytes(data[:-2]))
         data[-2] = crc & 0xFF
         data[-1] = crc >> 8
@@ -99,6 +111,8 @@ def main() -> int:
     ap.add_argument("--channel", default=os.environ.get("SC_CAN_IF", "vcan0"))
     ap.add_argument("--log", default=str(ROOT / "build/ctrl-e2e.log"))
     args = ap.parse_args()
+    keys = secoc.keygen(tempfile.mkdtemp(prefix="seamctl-keys-"))[0].parent  # this run's own keys
+    os.environ["SEAMCTL_KEYS"] = str(keys)
 
     db = cantools.database.load_file(str(ROOT / "src/protocol/seamctl.dbc"))
     bus = can.Bus(interface="socketcan", channel=args.channel, fd=True,

@@ -115,6 +115,19 @@ done
 "$SIM" --can vcan0 --scene sim/scenes/plane.scene --stuck-joint 7:10 > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "--stuck-joint 7"
 "$SIM" --frobnicate > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "unknown option"
 
+# SecOC keys (docs/security.md): made here, never stored; refused when missing, readable by others or malformed
+keys="$tmp/keys"
+(umask 077 && mkdir "$keys" && for k in operator drive; do od -An -tx1 -N16 /dev/urandom | tr -d ' \n' > "$keys/$k.key"; echo >> "$keys/$k.key"; done)
+SEAMCTL_KEYS= "$SIM" --can seamctl-none0 --scene sim/scenes/plane.scene --steps 1 > /dev/null 2> "$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "no key directory" "$tmp/err" && ok || bad "no keys: rc=$rc $(cat "$tmp/err")"
+cp -p "$keys/drive.key" "$tmp/open.key"; mkdir -p "$tmp/open"; mv "$tmp/open.key" "$tmp/open/drive.key"; chmod 644 "$tmp/open/drive.key"
+"$SIM" --keys "$tmp/open" --can seamctl-none0 --scene sim/scenes/plane.scene --steps 1 > /dev/null 2> "$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "drive.key: mode 0644, must be 0600" "$tmp/err" && ok || bad "key mode: rc=$rc $(cat "$tmp/err")"
+chmod 600 "$tmp/open/drive.key"; echo "not a key" > "$tmp/open/drive.key"
+"$SIM" --keys "$tmp/open" --can seamctl-none0 --scene sim/scenes/plane.scene --steps 1 > /dev/null 2> "$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "drive.key: not a key" "$tmp/err" && [ "$(wc -l < "$tmp/err")" -eq 1 ] && ok || bad "bad key: rc=$rc $(cat "$tmp/err")"
+export SEAMCTL_KEYS="$keys"
+
 # an interface that does not exist (or a kernel without SocketCAN): exit 1 with the port's reason
 "$SIM" --can seamctl-none0 --scene sim/scenes/plane.scene --steps 1 > /dev/null 2> "$tmp/err"; rc=$?
 [ $rc -eq 1 ] && grep -q "seamctl-none0" "$tmp/err" && ok || bad "no interface: rc=$rc $(cat "$tmp/err")"

@@ -16,6 +16,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -23,6 +24,8 @@ import can
 import cantools
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tools"))
+from seamctl import secoc  # noqa: E402  (the keys and the tag of the authenticated JOINT_CMD)
 
 
 def crc16_ccitt_false(data: bytes) -> int:
@@ -50,6 +53,13 @@ def main() -> int:
 
     db = cantools.database.load_file(str(ROOT / "src/protocol/seamctl.dbc"))
     cmd_msg = db.get_message_by_name("JOINT_CMD")
+    keys = secoc.keygen(tempfile.mkdtemp(prefix="seamctl-keys-"))[0].parent  # this run's own keys
+    os.environ["SEAMCTL_KEYS"] = str(keys)
+    drive_key = secoc.load_key(keys, "drive")
+    fv_byte = cmd_msg.get_signal_by_name("fv").start // 8
+    mac_byte = cmd_msg.get_signal_by_name("mac").start // 8
+    epoch = None  # the drives' epoch, from DRIVE_STATUS
+    fv = 0
     bus = can.Bus(interface="socketcan", channel=args.channel, fd=True)
     sim = subprocess.Popen([args.sim, "--can", args.channel, "--scene", args.scene, "--truth", args.truth,
                             "--cmd-timeout-ms", "100", "--watchdog-steps", "10"])
@@ -67,6 +77,9 @@ def main() -> int:
             if msg is None:
                 continue
             data = bytes(msg.data)
+            if msg.arbitration_id == 0x120:
+                epoch = int(db.decode_message(0x120, data)["epoch"])
+                continue
             if msg.arbitration_id not in (0x100, 0x110):
                 continue
             if e2e_crc(msg.arbitration_id, data) != int.from_bytes(data[-2:], "little"):
@@ -82,7 +95,13 @@ def main() -> int:
                 first_q1 = dec["q1"]
             payload = bytearray(cmd_msg.encode({
                 "qd1": 0.1, "qd2": 0.0, "qd3": 0.0, "qd4": 0.0, "qd5": 0.0, "qd6": 0.0,
-                "step": dec["step"], "mode": 1, "counter": counter, "crc": 0}))
+                "step": dec["step"], "mode": 1, "counter": counter, "fv": 0, "mac": 0, "crc": 0}))
+            if epoch is None:
+                failures.append("no DRIVE_STATUS before the first JOINT_STATE")
+                epoch = 0
+            fv += 1
+            payload[fv_byte:fv_byte + 4] = fv.to_bytes(4, "little")
+            payload[mac_byte:mac_byte + 8] = secoc.tag(drive_key, cmd_msg.frame_id, epoch, payload, mac_byte)
             payload[-2:] = e2e_crc(cmd_msg.frame_id, bytes(payload)).to_bytes(2, "little")
             bus.send(can.Message(arbitration_id=cmd_msg.frame_id, data=bytes(payload), is_fd=True,
                                  bitrate_switch=True, is_extended_id=False))

@@ -5,7 +5,8 @@
 - Fixtures: ``db`` (the DBC through cantools), ``channel`` (a fresh name of
   python-can's in-process virtual bus per test, so tests never hear each
   other), ``fake`` (a factory starting a FakeController on that channel),
-  ``ctl`` (seamctl.connect on that channel, counters from 0).
+  ``ctl`` (seamctl.connect on that channel, counters from 0), ``keys``
+  (autouse: the session's own key directory in SEAMCTL_KEYS).
 - Matplotlib uses the Agg backend (no display).
 """
 
@@ -31,6 +32,17 @@ import cantools  # noqa: E402
 from fake_controller import FakeController  # noqa: E402
 
 DBC = ROOT / "src" / "protocol" / "seamctl.dbc"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def keys(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """This session's own SecOC keys (seamctl keygen), exported as SEAMCTL_KEYS for
+    seamctl.connect and every program a test starts; none is stored."""
+    from seamctl import secoc
+    d = tmp_path_factory.mktemp("keys") / "k"
+    secoc.keygen(d)
+    os.environ["SEAMCTL_KEYS"] = str(d)
+    return d
 
 
 @pytest.fixture(scope="session")

@@ -18,8 +18,13 @@ def known_values(msg: Any, i: int) -> dict[str, float]:
     for j, s in enumerate(msg.signals):
         if s.name in ("counter", "crc"):
             continue
-        lo, hi = float(s.minimum), float(s.maximum)
         frac = FRACTIONS[(i + j) % len(FRACTIONS)]
+        if s.scale == 1 and s.offset == 0:
+            # integers, exactly (the 64-bit SecOC tag does not fit a float)
+            lo_i, hi_i = int(s.minimum), int(s.maximum)
+            values[s.name] = lo_i + (hi_i - lo_i) * int(frac * 1000) // 1000
+            continue
+        lo, hi = float(s.minimum), float(s.maximum)
         raw = math.floor((lo + (hi - lo) * frac) / s.scale + 0.5)
         v = raw * s.scale
         v = min(max(v, lo), hi)

@@ -131,10 +131,14 @@ def test_silent_controller(fake, ctl):
     with pytest.raises(seamctl.Timeout, match="a first CTRL_STATUS"):
         ctl.status(timeout=0.2)
     ctl.heartbeat_timeout = 0.3
-    ctl.arm()
-    with pytest.raises(seamctl.ControllerLost) as e:
-        ctl.wait_for(state="ARMED", timeout=5)
+    # nothing is sent to a controller that never announced its epoch: a frame cannot be authenticated for it
+    with pytest.raises(seamctl.Timeout, match="a first CTRL_STATUS .its epoch authenticates") as e:
+        ctl.arm()
     assert "no CTRL_STATUS received yet" in str(e.value) and "seamctl-controller running" in str(e.value)
+    assert ctl.frames_sent == 0
+    with pytest.raises(seamctl.ControllerLost) as e2:
+        ctl.wait_for(state="ARMED", timeout=5)
+    assert "no CTRL_STATUS received yet" in str(e2.value)
 
 
 def test_stream_sends_at_the_rate_and_zeroes(fake, ctl):

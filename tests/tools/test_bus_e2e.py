@@ -61,14 +61,15 @@ def test_crc_matches_the_bitwise_reference_on_every_frame_type(db):
 def test_seal_covers_id_counter_and_payload(db):
     m = bus.Encoder(db, counter_start=7).encode("TASK_FORCE", f1=10.0, f2=2.5)
     data = bytes(m.data)
-    assert m.is_fd and m.bitrate_switch and not m.is_extended_id and len(data) == 12
+    assert m.is_fd and m.bitrate_switch and not m.is_extended_id and len(data) == db.get_message_by_name("TASK_FORCE").length
     assert data[-2] | data[-1] << 8 == frame_crc(0x330, data)
     assert db.decode_message(0x330, data)["counter"] == 7
     assert bus.check_frame(db, m) is None
     # a valid payload under another ID of the same length (CTRL_STATUS and
-    # TASK_MOTION are both 32 bytes) fails: the ID is covered by the CRC
+    # TASK_MOTION are both 48 bytes) fails: the ID is covered by the CRC
     status = sealed(db, "CTRL_STATUS", 3, state=2)
     assert bus.frame_error(db, status) is None
+    assert db.get_message_by_name("CTRL_STATUS").length == db.get_message_by_name("TASK_MOTION").length
     moved = can.Message(arbitration_id=0x340, data=bytes(status.data), is_fd=True, is_extended_id=False)
     assert bus.frame_error(db, moved)[0] == "crc"
     # every single-bit flip is caught (Hamming distance 4 at these lengths)
@@ -125,7 +126,7 @@ def test_encoder_range_errors_name_the_field(db):
         enc.encode("TASK_MOTION", v1=float("nan"))
     with pytest.raises(bus.FieldError, match="TASK_CMD has no signal 'comand'"):
         enc.encode("TASK_CMD", comand=1)
-    with pytest.raises(bus.FieldError, match="counter and crc are set by the encoder"):
+    with pytest.raises(bus.FieldError, match="counter, crc, fv and mac are set by the encoder"):
         enc.encode("TASK_CMD", counter=3)
     # a refused frame does not consume a counter
     assert db.decode_message(0x330, enc.encode("TASK_FORCE", f1=1).data)["counter"] == 0

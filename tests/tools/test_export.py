@@ -173,7 +173,8 @@ def test_errors_are_one_line_and_leave_no_file(db, known_log, tmp_path, capsys, 
     log, _ = known_log
     out = tmp_path / "x.mcap"
     garbage = tmp_path / "garbage.log"
-    garbage.write_text("(1700000000.000000) vcan0 200##1" + "00" * 32 + "\nthis is not a candump line\n")
+    garbage.write_text("(1700000000.000000) vcan0 200##1" + "00" * db.get_message_by_name("CTRL_STATUS").length
+                       + "\nthis is not a candump line\n")
     bad_truth = tmp_path / "bad.jsonl"
     bad_truth.write_bytes(b'{"scene": "x", "expect": []}\n\xff\xfe\n')
     empty = tmp_path / "empty.log"

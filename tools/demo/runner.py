@@ -35,6 +35,7 @@ from scenarios import Scenario  # noqa: E402
 PYTHON = ROOT / ".venv/bin/python"
 sys.path.insert(0, str(ROOT / "tools"))
 from seamctl.procs import CTRL, SIM, VBUS, vbus_path  # noqa: E402,F401  (SIM, CTRL: the demo's defaults)
+from seamctl import secoc  # noqa: E402
 #: Lines of a group's output that are passed on to the user (the rest only go to its log).
 ECHO_PREFIXES = (progress.PREFIX, "task:", "vbus:")
 
@@ -75,6 +76,7 @@ def run(scenarios: Sequence[Scenario], out: Path, *, jobs: int = 2, sim: Path = 
     """Run `scenarios` (see the module doc); returns {"groups": [...], "wall_s": ...}.
     An `out` outside the work tree is shared with the VM writable (vbus --rw).
     `quiet`: no line at all."""
+    secoc.dev_keys(ROOT / "build")  # one key directory for every group (made here, before they start)
     out.mkdir(parents=True, exist_ok=True)
     path = vbus_path()
     if path == "native":

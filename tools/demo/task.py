@@ -55,6 +55,7 @@ from scenarios import Scenario  # noqa: E402
 
 import seamctl  # noqa: E402
 from seamctl.api import ControllerFault, Timeout  # noqa: E402
+from seamctl import secoc  # noqa: E402
 from seamctl.procs import Proc  # noqa: E402
 
 
@@ -68,6 +69,7 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
     are written to a scratch directory under $TMPDIR (a tmpfs in the VM,
     where writing the 2 kB-a-step truth log through the 9p work-tree share
     would slow the loop down) and moved to `dest` at the end."""
+    secoc.dev_keys(_abs("build"))  # the controller, the simulator and this script use one key directory
     dest.mkdir(parents=True, exist_ok=True)
     out = Path(tempfile.mkdtemp(prefix=f"seamctl-{sc.name}-"))
     channel = plan.get("channel", "vcan0")

@@ -57,6 +57,7 @@ import can
 from cantools.database.can import Database
 
 from seamctl import bus as busmod
+from seamctl import secoc
 from seamctl.bus import BusError, FieldError, SeamctlError
 
 __all__ = ["connect", "Controller", "Status", "ModelReport", "ControllerFault", "Timeout",
@@ -133,6 +134,7 @@ class Status:
     counter: int                    #: the frame's alive counter
     timestamp: float                #: bus timestamp (s since the epoch)
     received: float                 #: time.monotonic() when the frame was received
+    epoch: int = 0                  #: the controller's SecOC epoch (TASK_* frames are authenticated for it)
 
     @property
     def made(self) -> list[int]:
@@ -247,7 +249,11 @@ class Controller(can.Listener):
     logger, a ``can.BufferedReader``); it never reads the bus itself.
 
     `bus`: an open python-can bus (CAN FD); `db`: the DBC (default: the
-    repository's); `counter_start`: first alive counter of every TASK_* ID
+    repository's); `keys`: the key directory whose ``operator.key``
+    authenticates every TASK_* frame (default ``$SEAMCTL_KEYS``; made by
+    ``seamctl keygen DIR``; docs/security.md), for the epoch the controller
+    announces in CTRL_STATUS (a frame sent before the first CTRL_STATUS waits
+    for it up to `heartbeat_timeout`); `counter_start`: first alive counter of every TASK_* ID
     (default random per ID); `heartbeat_timeout`: seconds without any
     CTRL_STATUS after which a wait raises ControllerLost (None: never);
     `owns_bus`: close() shuts the bus down; `notifier`: ``"auto"`` (default)
@@ -258,10 +264,14 @@ class Controller(can.Listener):
 
     def __init__(self, bus: can.BusABC, db: Database | None = None, *, counter_start: int | None = None,
                  heartbeat_timeout: float | None = 2.0, owns_bus: bool = True, channel: str = "",
-                 notifier: can.Notifier | str | None = "auto") -> None:
+                 notifier: can.Notifier | str | None = "auto", keys: str | bool | None = None) -> None:
         self.bus = bus
         self.db = db if db is not None else busmod.load_dbc()
         self.encoder = busmod.Encoder(self.db, counter_start)
+        #: signs the TASK_* frames with the operator key (raises KeyFileError here when it cannot be read);
+        #: None for a read-only Controller (keys=False: status, monitoring), whose send() refuses
+        self.signer = None if keys is False else secoc.Signer(
+            secoc.load_key(secoc.key_dir(keys if isinstance(keys, str) else None), "operator"), self.db)
         self.heartbeat_timeout = heartbeat_timeout
         self.channel = channel or str(getattr(bus, "channel_info", "") or "")
         self.owns_bus = owns_bus
@@ -351,8 +361,10 @@ class Controller(can.Listener):
                 forces=(float(sig["f1"]), float(sig["f2"]), float(sig["f3"])), residual=float(sig["residual"]),
                 cycle=int(sig["cycle"]), rx_errors=int(sig["rx_errors"]), stale=int(sig["stale"]),
                 late=int(sig["late"]), exec_us=float(sig["exec_us"]), travel=float(sig["travel"]),
-                counter=int(sig["counter"]), timestamp=ts, received=recv)
+                counter=int(sig["counter"]), timestamp=ts, received=recv, epoch=int(sig["epoch"]))
             with self._cond:
+                if self.signer is not None:
+                    self.signer.epoch = st.epoch
                 self._status = st
                 self._seq += 1
                 self.frames_received["CTRL_STATUS"] += 1
@@ -375,7 +387,18 @@ class Controller(can.Listener):
         frame; `fields` maps signal names to argument names for errors."""
         if self._closed.is_set():
             raise BusError("the controller connection is closed")
+        if self.signer is None:
+            raise SeamctlError("this Controller is read-only (keys=False): it sends nothing")
         msg = self.encoder.encode(message, fields, **signals)
+        if self.signer.epoch is None:
+            wait = self.heartbeat_timeout if self.heartbeat_timeout is not None else 2.0
+            with self._cond:
+                self._cond.wait_for(lambda: self.signer.epoch is not None or self._rx_error is not None, wait)
+                self._raise_rx_error()
+            if self.signer.epoch is None:
+                raise Timeout("a first CTRL_STATUS (its epoch authenticates the TASK_* frames)", wait, None,
+                              self._silence_hint())
+        msg.data = bytearray(self.signer.sign(msg.arbitration_id, msg.data))
         self._transmit(msg)
         return msg
 
@@ -767,7 +790,8 @@ class Controller(can.Listener):
 
 
 def connect(channel: str | None = None, interface: str | None = None, *, dbc: str | None = None,
-            counter_start: int | None = None, heartbeat_timeout: float | None = 2.0, **bus_kwargs: Any) -> Controller:
+            counter_start: int | None = None, heartbeat_timeout: float | None = 2.0, keys: str | bool | None = None,
+            **bus_kwargs: Any) -> Controller:
     """Open `channel` on `interface` (python-can's configuration where None:
     ``CAN_INTERFACE``, ``CAN_CHANNEL``, ``~/.canrc``; else socketcan vcan0,
     by interface name, CAN FD; ``virtual`` is python-can's in-process bus)
@@ -776,9 +800,16 @@ def connect(channel: str | None = None, interface: str | None = None, *, dbc: st
     as a context manager; add loggers with ``ctl.notifier.add_listener``).
     Raises BusError naming the interface and the reason."""
     db = busmod.load_dbc(dbc)
+    key: str | bool = False if keys is False else str(secoc.key_dir(keys if isinstance(keys, str) else None))
+    if key is not False:
+        secoc.load_key(key, "operator")  # refused before the bus is opened
     filters = [{"can_id": db.get_message_by_name(n).frame_id, "can_mask": 0x7FF, "extended": False}
                for n in _STATUS_IDS]
     cfg = busmod.resolve_bus(channel, interface, **bus_kwargs)
     bus = busmod.open_bus(can_filters=filters, **cfg)
-    return Controller(bus, db, counter_start=counter_start, heartbeat_timeout=heartbeat_timeout,
-                      owns_bus=True, channel=cfg["channel"])
+    try:
+        return Controller(bus, db, counter_start=counter_start, heartbeat_timeout=heartbeat_timeout,
+                          owns_bus=True, channel=cfg["channel"], keys=key)
+    except BaseException:
+        bus.shutdown()
+        raise

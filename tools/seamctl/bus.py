@@ -378,8 +378,9 @@ class Encoder:
             msg = self.db.get_message_by_name(name)
         except KeyError:
             raise FieldError(name, "no such message in the DBC") from None
-        if "counter" in values or "crc" in values:
-            raise FieldError(f"{name}.counter", "counter and crc are set by the encoder")
+        for own in ("counter", "crc", "fv", "mac"):
+            if own in values:
+                raise FieldError(f"{name}.{own}", "counter, crc, fv and mac are set by the encoder and the signer")
         signals = {s.name: 0.0 for s in msg.signals}
         signals.update(self.check_values(name, values, fields))
         counter = self.next_counter(msg.frame_id)

@@ -122,6 +122,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_model]  # t
 # matplotlib only when a command runs, so `seamctl model` starts as fast as before.
 from seamctl import decode as _decode  # noqa: E402
 from seamctl import export as _export  # noqa: E402
+from seamctl import keygen as _keygen  # noqa: E402
 from seamctl import log as _log  # noqa: E402
 from seamctl import plot as _plot  # noqa: E402
 from seamctl import run as _run  # noqa: E402
@@ -129,7 +130,7 @@ from seamctl import status as _status  # noqa: E402
 from seamctl import up as _up  # noqa: E402
 
 COMMANDS += [_log.add_parser, _decode.add_parser, _plot.add_parser, _export.add_parser, _run.add_parser,
-             _status.add_parser, _up.add_parser]
+             _status.add_parser, _up.add_parser, _keygen.add_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -137,7 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = cliargs.Parser(
         prog=PROG,
         description="Tools of the seamctl compliant-motion controller: the contact-model core "
-                    "(model) and the CAN FD bus (log, decode, plot, export, run, status, up).",
+                    "(model) and the CAN FD bus (log, decode, plot, export, run, status, up, keygen).",
         epilog="examples:\n"
                "  seamctl model < tools/examples/vgroove.json\n"
                "  seamctl log --can vcan0 -o run.blf\n"
@@ -147,6 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
                "  seamctl run tools/examples/vgroove.task --can vcan0\n"
                "  seamctl status --can vcan0\n"
                "  seamctl up vgroove --task\n"
+               "  seamctl keygen ~/.config/seamctl/keys\n"
                "  seamctl model --help\n\n"
                "`seamctl COMMAND --help` describes each command; docs/tools.md the bus tools.\n"
                "The core library (for model) is build/lib/libseamctl.so of the repository\n"

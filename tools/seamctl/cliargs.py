@@ -155,6 +155,13 @@ class _SocketcanAlias(argparse.Action):
         namespace.can_alias = True
 
 
+def add_key_argument(p: argparse.ArgumentParser) -> None:
+    """``--keys DIR``: the SecOC key directory (docs/security.md)."""
+    p.add_argument("--keys", metavar="DIR",
+                   help="key directory of the authenticated frames (operator.key, drive.key; made by "
+                        "`seamctl keygen DIR`; default $SEAMCTL_KEYS)")
+
+
 def add_bus_arguments(p: argparse.ArgumentParser) -> None:
     """python-can's bus options (as ``python -m can.logger`` takes them) on `p`."""
     g = p.add_argument_group(

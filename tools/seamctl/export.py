@@ -86,8 +86,10 @@ def signal_schema(msg: Any) -> dict[str, Any]:
 def _signal_json(msg: Any, signals: dict[str, Any], decimals: dict[str, int]) -> bytes:
     out: dict[str, Any] = {}
     for s in msg.signals:
-        v = float(signals[s.name])
-        out[s.name] = round(v, decimals[s.name]) if decimals[s.name] else int(round(v))
+        raw = signals[s.name]
+        v = float(raw)
+        # integers stay exact (the 64-bit SecOC tag does not survive a float)
+        out[s.name] = round(v, decimals[s.name]) if decimals[s.name] else (raw if isinstance(raw, int) else int(round(v)))
         if s.choices:
             name = s.choices.get(int(v))
             out[f"{s.name}_name"] = str(name) if name is not None else str(int(v))

@@ -45,6 +45,7 @@ import math
 import signal
 import sys
 import threading
+import secrets
 import time
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -54,6 +55,7 @@ from typing import IO, Any
 
 from seamctl import bus as busmod
 from seamctl import cliargs
+from seamctl import secoc
 
 __all__ = ["TaskError", "CheckFailed", "Step", "Task", "ACTIONS", "load", "parse", "execute", "prepare",
            "run_on", "add_parser", "run_cli", "EXIT_TASK_ERROR", "EXIT_FAULT", "EXIT_TIMEOUT", "EXIT_CHECK",
@@ -518,6 +520,7 @@ def add_parser(sub: Any) -> None:
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("script", metavar="SCRIPT", help="a task file (.task .toml .json) or a Python script (.py)")
     cliargs.add_bus_arguments(p)
+    cliargs.add_key_argument(p)
     p.add_argument("--dry-run", action="store_true",
                    help="check the task file and encode every frame, without a bus or waits")
     p.add_argument("--progress", type=cliargs.seconds(), default=1.0, metavar="S",
@@ -623,7 +626,16 @@ def run_cli(args: Any) -> int:
             cfg: dict[str, Any] = {"channel": f"seamctl-dry-run-{id(args)}", "interface": "virtual"}
         else:
             cfg = cliargs.bus_config(args, {"channel": task.channel, "interface": task.interface} if task else None)
-        ctl = api.connect(dbc=args.dbc, heartbeat_timeout=args.heartbeat, **cfg)
+        if args.dry_run:
+            # no controller to authenticate for: every frame is signed with a key of this run only
+            ctl = api.connect(dbc=args.dbc, heartbeat_timeout=args.heartbeat, keys=False, **cfg)
+            ctl.signer = secoc.Signer(secrets.token_bytes(secoc.KEY_LEN), ctl.db)
+            ctl.signer.epoch = 0
+        else:
+            ctl = api.connect(dbc=args.dbc, heartbeat_timeout=args.heartbeat, keys=args.keys, **cfg)
+    except secoc.KeyFileError as exc:
+        print(f"seamctl run: {exc}", file=err)
+        return cliargs.EXIT_USAGE
     except (busmod.BusError, busmod.DbcError) as exc:
         print(f"seamctl run: {exc}", file=err)
         return EXIT_ENV

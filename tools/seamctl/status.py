@@ -139,7 +139,7 @@ def run_cli(args: Any) -> int:
     from seamctl import api
     err = sys.stderr
     try:
-        ctl = api.connect(dbc=args.dbc, heartbeat_timeout=None, **cliargs.bus_config(args))
+        ctl = api.connect(dbc=args.dbc, heartbeat_timeout=None, keys=False, **cliargs.bus_config(args))
     except (busmod.BusError, busmod.DbcError) as exc:
         print(f"seamctl status: {exc}", file=err)
         return cliargs.EXIT_ENV

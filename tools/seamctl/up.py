@@ -35,6 +35,7 @@ from seamctl import bus as busmod
 from seamctl import cliargs
 from seamctl import procs
 from seamctl import run as runmod
+from seamctl import secoc
 
 __all__ = ["UpError", "Plan", "resolve", "add_parser", "run_cli", "CTRL_TIMEOUT_US", "SIM_CMD_TIMEOUT_MS",
            "HEARTBEAT_S", "READY_TIMEOUT_S", "STOP_TIMEOUT_S"]
@@ -85,6 +86,7 @@ class Plan:
     on_interrupt: str = "abort"
     quiet: bool = False
     extra: list[str] = field(default_factory=list)
+    keys: str = ""
 
 
 def _names(d: Path, suffix: str) -> str:
@@ -145,6 +147,12 @@ def resolve(args: argparse.Namespace) -> Plan:
         if not (Path(prog).is_file() and os.access(prog, os.X_OK)):
             hint = ": run make" if prog in (str(procs.SIM), str(procs.CTRL)) else ""
             raise UpError(f"{what} {prog}: no such program{hint}", cliargs.EXIT_ENV)
+    try:
+        keys = secoc.key_dir(args.keys)
+        for k in secoc.KEY_FILES:
+            secoc.load_key(keys, k)
+    except secoc.KeyFileError as exc:
+        raise UpError(str(exc), cliargs.EXIT_USAGE) from None
     logger = args.logger
     if logger == "auto":
         logger = "candump" if shutil.which("candump") else "seamctl"
@@ -156,7 +164,7 @@ def resolve(args: argparse.Namespace) -> Plan:
                 logger=logger, timeout_us=args.timeout_us, cmd_timeout_ms=args.cmd_timeout_ms,
                 heartbeat=args.heartbeat, ready_timeout=args.ready_timeout, stop_timeout=args.stop_timeout,
                 duration=args.duration, progress=args.progress, on_interrupt=args.on_interrupt, quiet=args.quiet,
-                extra=extra)
+                extra=extra, keys=str(keys.resolve()))
 
 
 def _check_scene(plan: Plan) -> None:
@@ -175,7 +183,7 @@ def _argv(plan: Plan) -> list[str]:
          "--timeout-us", str(plan.timeout_us), "--cmd-timeout-ms", str(plan.cmd_timeout_ms),
          "--heartbeat", repr(plan.heartbeat), "--ready-timeout", repr(plan.ready_timeout),
          "--stop-timeout", repr(plan.stop_timeout), "--progress", repr(plan.progress),
-         "--on-interrupt", plan.on_interrupt]
+         "--on-interrupt", plan.on_interrupt, "--keys", plan.keys]
     if plan.task is not None:
         a += ["--task", plan.task]
     if plan.duration is not None:
@@ -301,9 +309,9 @@ class Session:
             if self.died is not None:
                 raise _Stopped(self._died_text("before it was ready"))
             self._start("controller", [plan.ctrl, "--can", plan.channel, "--config", plan.config,
-                                       "--timeout-us", str(plan.timeout_us)])
+                                       "--keys", plan.keys, "--timeout-us", str(plan.timeout_us)])
             self._wait_frame(bus, ids["CTRL_STATUS"], "controller", "CTRL_STATUS")
-            self._start("sim", [plan.sim, "--can", plan.channel, "--scene", plan.scene, "--truth",
+            self._start("sim", [plan.sim, "--can", plan.channel, "--scene", plan.scene, "--keys", plan.keys, "--truth",
                                 str(self.dir / "truth.jsonl"), "--cmd-timeout-ms", str(plan.cmd_timeout_ms)])
             self._wait_frame(bus, ids["JOINT_STATE"], "sim", "JOINT_STATE")
         finally:
@@ -326,7 +334,7 @@ class Session:
         from seamctl import api
         plan = self.plan
         assert plan.task is not None
-        ctl = api.connect(plan.channel, "socketcan", heartbeat_timeout=plan.heartbeat)
+        ctl = api.connect(plan.channel, "socketcan", heartbeat_timeout=plan.heartbeat, keys=plan.keys)
         _say(f"running {plan.task}")
         self.watching.set()
         watcher = threading.Thread(target=self._watch, daemon=True)
@@ -517,6 +525,7 @@ def add_parser(sub: Any) -> None:
                    help="what the task sends on SIGINT/SIGTERM (default abort)")
     p.add_argument("--sim", default=str(procs.SIM), metavar="PROG",
                    help="the simulator (default build/sim/seamctl-sim)")
+    cliargs.add_key_argument(p)
     p.add_argument("--ctrl", default=str(procs.CTRL), metavar="PROG",
                    help="the controller (default build/bin/seamctl-controller)")
     p.add_argument("-q", "--quiet", action="store_true",
