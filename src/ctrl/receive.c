@@ -137,6 +137,27 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
     return SC_OK;
 }
 
+/* sc_proto_decode() of the consumed kinds only: the decoders of the frames the
+ * controller sends itself (and their unpack code) stay out of the firmware image. */
+static sc_status decode_consumed(sc_proto_kind kind, const sc_can_frame *f, sc_proto_msg *m)
+{
+    sc_status st;
+    memset(m, 0, sizeof *m);
+    switch (kind) {
+    case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(f, &m->u.joint_state, &m->counter); break;
+    case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(f, &m->u.ft_sensor, &m->counter); break;
+    case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(f, &m->u.drive_status, &m->counter); break;
+    case SC_PROTO_TASK_CMD: st = sc_proto_decode_task_cmd(f, &m->u.task_cmd, &m->counter); break;
+    case SC_PROTO_TASK_CONFIG: st = sc_proto_decode_task_config(f, &m->u.task_config, &m->counter); break;
+    case SC_PROTO_TASK_NORMAL: st = sc_proto_decode_task_normal(f, &m->u.task_normal, &m->counter); break;
+    case SC_PROTO_TASK_FORCE: st = sc_proto_decode_task_force(f, &m->u.task_force, &m->counter); break;
+    case SC_PROTO_TASK_MOTION: st = sc_proto_decode_task_motion(f, &m->u.task_motion, &m->counter); break;
+    default: return SC_ERR_BAD_FRAME;
+    }
+    m->kind = (st == SC_OK) ? kind : SC_PROTO_MSG_COUNT;
+    return st;
+}
+
 void sc_ctrl_bus_error(sc_ctrl *c, sc_status status)
 {
     if (c == NULL || !c->initialised) {
@@ -195,7 +216,7 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     default:
         return SC_OK; /* not ours (our own frames, other nodes) */
     }
-    st = sc_proto_decode(f, &msg);
+    st = decode_consumed(kind, f, &msg);
     if (st == SC_ERR_CRC || st == SC_ERR_BAD_FRAME) {
         if (c->crc_errors < UINT32_MAX) {
             ++c->crc_errors;

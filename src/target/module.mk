@@ -144,7 +144,7 @@ $(TGT_HOST_REPLAY): $(TGT_DIR)/host/obj/host_replay.o $(TGT_DIR)/host/obj/replay
 # The trace generator runs the (double) controller against the controller
 # tests' plant (tests/ctrl/harness.c) and records every call the harness
 # makes into the controller (ld --wrap), plus the outputs it got.
-TGT_WRAP := sc_ctrl_init sc_ctrl_rx sc_ctrl_step sc_ctrl_report_exec sc_ctrl_bus_error
+TGT_WRAP := sc_ctrl_init sc_ctrl_rx sc_ctrl_step sc_ctrl_report_exec sc_ctrl_bus_error sc_ctrl_set_keys
 $(TGT_GEN_CTRL): $(TGT_DIR)/host/obj/gen_ctrl_trace.o $(TGT_DIR)/host/obj/replay.o $(CTRL_TEST_SUPPORT_OBJ_d) \
                  $(CTRL_TEST_LINK_d)
 	@mkdir -p $(@D)

@@ -564,7 +564,8 @@ static int replay_ctrl_step(const sc_replay_io *io)
         sc_can_frame *again = &scratch.ctrl.again;
         unsigned k;
         for (k = 0; k < out->n_frames && k < SC_CTRL_MAX_TX; ++k) {
-            if (sc_proto_decode(&out->frame[k], msg) == SC_OK && msg->kind == SC_PROTO_JOINT_CMD) {
+            if (out->frame[k].id == SC_PROTO_JOINT_CMD_ID &&
+                sc_proto_decode_joint_cmd(&out->frame[k], &msg->u.joint_cmd, &msg->counter) == SC_OK) {
                 /* the controller encodes its command from the raw steps
                  * (sc_proto_encode_joint_cmd_raw): time that */
                 const sc_proto_joint_cmd *jc = &msg->u.joint_cmd;
@@ -612,6 +613,15 @@ static int replay_ctrl_record(const sc_replay_io *io, uint8_t tag, sc_replay_res
         }
         sc_ctrl_bus_error(&ctrl, (sc_status)rd_u32(b));
         return SC_REPLAY_OK;
+    case 'K': {
+        uint8_t keys[2u * SC_SECOC_KEY_LEN];
+        if (!get(io, keys, sizeof keys) || !get(io, b, 4)) {
+            return SC_REPLAY_ERR_TRUNCATED;
+        }
+        (void)sc_ctrl_set_keys(&ctrl, keys, keys + SC_SECOC_KEY_LEN, rd_u32(b));
+        memset(keys, 0, sizeof keys);
+        return SC_REPLAY_OK;
+    }
     default:
         return SC_REPLAY_ERR_TAG;
     }

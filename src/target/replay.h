@@ -30,6 +30,8 @@
  *     'S'                       sc_ctrl_step(): one output record
  *     'X' u32 exec_ns           sc_ctrl_report_exec()
  *     'B' i32 status            sc_ctrl_bus_error()
+ *     'K' u8 operator_key[16], u8 drive_key[16], u32 epoch
+ *                               sc_ctrl_set_keys() (the recording's own keys)
  * Output per step, 'R':
  *     u8 n_frames, u8 state, u8 fault, u8 model, u32 ticks_step,
  *     u32 ticks_rx (the rx calls since the previous step), i32 status,

@@ -53,7 +53,9 @@ STACK_IMAGE_ROOT = "sc_reset_handler"
 STACK_FAULT_ROOT = "hardfault_handler"
 # Known targets of the replay's indirect calls (the sc_replay_io callbacks of main.c).
 INDIRECT_TARGETS = ["io_read", "io_write", "io_ticks_begin", "io_ticks_end"]
-BUDGET = {"two_point_max_instructions": 10000, "max_over_median": 1.1,
+# two_point: the step signs its JOINT_CMD (AES-CMAC, about 1 400 instructions):
+# issue #15's limit for the cycle with its MAC work is 12 000 (10 000 before)
+BUDGET = {"two_point_max_instructions": 12000, "max_over_median": 1.1,
           "flash_bytes": 64 * 1024, "ram_bytes": 16 * 1024, "aes_block_max_instructions": 700}
 
 

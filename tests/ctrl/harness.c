@@ -328,6 +328,14 @@ void h_cycle(harness *h)
     sc_status st;
     unsigned i, got_cmd = 0;
     h->js_lost = h->bus_off;
+    if (h->step % 10u == 0u) {
+        /* the drives' DRIVE_STATUS every 10 ms, as the simulator sends it: the controller signs for its epoch */
+        sc_proto_drive_status ds;
+        memset(&ds, 0, sizeof ds);
+        ds.epoch = h->keys.drive_epoch;
+        assert_int_equal(sc_proto_encode_drive_status(&ds, sc_e2e_tx_next(&h->tx_drive), &f), SC_OK);
+        assert_int_equal(h->pa.send(&h->pa, &f), SC_OK);
+    }
     publish(h);
     /* controller: receive everything, step (ready or "timeout"), send */
     if (h->bus_off) {

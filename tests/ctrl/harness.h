@@ -40,7 +40,7 @@ typedef struct {
     double bias[6];            /* sensor bias added to the reading */
     double gravity;            /* m/s^2 */
     uint16_t step;
-    sc_e2e_tx tx_js, tx_ft, tx_task[TASK_TX_COUNT];
+    sc_e2e_tx tx_js, tx_ft, tx_drive, tx_task[TASK_TX_COUNT];
     task_keys keys;            /* made by h_init (seed 2); installed in the controller */
     sc_secoc_tx op_tx;         /* the script's signer of the TASK_* frames */
     /* injections (one-shot ones reset themselves) */

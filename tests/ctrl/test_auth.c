@@ -121,13 +121,23 @@ static void test_joint_cmd_signed_for_the_drives_epoch(void **state)
     uint32_t fv0;
     (void)state;
     start();
-    /* no DRIVE_STATUS yet: unsigned, the drives would reject it */
-    assert_int_equal(sc_secoc_frame_fv(&H.cmd_frame), 0u);
+    /* the harness's drives announced keys.drive_epoch at step 0: every command since is signed for it */
+    sc_secoc_rx_init(&drives, H.keys.drive_key, H.keys.drive_epoch);
+    assert_int_equal(sc_secoc_verify(&drives, &H.cmd_frame), SC_OK);
+    {
+        /* a controller that has heard no DRIVE_STATUS sends unsigned commands the drives reject */
+        static sc_ctrl bare;
+        sc_can_frame stop;
+        assert_int_equal(sc_ctrl_init(&bare, &H.arm, &H.tool, &H.params), SC_OK);
+        assert_int_equal(sc_ctrl_set_keys(&bare, H.keys.operator_key, H.keys.drive_key, 7u), SC_OK);
+        assert_int_equal(sc_ctrl_stop_frame(&bare, &stop), SC_OK);
+        assert_int_equal(sc_secoc_frame_fv(&stop), 0u);
+        assert_int_equal(sc_secoc_verify(&drives, &stop), SC_ERR_MAC);
+    }
     sc_secoc_rx_init(&drives, H.keys.drive_key, 0x5eed1234u);
-    assert_int_equal(sc_secoc_verify(&drives, &H.cmd_frame), SC_ERR_MAC);
     memset(&ds, 0, sizeof ds);
     ds.epoch = 0x5eed1234u;
-    assert_int_equal(sc_proto_encode_drive_status(&ds, 0u, &f), SC_OK);
+    assert_int_equal(sc_proto_encode_drive_status(&ds, sc_e2e_tx_next(&H.tx_drive), &f), SC_OK);
     h_send_raw(&H, &f);
     h_cycle(&H);
     assert_int_equal(sc_secoc_verify(&drives, &H.cmd_frame), SC_OK);
@@ -138,7 +148,7 @@ static void test_joint_cmd_signed_for_the_drives_epoch(void **state)
     /* drives restarted with a new epoch: the controller follows their announcement */
     sc_secoc_rx_init(&stale_drives, H.keys.drive_key, 0x5eed1234u);
     ds.epoch = 0x0badcafeu;
-    assert_int_equal(sc_proto_encode_drive_status(&ds, 1u, &f), SC_OK);
+    assert_int_equal(sc_proto_encode_drive_status(&ds, sc_e2e_tx_next(&H.tx_drive), &f), SC_OK);
     h_send_raw(&H, &f);
     h_cycle(&H);
     sc_secoc_rx_init(&drives, H.keys.drive_key, 0x0badcafeu);

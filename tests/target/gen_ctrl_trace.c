@@ -41,6 +41,8 @@ void __real_sc_ctrl_report_exec(sc_ctrl *ctrl, uint32_t exec_ns);
 void __real_sc_ctrl_bus_error(sc_ctrl *ctrl, sc_status status);
 sc_status __wrap_sc_ctrl_init(sc_ctrl *ctrl, const sc_arm *arm, const sc_ctrl_tool *tool, const sc_ctrl_params *params);
 sc_status __wrap_sc_ctrl_rx(sc_ctrl *ctrl, const sc_can_frame *frame);
+sc_status __real_sc_ctrl_set_keys(sc_ctrl *ctrl, const uint8_t *operator_key, const uint8_t *drive_key, uint32_t epoch);
+sc_status __wrap_sc_ctrl_set_keys(sc_ctrl *ctrl, const uint8_t *operator_key, const uint8_t *drive_key, uint32_t epoch);
 sc_status __wrap_sc_ctrl_step(sc_ctrl *ctrl, sc_ctrl_out *out);
 void __wrap_sc_ctrl_report_exec(sc_ctrl *ctrl, uint32_t exec_ns);
 void __wrap_sc_ctrl_bus_error(sc_ctrl *ctrl, sc_status status);
@@ -94,6 +96,15 @@ sc_status __wrap_sc_ctrl_init(sc_ctrl *ctrl, const sc_arm *arm, const sc_ctrl_to
     memcpy(rec + 4, &st32, 4);
     out(expected_f, rec, sizeof rec);
     return st;
+}
+
+sc_status __wrap_sc_ctrl_set_keys(sc_ctrl *ctrl, const uint8_t *operator_key, const uint8_t *drive_key, uint32_t epoch)
+{
+    out(trace_f, "K", 1);
+    out(trace_f, operator_key, SC_SECOC_KEY_LEN);
+    out(trace_f, drive_key, SC_SECOC_KEY_LEN);
+    out_u32(trace_f, epoch);
+    return __real_sc_ctrl_set_keys(ctrl, operator_key, drive_key, epoch);
 }
 
 sc_status __wrap_sc_ctrl_rx(sc_ctrl *ctrl, const sc_can_frame *frame)

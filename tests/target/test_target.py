@@ -325,14 +325,16 @@ def test_ctrl_frames_within_one_lsb(ctrl):
             ra = msg.decode(fa[3], scaling=False, decode_choices=False)
             rb = msg.decode(fb[3], scaling=False, decode_choices=False)
             for s in msg.signals:
-                if s.name == "crc":
+                if s.name in ("crc", "mac"):
                     continue
                 lim = 1 if s.scale != 1 else 0
                 assert abs(int(ra[s.name]) - int(rb[s.name])) <= lim, \
                     "step %d %s.%s: raw %s (target) vs %s (host)" % (i, msg.name, s.name, ra[s.name], rb[s.name])
-            pa = {k: v for k, v in ra.items() if k != "crc"}
-            pb = {k: v for k, v in rb.items() if k != "crc"}
+            # the SecOC tag (over the payload) and the CRC (over the tag too) follow the payload
+            pa = {k: v for k, v in ra.items() if k not in ("crc", "mac")}
+            pb = {k: v for k, v in rb.items() if k not in ("crc", "mac")}
             if pa == pb:
+                assert ra.get("mac") == rb.get("mac"), "step %d %s: same payload, different MAC" % (i, msg.name)
                 assert ra["crc"] == rb["crc"], "step %d %s: same payload, different CRC" % (i, msg.name)
     print("ctrl frames: %d of %d differ, each by at most one LSB per signal" % (
         differing, sum(len(r["frames"]) for r in h["records"])))
