@@ -149,6 +149,12 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         c->js_new = 1;
         c->js_seen = 1;
         break;
+    case SC_PROTO_DRIVE_STATUS:
+        c->drive = m->u.drive_status;
+        if (!c->sec_tx.has_epoch || c->sec_tx.epoch != c->drive.epoch) {
+            sc_secoc_tx_epoch(&c->sec_tx, c->drive.epoch);
+        }
+        break;
     case SC_PROTO_FT_SENSOR:
         c->ft = m->u.ft_sensor;
         c->ft_new = 1;
@@ -210,6 +216,27 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
     return SC_OK;
 }
 
+/* sc_proto_decode() of the consumed kinds only: the decoders of the frames the
+ * controller sends itself (and their unpack code) stay out of the firmware image. */
+static sc_status decode_consumed(sc_proto_kind kind, const sc_can_frame *f, sc_proto_msg *m)
+{
+    sc_status st;
+    memset(m, 0, sizeof *m);
+    switch (kind) {
+    case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(f, &m->u.joint_state, &m->counter); break;
+    case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(f, &m->u.ft_sensor, &m->counter); break;
+    case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(f, &m->u.drive_status, &m->counter); break;
+    case SC_PROTO_TASK_CMD: st = sc_proto_decode_task_cmd(f, &m->u.task_cmd, &m->counter); break;
+    case SC_PROTO_TASK_CONFIG: st = sc_proto_decode_task_config(f, &m->u.task_config, &m->counter); break;
+    case SC_PROTO_TASK_NORMAL: st = sc_proto_decode_task_normal(f, &m->u.task_normal, &m->counter); break;
+    case SC_PROTO_TASK_FORCE: st = sc_proto_decode_task_force(f, &m->u.task_force, &m->counter); break;
+    case SC_PROTO_TASK_MOTION: st = sc_proto_decode_task_motion(f, &m->u.task_motion, &m->counter); break;
+    default: return SC_ERR_BAD_FRAME;
+    }
+    m->kind = (st == SC_OK) ? kind : SC_PROTO_MSG_COUNT;
+    return st;
+}
+
 void sc_ctrl_bus_error(sc_ctrl *c, sc_status status)
 {
     if (c == NULL || !c->initialised) {
@@ -245,17 +272,31 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     switch (kind) {
     case SC_PROTO_JOINT_STATE:
     case SC_PROTO_FT_SENSOR:
+    case SC_PROTO_DRIVE_STATUS:
+        break;
     case SC_PROTO_TASK_CMD:
     case SC_PROTO_TASK_CONFIG:
     case SC_PROTO_TASK_NORMAL:
     case SC_PROTO_TASK_FORCE:
     case SC_PROTO_TASK_MOTION:
+        /* authentic and fresh before anything else is looked at (a forged
+         * frame must not reach the range checks or the alive counters);
+         * a CRC or length error is left to the decode below */
+        if (sc_e2e_verify(f) == SC_OK) {
+            st = sc_secoc_verify(&c->sec_rx, f);
+            if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
+                c->auth_errors = inc_sat(c->auth_errors);
+                ctrl_reject(c, f->id, (st == SC_ERR_MAC) ? (uint8_t)SC_CTRL_REJECT_MAC : (uint8_t)SC_CTRL_REJECT_FRESHNESS);
+                return st;
+            }
+        }
         break;
     default:
         return SC_OK; /* not ours (our own frames, other nodes) */
     }
-    stream = (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_FT_SENSOR);
-    st = sc_proto_decode(f, &msg);
+    /* the drives' and sensor's frames; everything else consumed is a (secured) task frame */
+    stream = (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_FT_SENSOR || kind == SC_PROTO_DRIVE_STATUS);
+    st = decode_consumed(kind, f, &msg);
     if (st == SC_ERR_CRC || st == SC_ERR_BAD_FRAME) {
         ctrl_reject(c, f->id, (st == SC_ERR_CRC) ? (uint8_t)SC_CTRL_REJECT_CRC : (uint8_t)SC_CTRL_REJECT_LENGTH);
         return st;
@@ -264,7 +305,7 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
         if (stream) {
             ctrl_reject(c, f->id, SC_CTRL_REJECT_RANGE);
         } else {
-            /* a task frame with a valid CRC (to be: authenticated) and a field
+            /* an authenticated task frame with a field
              * out of range is an invalid command: latch at once */
             c->range_errors = inc_sat(c->range_errors);
             ctrl_fault(c, SC_CTRL_FAULT_COMMAND, st);

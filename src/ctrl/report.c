@@ -76,6 +76,7 @@ static void status_snapshot(sc_ctrl *c, sc_proto_ctrl_status *m)
     m->reject_reason = d->reject_reason;
     m->reject_window = d->reject_window;
     m->reset_refused = d->reset_refused;
+    m->epoch = c->sec_rx.epoch;
 }
 
 /* The snapshot of CTRL_MODEL. */

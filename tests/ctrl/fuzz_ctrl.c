@@ -66,6 +66,7 @@ static double q[6];
 static uint16_t step_no;
 static double plane_dz;
 static sc_e2e_tx tx_js, tx_ft, tx_task[5];
+static sc_secoc_tx op_tx; /* the script side's signer (fixed-key per run: see reset) */
 static uint8_t last_counter_js;
 static unsigned steps; /* sc_ctrl_step() calls of this input (<= FZ_MAX_STEPS) */
 
@@ -135,6 +136,18 @@ static void setup(const uint8_t *param_ops)
     tool.tcp_flange.origin[2] = (sc_real)0.16;
     setup_params(param_ops);
     CHECK(sc_ctrl_init(&ctrl, &arm, &tool, &params) == SC_OK);
+    {
+        /* the run's keys (made here, none stored): the well-formed task frames are authentic;
+         * the raw frames (FZ_RAW) are not, so they exercise the rejection path */
+        uint8_t k[SC_SECOC_KEY_LEN];
+        unsigned i;
+        for (i = 0; i < SC_SECOC_KEY_LEN; ++i) {
+            k[i] = (uint8_t)(0x5Au + 13u * i);
+        }
+        CHECK(sc_ctrl_set_keys(&ctrl, k, k, 0x600dF00Du) == SC_OK);
+        sc_secoc_tx_init(&op_tx, k);
+        sc_secoc_tx_epoch(&op_tx, 0x600dF00Du);
+    }
     memset(&dist, 0, sizeof dist);
     memcpy(q, q0, sizeof q);
     step_no = 0;
@@ -445,7 +458,7 @@ static void send_task(sc_proto_msg *m, unsigned idx)
 {
     sc_can_frame f;
     m->counter = sc_e2e_tx_next(&tx_task[idx]);
-    if (sc_proto_encode(m, &f) == SC_OK) {
+    if (sc_proto_encode(m, &f) == SC_OK && sc_secoc_sign(&op_tx, &f) == SC_OK) {
         rx(&f);
     }
 }

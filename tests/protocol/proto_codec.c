@@ -69,7 +69,11 @@ static const field f_ctrl_status[] = {
     FH("rx_dropped", sc_proto_ctrl_status, rx_dropped),
     FH("rejects", sc_proto_ctrl_status, rejects), FH("reject_id", sc_proto_ctrl_status, reject_id),
     FB("reject_reason", sc_proto_ctrl_status, reject_reason), FB("reject_window", sc_proto_ctrl_status, reject_window),
-    FB("reset_refused", sc_proto_ctrl_status, reset_refused), END};
+    FB("reset_refused", sc_proto_ctrl_status, reset_refused),
+    FW("epoch", sc_proto_ctrl_status, epoch), END};
+static const field f_drive_status[] = {
+    FW("epoch", sc_proto_drive_status, epoch), FH("rejected", sc_proto_drive_status, rejected),
+    FH("reject_id", sc_proto_drive_status, reject_id), FB("reject_reason", sc_proto_drive_status, reject_reason), END};
 static const field f_ctrl_model[] = {
     FR("sigma", sc_proto_ctrl_model, sigma_rad), FR("d1", sc_proto_ctrl_model, d1_m),
     FR("d2", sc_proto_ctrl_model, d2_m),
@@ -109,7 +113,7 @@ static const field f_task_motion[] = {
     FR("v5", sc_proto_task_motion, value[4]), FR("v6", sc_proto_task_motion, value[5]), END};
 
 static const field *const fields[SC_PROTO_MSG_COUNT] = {
-    f_joint_cmd, f_joint_state, f_ft_sensor, f_ctrl_status, f_ctrl_model,
+    f_joint_cmd, f_joint_state, f_ft_sensor, f_drive_status, f_ctrl_status, f_ctrl_model,
     f_task_cmd, f_task_config, f_task_normal, f_task_force, f_task_motion};
 
 static sc_proto_kind kind_by_name(const char *name)

@@ -57,6 +57,7 @@ import can
 from cantools.database.can import Database
 
 from seamctl import bus as busmod
+from seamctl import secoc
 from seamctl.bus import BusError, FieldError, SeamctlError
 
 __all__ = ["connect", "Controller", "Status", "ModelReport", "ControllerFault", "Timeout",
@@ -141,6 +142,7 @@ class Status:
     counter: int                    #: the frame's alive counter
     timestamp: float                #: bus timestamp (s since the epoch)
     received: float                 #: time.monotonic() when the frame was received
+    epoch: int = 0                  #: the controller's SecOC epoch (TASK_* frames are authenticated for it)
 
     @property
     def made(self) -> list[int]:
@@ -258,7 +260,11 @@ class Controller(can.Listener):
     logger, a ``can.BufferedReader``); it never reads the bus itself.
 
     `bus`: an open python-can bus (CAN FD); `db`: the DBC (default: the
-    repository's); `counter_start`: first alive counter of every TASK_* ID
+    repository's); `keys`: the key directory whose ``operator.key``
+    authenticates every TASK_* frame (default ``$SEAMCTL_KEYS``; made by
+    ``seamctl keygen DIR``; docs/security.md), for the epoch the controller
+    announces in CTRL_STATUS (a frame sent before the first CTRL_STATUS waits
+    for it up to `heartbeat_timeout`); `counter_start`: first alive counter of every TASK_* ID
     (default random per ID); `heartbeat_timeout`: seconds without any
     CTRL_STATUS after which a wait raises ControllerLost (None: never);
     `owns_bus`: close() shuts the bus down; `keepalive`: while a task moves
@@ -274,12 +280,17 @@ class Controller(can.Listener):
 
     def __init__(self, bus: can.BusABC, db: Database | None = None, *, counter_start: int | None = None,
                  heartbeat_timeout: float | None = 2.0, owns_bus: bool = True, channel: str = "",
-                 notifier: can.Notifier | str | None = "auto", keepalive: float | None = KEEPALIVE_S) -> None:
+                 notifier: can.Notifier | str | None = "auto", keepalive: float | None = KEEPALIVE_S,
+                 keys: str | bool | None = None) -> None:
         if keepalive is not None and not (keepalive > 0):
             raise ValueError(f"Controller(keepalive): expected seconds > 0 or None, got {keepalive!r}")
         self.bus = bus
         self.db = db if db is not None else busmod.load_dbc()
         self.encoder = busmod.Encoder(self.db, counter_start)
+        #: signs the TASK_* frames with the operator key (raises KeyFileError here when it cannot be read);
+        #: None for a read-only Controller (keys=False: status, monitoring), whose send() refuses
+        self.signer = None if keys is False else secoc.Signer(
+            secoc.load_key(secoc.key_dir(keys if isinstance(keys, str) else None), "operator"), self.db)
         self.heartbeat_timeout = heartbeat_timeout
         self.channel = channel or str(getattr(bus, "channel_info", "") or "")
         self.owns_bus = owns_bus
@@ -404,8 +415,10 @@ class Controller(can.Listener):
                 reject_reason=self._reject_reasons.get(int(sig["reject_reason"]), f"?{int(sig['reject_reason'])}"),
                 reject_window=int(sig["reject_window"]),
                 reset_refused=self._faults.get(int(sig["reset_refused"]), f"?{int(sig['reset_refused'])}"),
-                counter=int(sig["counter"]), timestamp=ts, received=recv)
+                counter=int(sig["counter"]), timestamp=ts, received=recv, epoch=int(sig["epoch"]))
             with self._cond:
+                if self.signer is not None:
+                    self.signer.epoch = st.epoch
                 self._status = st
                 self._seq += 1
                 self.frames_received["CTRL_STATUS"] += 1
@@ -429,7 +442,18 @@ class Controller(can.Listener):
         if self._closed.is_set():
             raise BusError("the controller connection is closed")
         with self._send_lock:
+            if self.signer is None:
+                raise SeamctlError("this Controller is read-only (keys=False): it sends nothing")
             msg = self.encoder.encode(message, fields, **signals)
+            if self.signer.epoch is None:
+                wait = self.heartbeat_timeout if self.heartbeat_timeout is not None else 2.0
+                with self._cond:
+                    self._cond.wait_for(lambda: self.signer.epoch is not None or self._rx_error is not None, wait)
+                    self._raise_rx_error()
+                if self.signer.epoch is None:
+                    raise Timeout("a first CTRL_STATUS (its epoch authenticates the TASK_* frames)", wait, None,
+                                  self._silence_hint())
+            msg.data = bytearray(self.signer.sign(msg.arbitration_id, msg.data))
             self._transmit(msg)
         return msg
 
@@ -833,7 +857,8 @@ class Controller(can.Listener):
 
 def connect(channel: str | None = None, interface: str | None = None, *, dbc: str | None = None,
             counter_start: int | None = None, heartbeat_timeout: float | None = 2.0,
-            keepalive: float | None = KEEPALIVE_S, **bus_kwargs: Any) -> Controller:
+            keepalive: float | None = KEEPALIVE_S, keys: str | bool | None = None,
+            **bus_kwargs: Any) -> Controller:
     """Open `channel` on `interface` (python-can's configuration where None:
     ``CAN_INTERFACE``, ``CAN_CHANNEL``, ``~/.canrc``; else socketcan vcan0,
     by interface name, CAN FD; ``virtual`` is python-can's in-process bus)
@@ -844,9 +869,16 @@ def connect(channel: str | None = None, interface: str | None = None, *, dbc: st
     if keepalive is not None and not (keepalive > 0):
         raise ValueError(f"connect(keepalive): expected seconds > 0 or None, got {keepalive!r}")
     db = busmod.load_dbc(dbc)
+    key: str | bool = False if keys is False else str(secoc.key_dir(keys if isinstance(keys, str) else None))
+    if key is not False:
+        secoc.load_key(key, "operator")  # refused before the bus is opened
     filters = [{"can_id": db.get_message_by_name(n).frame_id, "can_mask": 0x7FF, "extended": False}
                for n in _STATUS_IDS]
     cfg = busmod.resolve_bus(channel, interface, **bus_kwargs)
     bus = busmod.open_bus(can_filters=filters, **cfg)
-    return Controller(bus, db, counter_start=counter_start, heartbeat_timeout=heartbeat_timeout,
-                      owns_bus=True, channel=cfg["channel"], keepalive=keepalive)
+    try:
+        return Controller(bus, db, counter_start=counter_start, heartbeat_timeout=heartbeat_timeout,
+                          owns_bus=True, channel=cfg["channel"], keepalive=keepalive, keys=key)
+    except BaseException:
+        bus.shutdown()
+        raise
