@@ -99,8 +99,8 @@ static void setup_params(const uint8_t *o)
     params.stale_cycles = (o[1] >> 4) & 3u;
     params.lockstep = (o[1] >> 6) & 1u;
     params.task_counter_strict = (o[1] >> 7) & 1u;
-    params.crc_errors_max = o[2] & 3u;
-    params.counter_errors_max = (o[2] >> 2) & 3u;
+    params.reject_window_max = 1u + (o[2] & 3u);               /* 1..4 rejects ... */
+    params.reject_window_cycles = 1u + 40u * ((o[2] >> 2) & 3u); /* ... within 1..121 cycles */
     params.joint_accel_max_radps2 = (sc_real)accel[(o[2] >> 4) & 3u];
     params.speed_max_mps = (sc_real)speed[(o[2] >> 6) & 3u];
     params.joint_speed_max_radps = (sc_real)jspeed[o[3] & 3u];

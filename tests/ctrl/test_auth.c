@@ -62,6 +62,7 @@ static void test_unsigned_wrong_key_and_replayed_frames_do_nothing(void **state)
     }
     sc_secoc_tx_init(&rogue, other);
     sc_secoc_tx_epoch(&rogue, H.keys.ctrl_epoch);
+    rogue.fv = 1000000u; /* fresh enough: the tag is what fails */
     f = task_cmd(SC_TASK_COMMAND_ARM);
     assert_int_equal(sc_secoc_sign(&rogue, &f), SC_OK);
     assert_int_equal(sc_ctrl_rx(&H.ctrl, &f), SC_ERR_MAC);
@@ -70,6 +71,7 @@ static void test_unsigned_wrong_key_and_replayed_frames_do_nothing(void **state)
     /* the real key, for an earlier epoch of the controller (a recording): refused */
     sc_secoc_tx_init(&rogue, H.keys.operator_key);
     sc_secoc_tx_epoch(&rogue, H.keys.ctrl_epoch + 1u);
+    rogue.fv = 2000000u;
     f = task_cmd(SC_TASK_COMMAND_ARM);
     assert_int_equal(sc_secoc_sign(&rogue, &f), SC_OK);
     assert_int_equal(sc_ctrl_rx(&H.ctrl, &f), SC_ERR_MAC);

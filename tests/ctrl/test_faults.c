@@ -279,8 +279,8 @@ static void test_bad_task_field(void **state)
     engage_plate();
     memset(&c, 0, sizeof c);
     assert_int_equal(sc_proto_encode_task_cmd(&c, sc_e2e_tx_next(&H.tx_task[0]), &f), SC_OK);
-    f.data[0] = 9u; /* command 9, sealed again */
-    assert_int_equal(sc_e2e_seal(&f), SC_OK);
+    f.data[0] = 9u; /* command 9, signed by the operator (an authentic, invalid command) */
+    h_sign(&H, &f);
     h_send_raw(&H, &f);
     expect_safe_stop(&H, 2u, SC_CTRL_FAULT_COMMAND, NULL);
     assert_int_equal(sc_ctrl_diagnostics(&H.ctrl)->rejects, 0u);

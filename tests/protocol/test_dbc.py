@@ -20,7 +20,7 @@ ENUMS = {
     ("CTRL_STATUS", "state"): "SC_CTRL_STATE_",
     ("CTRL_STATUS", "fault"): "SC_CTRL_FAULT_",
     ("CTRL_STATUS", "reset_refused"): "SC_CTRL_FAULT_",
-    ("CTRL_STATUS", "reject_reason"): "SC_CTRL_REJECT_",
+    ("CTRL_STATUS", "reject_reason"): "SC_REJECT_",
     ("TASK_CMD", "command"): "SC_TASK_COMMAND_",
     ("TASK_CONFIG", "motion_mode"): "SC_MOTION_MODE_",
     ("TASK_MOTION", "mode"): "SC_MOTION_MODE_",

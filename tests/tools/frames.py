@@ -16,7 +16,7 @@ FRACTIONS = (0.0, 1.0, 0.5, 0.123, 0.987, 0.25, 0.75, 0.333)
 def known_values(msg: Any, i: int) -> dict[str, float]:
     values: dict[str, float] = {}
     for j, s in enumerate(msg.signals):
-        if s.name in ("counter", "crc"):
+        if s.name in ("counter", "crc", "fv", "mac"):  # set by the E2E and SecOC layers
             continue
         frac = FRACTIONS[(i + j) % len(FRACTIONS)]
         if s.scale == 1 and s.offset == 0:

@@ -87,7 +87,9 @@ def test_frame_error_kinds(db):
     assert bus.frame_error(db, can.Message(arbitration_id=0x200, data=bytes(good.data[:24]), is_fd=True, is_extended_id=False))[0] == "length"
     classic = can.Message(arbitration_id=0x300, data=bytes(8), is_fd=False, is_extended_id=False)
     assert bus.frame_error(db, classic)[0] == "classic"
-    assert bus.frame_error(db, classic, fd_known=False)[0] == "crc"    # CSV logs do not record FD
+    unknown_fd = can.Message(arbitration_id=0x300, data=bytes(db.get_message_by_name("TASK_CMD").length), is_fd=False,
+                             is_extended_id=False)
+    assert bus.frame_error(db, unknown_fd, fd_known=False)[0] == "crc"    # CSV logs do not record FD
     assert bus.frame_error(db, can.Message(is_error_frame=True))[0] == "error_frame"
     text = bus.check_frame(db, can.Message(arbitration_id=0x200, data=bytes(48), is_fd=True, is_extended_id=False))
     assert "CTRL_STATUS (0x200)" in text and "CRC mismatch" in text

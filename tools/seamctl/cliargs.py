@@ -159,7 +159,7 @@ def add_key_argument(p: argparse.ArgumentParser) -> None:
     """``--keys DIR``: the SecOC key directory (docs/security.md)."""
     p.add_argument("--keys", metavar="DIR",
                    help="key directory of the authenticated frames (operator.key, drive.key; made by "
-                        "`seamctl keygen DIR`; default $SEAMCTL_KEYS)")
+                        "`seamctl keygen DIR`; default $SEAMCTL_KEYS; seamctl up: else the checkout's build/keys)")
 
 
 def add_bus_arguments(p: argparse.ArgumentParser) -> None:

@@ -148,7 +148,9 @@ def resolve(args: argparse.Namespace) -> Plan:
             hint = ": run make" if prog in (str(procs.SIM), str(procs.CTRL)) else ""
             raise UpError(f"{what} {prog}: no such program{hint}", cliargs.EXIT_ENV)
     try:
-        keys = secoc.key_dir(args.keys)
+        # a development checkout's launcher: without --keys or SEAMCTL_KEYS, the checkout's build/keys
+        keys = secoc.key_dir(args.keys) if args.keys or os.environ.get(secoc.ENV) else \
+            secoc.dev_keys(procs.REPO / "build")
         for k in secoc.KEY_FILES:
             secoc.load_key(keys, k)
     except secoc.KeyFileError as exc:
