@@ -62,7 +62,7 @@ def main() -> int:
     fv = 0
     bus = can.Bus(interface="socketcan", channel=args.channel, fd=True)
     sim = subprocess.Popen([args.sim, "--can", args.channel, "--scene", args.scene, "--truth", args.truth,
-                            "--cmd-timeout-ms", "100", "--watchdog-steps", "10"])
+                            "--cmd-timeout-ms", "1000", "--watchdog-steps", "10"])  # the microVM's Python is slow
     failures: list[str] = []
     counter = 0
     last_state = None

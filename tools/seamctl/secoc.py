@@ -23,8 +23,9 @@ from __future__ import annotations
 import os
 import secrets
 import stat
+from functools import lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .bus import SeamctlError, seal
 
@@ -136,12 +137,17 @@ def layout(db: Database, frame_id: int) -> tuple[int, int] | None:
     return sig["fv"].start // 8, sig["mac"].start // 8
 
 
-def tag(key: bytes, frame_id: int, epoch: int, data: bytes | bytearray, mac_byte: int) -> bytes:
-    """The 8-byte authenticator of `data` (a secured frame's payload) for `epoch`."""
+@lru_cache(maxsize=8)
+def _cmac(key: bytes) -> Any:
+    """A CMAC context with the key schedule done, to copy per message."""
     from cryptography.hazmat.primitives.ciphers import algorithms
     from cryptography.hazmat.primitives.cmac import CMAC
+    return CMAC(algorithms.AES(key))
 
-    c = CMAC(algorithms.AES(key))
+
+def tag(key: bytes, frame_id: int, epoch: int, data: bytes | bytearray, mac_byte: int) -> bytes:
+    """The 8-byte authenticator of `data` (a secured frame's payload) for `epoch`."""
+    c = _cmac(bytes(key)).copy()
     c.update(bytes((frame_id & 0xFF, (frame_id >> 8) & 0xFF)) + (epoch & 0xFFFFFFFF).to_bytes(4, "little")
              + bytes(data[:mac_byte]))
     return c.finalize()[:TAG_LEN]
