@@ -266,6 +266,7 @@ typedef struct {
     uint8_t reject_window; /**< rejected frames within the controller's reject window */
     uint8_t reset_refused; /**< ::sc_ctrl_fault whose cause still held at the last refused RESET (0: none) */
     uint32_t epoch;       /**< the controller's SecOC epoch (secoc.h): TASK_* frames are authenticated for it */
+    uint32_t task_fv;     /**< largest freshness value of an accepted TASK_* frame in this epoch: a new operator continues above it */
 } sc_proto_ctrl_status;
 
 /** CTRL_MODEL (0x210, 48 bytes, CTRL -> SCRIPT, every 10 ms): diagnostics for logs and plots. */

@@ -77,6 +77,10 @@ static void status_snapshot(sc_ctrl *c, sc_proto_ctrl_status *m)
     m->reject_window = d->reject_window;
     m->reset_refused = d->reset_refused;
     m->epoch = c->sec_rx.epoch;
+    m->task_fv = 0u;
+    for (k = 0; k < SC_SECOC_MSGS; ++k) {
+        m->task_fv = (c->sec_rx.last_fv[k] > m->task_fv) ? c->sec_rx.last_fv[k] : m->task_fv;
+    }
 }
 
 /* The snapshot of CTRL_MODEL. */

@@ -335,7 +335,8 @@ sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_s
          DEC_INT(ctrl_status, reject_reason, msg->reject_reason) &&
          DEC_INT(ctrl_status, reject_window, msg->reject_window) &&
          DEC_INT(ctrl_status, reset_refused, msg->reset_refused) &&
-         DEC_INT(ctrl_status, epoch, msg->epoch);
+         DEC_INT(ctrl_status, epoch, msg->epoch) &&
+         DEC_INT(ctrl_status, task_fv, msg->task_fv);
     DECODE_END();
 }
 
@@ -422,7 +423,8 @@ sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uin
              ENC_U16(ctrl_status, exec_us, msg->exec_us) && ENC_U16(ctrl_status, travel, msg->travel_m) &&
              ENC_INT(ctrl_status, rx_dropped, msg->rx_dropped) &&
              ENC_FULL(ctrl_status, rejects, msg->rejects) && ENC_INT(ctrl_status, reject_id, msg->reject_id) &&
-             ENC_INT(ctrl_status, epoch, msg->epoch);
+             ENC_INT(ctrl_status, epoch, msg->epoch) &&
+             ENC_INT(ctrl_status, task_fv, msg->task_fv);
     }
     STAGE_END(ctrl_status, CTRL_STATUS, SC_PROTO_CTRL_STATUS_STAGES);
 }

@@ -168,6 +168,9 @@ static void test_epoch_is_announced(void **state)
     }
     assert_true(H.n_status > 0u);
     assert_int_equal(H.status.epoch, H.keys.ctrl_epoch);
+    /* the largest accepted freshness value, for a script that starts after this one */
+    assert_true(H.op_tx.fv > 0u);
+    assert_int_equal(H.status.task_fv, H.op_tx.fv);
 }
 
 static void test_no_keys_rejects_everything(void **state)

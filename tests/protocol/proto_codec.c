@@ -70,7 +70,7 @@ static const field f_ctrl_status[] = {
     FH("rejects", sc_proto_ctrl_status, rejects), FH("reject_id", sc_proto_ctrl_status, reject_id),
     FB("reject_reason", sc_proto_ctrl_status, reject_reason), FB("reject_window", sc_proto_ctrl_status, reject_window),
     FB("reset_refused", sc_proto_ctrl_status, reset_refused),
-    FW("epoch", sc_proto_ctrl_status, epoch), END};
+    FW("epoch", sc_proto_ctrl_status, epoch), FW("task_fv", sc_proto_ctrl_status, task_fv), END};
 static const field f_drive_status[] = {
     FW("epoch", sc_proto_drive_status, epoch), FH("rejected", sc_proto_drive_status, rejected),
     FH("reject_id", sc_proto_drive_status, reject_id), FB("reject_reason", sc_proto_drive_status, reject_reason), END};

@@ -418,7 +418,10 @@ class Controller(can.Listener):
                 counter=int(sig["counter"]), timestamp=ts, received=recv, epoch=int(sig["epoch"]))
             with self._cond:
                 if self.signer is not None:
-                    self.signer.epoch = st.epoch
+                    if self.signer.epoch != st.epoch:
+                        self.signer.epoch = st.epoch
+                    # a script started after another continues above what the controller accepted
+                    self.signer.fv = max(self.signer.fv, int(sig["task_fv"]))
                 self._status = st
                 self._seq += 1
                 self.frames_received["CTRL_STATUS"] += 1
