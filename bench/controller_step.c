@@ -128,6 +128,9 @@ static void bench_prefix(const bench_rec *r)
     if (sc_ctrl_init(&g_ctrl, &r->arm, &r->tool, &r->params) != SC_OK) {
         bench_die("sc_ctrl_init", sc_ctrl_init_error(&g_ctrl));
     }
+    if (sc_ctrl_set_keys(&g_ctrl, r->h.operator_key, r->h.drive_key, r->h.ctrl_epoch) != SC_OK) {
+        bench_die("sc_ctrl_set_keys", r->h.task);
+    }
     while (i < r->h.window_begin) {
         const rec_event *e = &r->ev[i];
         if (e->kind == REC_RX) {

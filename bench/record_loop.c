@@ -195,6 +195,9 @@ int main(int argc, char **argv)
     h.window_steps = WINDOW_STEPS;
     h.expect_model = L.cl.scene.expect_count;
     h.sizeof_frame = (uint32_t)sizeof(sc_can_frame);
+    memcpy(h.operator_key, L.cl.keys.operator_key, sizeof h.operator_key);
+    memcpy(h.drive_key, L.cl.keys.drive_key, sizeof h.drive_key);
+    h.ctrl_epoch = L.cl.keys.ctrl_epoch;
     f = fopen(argv[2], "wb");
     if (f == NULL || fwrite(&h, sizeof h, 1, f) != 1 || fwrite(L.ev, sizeof *L.ev, L.n_ev, f) != L.n_ev ||
         fclose(f) != 0) {

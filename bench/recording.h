@@ -49,6 +49,9 @@ typedef struct {
     uint32_t window_steps;       /**< STEP events in the window */
     uint32_t expect_model;       /**< number of contacts the task expects (1, 2, 3) */
     uint32_t sizeof_frame;       /**< sizeof(sc_can_frame) of the writer */
+    uint8_t operator_key[16];    /**< the recording's own SecOC keys (made by the closed loop at run time) */
+    uint8_t drive_key[16];       /**< ... */
+    uint32_t ctrl_epoch;         /**< the controller's epoch of the recording */
 } rec_header;
 
 typedef struct {
