@@ -9,7 +9,7 @@
  * message encodes, and decodes again to the same message. Any violation
  * aborts. At exit: how many frames ended in each status and how many
  * decoded as each message. Input (a short input is padded with zeros):
- *   i0 i1   id = (i1 << 8 | i0) & 0x7FF; bit 7 of i1: the ID of message i0 % 10
+ *   i0 i1   id = (i1 << 8 | i0) & 0x7FF; bit 7 of i1: the ID of message i0 % SC_PROTO_MSG_COUNT
  *   l       length l % 65
  *   f       flags f & 7 (SC_CAN_FLAG_*)
  *   s       bit 0: seal (correct CRC in the last two bytes)
@@ -105,6 +105,7 @@ static sc_status decode_as(unsigned k, const sc_can_frame *f, sc_proto_msg *m, s
     case SC_PROTO_JOINT_CMD: st = sc_proto_decode_joint_cmd(f, &m->u.joint_cmd, &m->counter); *n = sizeof m->u.joint_cmd; break;
     case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(f, &m->u.joint_state, &m->counter); *n = sizeof m->u.joint_state; break;
     case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(f, &m->u.ft_sensor, &m->counter); *n = sizeof m->u.ft_sensor; break;
+    case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(f, &m->u.drive_status, &m->counter); *n = sizeof m->u.drive_status; break;
     case SC_PROTO_CTRL_STATUS: st = sc_proto_decode_ctrl_status(f, &m->u.ctrl_status, &m->counter); *n = sizeof m->u.ctrl_status; break;
     case SC_PROTO_CTRL_MODEL: st = sc_proto_decode_ctrl_model(f, &m->u.ctrl_model, &m->counter); *n = sizeof m->u.ctrl_model; break;
     case SC_PROTO_TASK_CMD: st = sc_proto_decode_task_cmd(f, &m->u.task_cmd, &m->counter); *n = sizeof m->u.task_cmd; break;

@@ -44,7 +44,7 @@ $(FUZZ_DIR)/obj-f/%.o: %.c | $(PROTO_GEN_HDR)
 
 FUZZ_LIB_SRC := tests/fuzz/fuzz_stats.c $(CORE_SRC) $(PROTO_SRC) $(PROTO_GEN_SRC)
 FUZZ_SRC_ctrl   := tests/ctrl/fuzz_ctrl.c $(CTRL_STEP_SRC) $(FUZZ_LIB_SRC)
-FUZZ_SRC_kvconf := tests/fuzz/fuzz_kvconf.c src/util/kvconf.c src/util/tool.c src/ctrl/config.c $(CTRL_STEP_SRC) $(FUZZ_LIB_SRC)
+FUZZ_SRC_kvconf := tests/fuzz/fuzz_kvconf.c src/util/kvconf.c src/util/number.c src/util/tool.c src/ctrl/config.c $(CTRL_STEP_SRC) $(FUZZ_LIB_SRC)
 FUZZ_SRC_proto  := tests/fuzz/fuzz_proto.c $(FUZZ_LIB_SRC)
 FUZZ_SRC_cmac   := tests/fuzz/fuzz_cmac.c $(FUZZ_LIB_SRC)
 FUZZ_TARGETS := ctrl ctrl_f kvconf proto cmac
