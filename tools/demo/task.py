@@ -99,6 +99,9 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
         if not ctrl.ready.wait(20.0) or ctrl.p.poll() is not None:
             raise RuntimeError(f"the controller did not start: {ctrl.lines}")
         ctl = seamctl.connect(channel, heartbeat_timeout=None)
+        # its first CTRL_STATUS (the epoch the task frames are signed for) comes with its first
+        # step, which waits for the simulator's data or the controller's --timeout-us
+        ctl.status(timeout=120.0)
         task = dict(sc.task)
         ctl.configure(**task)
         if sc.presend_motion:

@@ -253,6 +253,10 @@ def _bits(value: Any, field: str, width: int) -> int:
     return mask
 
 
+#: seconds a frame waits for the controller's epoch (its first CTRL_STATUS) when heartbeat_timeout is None
+EPOCH_WAIT_S = 60.0
+
+
 class Controller(can.Listener):
     """A seamctl controller on a python-can bus (see the module doc), and a
     ``can.Listener``: it takes CTRL_STATUS and CTRL_MODEL from a
@@ -449,7 +453,9 @@ class Controller(can.Listener):
                 raise SeamctlError("this Controller is read-only (keys=False): it sends nothing")
             msg = self.encoder.encode(message, fields, **signals)
             if self.signer.epoch is None:
-                wait = self.heartbeat_timeout if self.heartbeat_timeout is not None else 2.0
+                # a controller reports only when it steps: without sensor data that is once per
+                # its --timeout-us, so a caller without a heartbeat timeout waits longer
+                wait = self.heartbeat_timeout if self.heartbeat_timeout is not None else EPOCH_WAIT_S
                 with self._cond:
                     self._cond.wait_for(lambda: self.signer.epoch is not None or self._rx_error is not None, wait)
                     self._raise_rx_error()
