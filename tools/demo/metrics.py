@@ -232,7 +232,7 @@ def windows(sc: Scenario, bus: Bus) -> dict[str, Any]:
     """Step windows of the run: contact (from the first CTRL_STATUS in CONTACT
     to the first one after it in another state), and one per labelled
     motion phase (from the step after its TASK_MOTION to the step after the
-    next TASK_MOTION or TASK_CMD)."""
+    next TASK_MOTION or TASK_CMD other than the NONE heartbeat)."""
     w: dict[str, Any] = {}
     c0 = _first(bus.status, lambda r: r["state_name"] == "CONTACT")
     if c0 is not None:
@@ -246,7 +246,9 @@ def windows(sc: Scenario, bus: Bus) -> dict[str, Any]:
         labels.append("presend")
     labels += [p.get("label", f"motion{k}") for k, p in enumerate(sc.phases) if "motion" in p]
     motions = [r for r in bus.task if r["name"] == "TASK_MOTION"]
-    events = sorted([r for r in bus.task if r["name"] in ("TASK_MOTION", "TASK_CMD")], key=lambda r: r["ts"])
+    # a TASK_CMD NONE is the API's keepalive heartbeat, not the end of a phase
+    events = sorted([r for r in bus.task if r["name"] == "TASK_MOTION" or
+                     (r["name"] == "TASK_CMD" and int(r.get("command", 1)) != 0)], key=lambda r: r["ts"])
     phases = {}
     for label, m in zip(labels, motions):
         start = m["step"] + 1
