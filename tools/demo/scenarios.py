@@ -281,6 +281,7 @@ def fault(name: str, sim_args: list[str], expect: str, *, kill: bool = False, sl
 CONTACT_STEP = 2803
 FAULT_WINDOW = (3100, 3900)
 SPIKE_STEP = 3300
+BURST_STEPS = 20   # steps of a bus-fault burst: more rejects than the reject window tolerates
 FAULT_RATE = 0.0004
 
 
@@ -350,15 +351,15 @@ def pick_seed(rate: float, window: tuple[int, int] = FAULT_WINDOW, frame: str | 
 def faults() -> list[Scenario]:
     """Dropped and corrupted frames, a late F/T sample, a dead F/T sensor, a
     force spike, the simulator killed; each while sliding in two-point contact."""
-    r = FAULT_RATE
-    drop = pick_seed(r, frame="JOINT_STATE")
-    corrupt = pick_seed(r, frame="FT_SENSOR")
-    late = pick_seed(r, frame="FT_SENSOR")
+    # The controller tolerates single bad frames (reject_window_max within
+    # reject_window_cycles, docs/controller.md): the bus faults are bursts of
+    # BURST_STEPS steps from SPIKE_STEP on, every frame of one stream hit.
+    burst = ["--fault-from-step", str(SPIKE_STEP), "--fault-until-step", str(SPIKE_STEP + BURST_STEPS)]
     out = [
-        fault("fault_drop", ["--drop", str(r), "--fault-seed", str(drop)], "COUNTER|STATE_STALE"),
-        fault("fault_corrupt", ["--corrupt", str(r), "--fault-seed", str(corrupt)], "CRC"),
-        # one F/T sample 3 steps late: the alive counter skips before the stream is stale
-        fault("fault_late", ["--delay", "3", "--delay-rate", str(r), "--fault-seed", str(late)],
+        fault("fault_drop", ["--drop", "1", "--fault-ids", "0x100", *burst], "COUNTER|STATE_STALE"),
+        fault("fault_corrupt", ["--corrupt", "1", "--fault-ids", "0x110", *burst], "CRC"),
+        # every F/T sample of the burst 3 steps late: the alive counters skip, then the stream is stale
+        fault("fault_late", ["--delay", "3", "--delay-rate", "1", "--fault-ids", "0x110", *burst],
               "COUNTER|FT_STALE"),
         # the F/T sensor stops publishing (FT_SENSOR, 0x110) while JOINT_STATE goes on
         fault("fault_ft_stale", ["--drop", "1", "--fault-ids", "0x110", "--fault-from-step", str(SPIKE_STEP)],
@@ -367,9 +368,8 @@ def faults() -> list[Scenario]:
               "FORCE_LIMIT"),
         fault("fault_sim_killed", [], "STATE_STALE|FT_STALE", kill=True),
     ]
-    for sc, seed in zip(out[:3], (drop, corrupt, late)):
-        step, frame = first_fault_step(seed, r) or (None, None)
-        sc.tags.update(fault_step=step, fault_frame=frame, fault_seed=seed)
+    for sc, frame in zip(out[:3], ("JOINT_STATE", "FT_SENSOR", "FT_SENSOR")):
+        sc.tags.update(fault_step=SPIKE_STEP, fault_frame=frame, fault_steps=BURST_STEPS)
     out[3].tags.update(fault_step=SPIKE_STEP, fault_frame="FT_SENSOR")
     out[4].tags.update(fault_step=SPIKE_STEP, fault_frame="FT_SENSOR")
     return out
