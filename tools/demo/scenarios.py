@@ -356,7 +356,9 @@ def faults() -> list[Scenario]:
     # BURST_STEPS steps from SPIKE_STEP on, every frame of one stream hit.
     burst = ["--fault-from-step", str(SPIKE_STEP), "--fault-until-step", str(SPIKE_STEP + BURST_STEPS)]
     out = [
-        fault("fault_drop", ["--drop", "1", "--fault-ids", "0x100", *burst], "COUNTER|STATE_STALE"),
+        # JOINT_STATE lost from SPIKE_STEP on (a shorter gap is bridged, then TRACKING may latch instead)
+        fault("fault_drop", ["--drop", "1", "--fault-ids", "0x100", "--fault-from-step", str(SPIKE_STEP)],
+              "COUNTER|STATE_STALE"),
         fault("fault_corrupt", ["--corrupt", "1", "--fault-ids", "0x110", *burst], "CRC"),
         # every F/T sample of the burst 3 steps late: the alive counters skip, then the stream is stale
         fault("fault_late", ["--delay", "3", "--delay-rate", "1", "--fault-ids", "0x110", *burst],
