@@ -41,6 +41,10 @@ def e2e_crc(frame_id: int, payload: bytes) -> int:
     return crc16_ccitt_false(bytes([frame_id & 0xFF, (frame_id >> 8) & 0xFF]) + payload[:-2])
 
 
+CMD_TIMEOUT_MS = 1000  # the simulator's wait for each step's command (the microVM's Python is slow)
+WATCHDOG_STEPS = 10    # steps without a command after which the drives stop
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sim", default=str(ROOT / "build/sim/seamctl-sim"))
@@ -55,14 +59,10 @@ def main() -> int:
     cmd_msg = db.get_message_by_name("JOINT_CMD")
     keys = secoc.keygen(tempfile.mkdtemp(prefix="seamctl-keys-"))[0].parent  # this run's own keys
     os.environ["SEAMCTL_KEYS"] = str(keys)
-    drive_key = secoc.load_key(keys, "drive")
-    fv_byte = cmd_msg.get_signal_by_name("fv").start // 8
-    mac_byte = cmd_msg.get_signal_by_name("mac").start // 8
-    epoch = None  # the drives' epoch, from DRIVE_STATUS
-    fv = 0
+    signer = secoc.Signer(secoc.load_key(keys, "drive"), db)  # its epoch: the drives', from DRIVE_STATUS
     bus = can.Bus(interface="socketcan", channel=args.channel, fd=True)
     sim = subprocess.Popen([args.sim, "--can", args.channel, "--scene", args.scene, "--truth", args.truth,
-                            "--cmd-timeout-ms", "1000", "--watchdog-steps", "10"])  # the microVM's Python is slow
+                            "--cmd-timeout-ms", str(CMD_TIMEOUT_MS), "--watchdog-steps", str(WATCHDOG_STEPS)])
     failures: list[str] = []
     counter = 0
     last_state = None
@@ -78,7 +78,7 @@ def main() -> int:
                 continue
             data = bytes(msg.data)
             if msg.arbitration_id == 0x120:
-                epoch = int(db.decode_message(0x120, data)["epoch"])
+                signer.epoch = int(db.decode_message(0x120, data)["epoch"])
                 continue
             if msg.arbitration_id not in (0x100, 0x110):
                 continue
@@ -93,16 +93,15 @@ def main() -> int:
             last_state = dec
             if first_q1 is None:
                 first_q1 = dec["q1"]
-            payload = bytearray(cmd_msg.encode({
+            payload = cmd_msg.encode({
                 "qd1": 0.1, "qd2": 0.0, "qd3": 0.0, "qd4": 0.0, "qd5": 0.0, "qd6": 0.0,
-                "step": dec["step"], "mode": 1, "counter": counter, "fv": 0, "mac": 0, "crc": 0}))
-            if epoch is None:
+                "step": dec["step"], "mode": 1, "counter": counter, "fv": 0, "mac": 0, "crc": 0})
+            if signer.epoch is None:
                 failures.append("no DRIVE_STATUS before the first JOINT_STATE")
-                epoch = 0
-            fv += 1
-            payload[fv_byte:fv_byte + 4] = fv.to_bytes(4, "little")
-            payload[mac_byte:mac_byte + 8] = secoc.tag(drive_key, cmd_msg.frame_id, epoch, payload, mac_byte)
-            payload[-2:] = e2e_crc(cmd_msg.frame_id, bytes(payload)).to_bytes(2, "little")
+                signer.epoch = 0
+            payload = signer.sign(cmd_msg.frame_id, payload)
+            if e2e_crc(cmd_msg.frame_id, payload) != int.from_bytes(payload[-2:], "little"):
+                failures.append("secoc.Signer sealed JOINT_CMD with a CRC this test does not compute")
             bus.send(can.Message(arbitration_id=cmd_msg.frame_id, data=bytes(payload), is_fd=True,
                                  bitrate_switch=True, is_extended_id=False))
             counter = (counter + 1) & 0xFF
@@ -120,16 +119,18 @@ def main() -> int:
                 failures.append(f"drive_status {last_state['drive_status']} while commanded")
         if weight_fz is None or abs(weight_fz - 1.2 * 9.81) > 0.5:
             failures.append(f"FT fz {weight_fz} is not the fork's weight 11.77 N")
-        # go silent: the drives' watchdog must stop them within 10 steps (100 ms each)
+        # go silent: the drives' watchdog must stop them after WATCHDOG_STEPS lockstep steps, each
+        # waiting CMD_TIMEOUT_MS for a command; the margin is for a loaded microVM
         tripped = False
-        deadline = time.monotonic() + 10.0
+        deadline_s = WATCHDOG_STEPS * CMD_TIMEOUT_MS / 1000.0 + 20.0
+        deadline = time.monotonic() + deadline_s
         while time.monotonic() < deadline and not tripped:
             msg = bus.recv(timeout=1.0)
             if msg is not None and msg.arbitration_id == 0x100:
                 dec = db.decode_message(0x100, bytes(msg.data))
                 tripped = (int(dec["drive_status"]) & 2) != 0
         if not tripped:
-            failures.append("the watchdog did not trip")
+            failures.append(f"the watchdog did not trip within {deadline_s:.0f} s of silence")
     finally:
         sim.send_signal(signal.SIGTERM)
         try:
