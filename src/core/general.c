@@ -144,14 +144,13 @@ sc_status sc_general_normal_twists(const sc_contact *c, unsigned k, const sc_met
 
 sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *metric, sc_general *out)
 {
-    static const sc_general zero_model;
     sc_qr qr;
     unsigned i, j;
     sc_status st;
     if (out == 0) {
         return SC_ERR_NULL_ARG;
     }
-    *out = zero_model;
+    SC_CLEAR(out);
     if (k > SC_MAX_CONTACTS) {
         return SC_ERR_BAD_COUNT;
     }
@@ -166,7 +165,7 @@ sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *m
         st = sc_metric_default(c, k, &out->metric);
     }
     if (st != SC_OK) {
-        *out = zero_model;
+        SC_CLEAR(out);
         return st;
     }
     out->n_contacts = k;
@@ -185,7 +184,7 @@ sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *m
     } else {
         st = constraint_qr(c, k, &out->metric, &out->wrench, &qr);
         if (st != SC_OK) {
-            *out = zero_model;
+            SC_CLEAR(out);
             return st;
         }
         for (j = k; j < 6u; ++j) {
@@ -199,7 +198,7 @@ sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *m
     }
     if (!sc_basis_finite(&out->twist) || !sc_basis_finite(&out->wrench) ||
         !sc_basis_finite(&out->normal_twist)) {
-        *out = zero_model;
+        SC_CLEAR(out);
         return SC_ERR_NONFINITE_RESULT;
     }
     return SC_OK;

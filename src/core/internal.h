@@ -9,6 +9,7 @@
 #define SEAMCTL_INTERNAL_H
 
 #include <math.h>
+#include <string.h>
 #include "seamctl/core.h"
 #include "seamctl/vec3.h"
 #include "seamctl/frame.h"
@@ -24,6 +25,15 @@
 #define SC_ATAN2(y, x) atan2((y), (x))
 #endif
 #define SC_ISFINITE(x) isfinite(x)
+
+/* Clear a model to all-zero bits: 0 for integers and +0.0 for sc_real
+ * (IEEE 754 on every target seamctl builds for; tests/unit/test_general.c
+ * checks it). For the large models (sc_two_point, sc_three_point,
+ * sc_general): a copy of a `static const` zero object costs its own size in
+ * flash (2.4 kB of the firmware for the three) and is a memcpy call anyway.
+ * Small structs (frames, seams) keep the copy, which the compiler inlines
+ * as a few stores: a memset call would cost more per cycle. */
+#define SC_CLEAR(p) memset((p), 0, sizeof *(p))
 
 #define SC_ZERO ((sc_real)0)
 #define SC_ONE ((sc_real)1)

@@ -89,7 +89,6 @@ static const unsigned pair_b[3] = {1u, 2u, 2u};
 
 sc_status sc_three_point_compute(const sc_contact c[3], unsigned base_i, sc_three_point *out)
 {
-    static const sc_three_point zero_model;
     sc_real pij[3], pik[3], cr[3], mj[3], mk[3], m[3];
     sc_real lij, lik, scale, mn;
     unsigned q;
@@ -98,7 +97,7 @@ sc_status sc_three_point_compute(const sc_contact c[3], unsigned base_i, sc_thre
     if (out == 0) {
         return SC_ERR_NULL_ARG;
     }
-    *out = zero_model;
+    SC_CLEAR(out);
     if (c == 0) {
         return SC_ERR_NULL_ARG;
     }
@@ -128,7 +127,7 @@ sc_status sc_three_point_compute(const sc_contact c[3], unsigned base_i, sc_thre
     lik = sc_v3_norm(pik);
     sc_v3_cross(pij, pik, cr);
     if (!(sc_v3_norm(cr) > SC_TOL_SIN * lij * lik)) {
-        *out = zero_model;
+        SC_CLEAR(out);
         return SC_ERR_COLLINEAR_POINTS;
     }
     scale = (lij > lik) ? lij : lik;
@@ -140,7 +139,7 @@ sc_status sc_three_point_compute(const sc_contact c[3], unsigned base_i, sc_thre
                          out->roll_axis[1], &out->screw_pitch_m[1]);
     }
     if (st != SC_OK) {
-        *out = zero_model;
+        SC_CLEAR(out);
         return st;
     }
     /* Rot_i: axis through p_i along (p_ij x e_j) x (p_ik x e_k) */
@@ -149,7 +148,7 @@ sc_status sc_three_point_compute(const sc_contact c[3], unsigned base_i, sc_thre
     sc_v3_cross(mj, mk, m);
     mn = sc_v3_norm(m);
     if (!(mn > SC_TOL_SIN * lij * lik)) {
-        *out = zero_model;
+        SC_CLEAR(out);
         return SC_ERR_NO_ROTATION_AXIS;
     }
     sc_v3_scale(m, SC_ONE / mn, out->rot_axis);
@@ -163,7 +162,7 @@ sc_status sc_three_point_compute(const sc_contact c[3], unsigned base_i, sc_thre
         out->seam_status[q] = sc_seam_geometry(&c[pair_a[q]], &c[pair_b[q]], &out->seam[q]);
     }
     if (!independent3(&out->twist, ci->point, scale)) {
-        *out = zero_model;
+        SC_CLEAR(out);
         return SC_ERR_DEPENDENT_BASIS;
     }
     /* finite by construction: bounded points, every division guarded above */

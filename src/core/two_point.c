@@ -60,7 +60,6 @@ static sc_status two_point_basis(const sc_contact c[2], sc_two_point *out)
 
 sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
 {
-    static const sc_two_point zero_model;
     sc_real px, py, pz, s, cs, plen, inv_p, roll_z;
     sc_real *col;
     sc_status st;
@@ -68,7 +67,7 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
     if (out == 0) {
         return SC_ERR_NULL_ARG;
     }
-    *out = zero_model;
+    SC_CLEAR(out);
     st = two_point_basis(c, out);
     if (st != SC_OK) {
         return st;

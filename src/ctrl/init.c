@@ -147,8 +147,11 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     }
     sc_v3_copy(params->tool_point_override ? params->tool_point_flange : tool->tcp_flange.origin, c->tool_point_flange);
     ctrl_state_init(c);
-    c->task_timeout_cycles =
-        (uint32_t)(((uint64_t)params->task_timeout_ms * 1000u + params->period_us - 1u) / params->period_us);
+    /* u32 is enough: task_timeout_ms <= 600 000 and period_us <= 100 000
+     * (ctrl_params.def, checked by sc_ctrl_params_check), so the sum is at
+     * most 6.001e8 < 2^32; a 64-bit division would add libgcc's 0.7 kB
+     * __aeabi_uldivmod to the firmware */
+    c->task_timeout_cycles = (params->task_timeout_ms * 1000u + params->period_us - 1u) / params->period_us;
     for (i = 0; i < SC_CTRL_SLOTS; ++i) {
         c->force_sp_n[i] = params->force_setpoint_n;
     }

@@ -132,20 +132,20 @@ void sc_aes128_encrypt_words(const sc_aes128 *a, uint32_t s[4])
     s1 = s[1] ^ k[1];
     s2 = s[2] ^ k[2];
     s3 = s[3] ^ k[3];
-    /* rounds 1..9, one per iteration (the loop body is the flash cost) */
-    for (r = 0; r < 9u; ++r) {
-        k += 4;
-        ROUND(t0, t1, t2, t3, s0, s1, s2, s3, k);
-        s0 = t0;
-        s1 = t1;
-        s2 = t2;
-        s3 = t3;
+    /* rounds 1..8, two per iteration (the state alternates between s and
+     * t, so no copies; two round bodies are the flash cost), then round 9 */
+    for (r = 0; r < 4u; ++r) {
+        ROUND(t0, t1, t2, t3, s0, s1, s2, s3, k + 4);
+        ROUND(s0, s1, s2, s3, t0, t1, t2, t3, k + 8);
+        k += 8;
     }
     k += 4;
-    s[0] = FINAL(s0, s1, s2, s3, k[0]);
-    s[1] = FINAL(s1, s2, s3, s0, k[1]);
-    s[2] = FINAL(s2, s3, s0, s1, k[2]);
-    s[3] = FINAL(s3, s0, s1, s2, k[3]);
+    ROUND(t0, t1, t2, t3, s0, s1, s2, s3, k);
+    k += 4;
+    s[0] = FINAL(t0, t1, t2, t3, k[0]);
+    s[1] = FINAL(t1, t2, t3, t0, k[1]);
+    s[2] = FINAL(t2, t3, t0, t1, k[2]);
+    s[3] = FINAL(t3, t0, t1, t2, k[3]);
 }
 
 void sc_aes128_encrypt(const sc_aes128 *a, const uint8_t in[16], uint8_t out[16])

@@ -77,8 +77,15 @@ define tgt_rule
 $(TGT_DIR)/obj/%.o: $(1)/%.c | $(TGT_DIR)/.setup $(PROTO_GEN_HDR) $(TGT_FIELDS)
 	@mkdir -p $$(@D)
 	@echo "  TGT-CC  $$@"
-	$(Q)$(TGT_CC) $(TGT_CFLAGS) $(DEPFLAGS) -c $$< -o $$@
+	$(Q)$(TGT_CC) $(TGT_CFLAGS) $$(TGT_OBJ_OPT) $(DEPFLAGS) -c $$< -o $$@
 endef
+# The test harness (outside the measured cycle: trace decoding, semihosting)
+# is built for size; the tick reads around the measured calls are forced
+# inline in replay.c, so what the interval holds does not depend on this.
+# -fno-tree-loop-distribute-patterns: semihost's own length loop stays a
+# loop instead of pulling in newlib's strlen.
+TGT_HARNESS_OBJ := $(addprefix $(TGT_DIR)/obj/,replay.o main.o semihost.o)
+$(TGT_HARNESS_OBJ): TGT_OBJ_OPT := -Os -fno-tree-loop-distribute-patterns
 $(foreach d,src/core src/ctrl src/protocol src/target $(PROTO_GEN),$(eval $(call tgt_rule,$(d))))
 
 TGT_PRE_ELF := $(TGT_DIR)/pre/seamctl.elf

@@ -51,12 +51,21 @@ static void wr_real(uint8_t *p, sc_real v)
     memcpy(p, &d, sizeof d);
 }
 
-static uint32_t ticks_begin(const sc_replay_io *io)
+/* Forced inline: the harness is built for size (src/target/module.mk), and
+ * an out-of-line wrapper would put its call and return inside the measured
+ * interval. */
+#if defined(__GNUC__)
+#define REPLAY_INLINE __attribute__((always_inline)) inline
+#else
+#define REPLAY_INLINE
+#endif
+
+static REPLAY_INLINE uint32_t ticks_begin(const sc_replay_io *io)
 {
     return (io->ticks_begin != NULL) ? io->ticks_begin(io->ctx) : 0u;
 }
 
-static uint32_t ticks_end(const sc_replay_io *io, uint32_t begin)
+static REPLAY_INLINE uint32_t ticks_end(const sc_replay_io *io, uint32_t begin)
 {
     return (io->ticks_end != NULL) ? io->ticks_end(io->ctx, begin) : 0u;
 }
@@ -293,31 +302,39 @@ typedef struct {
     sc_real basis[4][6];
 } core_out;
 
-/* The replay's static buffers. The core workload's models (static so the
+/* The replay's static buffers. The core workload's models are static so the
  * measured stack is the routines' own, as in the controller, whose scratch
- * is in sc_ctrl) and the controller trace's configuration, step output and
- * record are never live at the same time, so they share their memory: the
- * firmware's RAM figure counts the harness too. (sc_ctrl_init copies the
- * configuration into sc_ctrl, so the step may overwrite it.) */
+ * is in sc_ctrl. A trace replays either the core workload or the
+ * controller, never both at once, so the models share their memory with
+ * the controller state: a core record ends the controller's session
+ * (ctrl_ready = 0; its next record must be a new 'I'). The controller
+ * trace's configuration, step output and record sit beside the controller,
+ * which reads them (sc_ctrl_init copies the configuration into sc_ctrl, so
+ * the step may overwrite it). The firmware's RAM figure counts the harness
+ * too; report.py counts `state` as the controller's (the models fit inside
+ * it: checked below). */
 static union {
+    sc_ctrl ctrl;
     struct {
         sc_two_point two;
         sc_three_point three;
         sc_general general;
     } core;
-    struct {
-        sc_arm arm;
-        sc_ctrl_tool tool;
-        sc_ctrl_params params;
-        sc_ctrl_out out;
-        sc_proto_msg msg;
-        sc_can_frame again;
-        uint8_t rec[SC_REPLAY_STEP_REC_MAX];
-    } ctrl;
+} state;
+typedef char replay_core_fits_in_ctrl[(sizeof state.core <= sizeof(sc_ctrl)) ? 1 : -1];
+static struct {
+    sc_arm arm;
+    sc_ctrl_tool tool;
+    sc_ctrl_params params;
+    sc_ctrl_out out;
+    sc_proto_msg msg;
+    sc_can_frame again;
+    uint8_t rec[SC_REPLAY_STEP_REC_MAX];
 } scratch;
-#define core_two (scratch.core.two)
-#define core_three (scratch.core.three)
-#define core_general (scratch.core.general)
+#define core_two (state.core.two)
+#define core_three (state.core.three)
+#define core_general (state.core.general)
+static int ctrl_ready;
 
 /* Kept out of line so the static stack analysis sees the step as one node. */
 #if defined(__GNUC__)
@@ -368,6 +385,7 @@ static int replay_core_record(const sc_replay_io *io, uint8_t tag, sc_replay_res
     size_t nvals, i, o;
     unsigned k, q;
     uint32_t t0, ticks;
+    ctrl_ready = 0; /* the models overwrite the controller state (see `state`) */
     if (!get(io, hdr, sizeof hdr)) {
         return SC_REPLAY_ERR_TRUNCATED;
     }
@@ -443,15 +461,13 @@ static int replay_core_record(const sc_replay_io *io, uint8_t tag, sc_replay_res
 
 /* ---- SC_REPLAY_CTRL: CAN frames through the controller step -------------- */
 
-static sc_ctrl ctrl;
-static int ctrl_ready;
 static uint32_t ticks_rx;
 
 static int replay_ctrl_init(const sc_replay_io *io)
 {
-    sc_arm *arm = &scratch.ctrl.arm;
-    sc_ctrl_tool *tool = &scratch.ctrl.tool;
-    sc_ctrl_params *params = &scratch.ctrl.params;
+    sc_arm *arm = &scratch.arm;
+    sc_ctrl_tool *tool = &scratch.tool;
+    sc_ctrl_params *params = &scratch.params;
     value_source src;
     uint8_t b[8];
     sc_status st;
@@ -468,7 +484,7 @@ static int replay_ctrl_init(const sc_replay_io *io)
     if (src.failed) {
         return SC_REPLAY_ERR_TRUNCATED;
     }
-    st = sc_ctrl_init(&ctrl, arm, tool, params);
+    st = sc_ctrl_init(&state.ctrl, arm, tool, params);
     ctrl_ready = (st == SC_OK);
     ticks_rx = 0;
     b[0] = 'N';
@@ -496,7 +512,7 @@ static int replay_ctrl_frame(const sc_replay_io *io)
         return SC_REPLAY_ERR_TRUNCATED;
     }
     t0 = ticks_begin(io);
-    (void)sc_ctrl_rx(&ctrl, &f);
+    (void)sc_ctrl_rx(&state.ctrl, &f);
     ticks_rx += ticks_end(io, t0);
     return SC_REPLAY_OK;
 }
@@ -544,14 +560,14 @@ size_t sc_replay_encode_step(const sc_ctrl *c, sc_status st, const sc_ctrl_out *
 
 static int replay_ctrl_step(const sc_replay_io *io)
 {
-    sc_ctrl_out *out = &scratch.ctrl.out;
-    uint8_t *rec = scratch.ctrl.rec;
+    sc_ctrl_out *out = &scratch.out;
+    uint8_t *rec = scratch.rec;
     sc_status st;
     uint32_t t0, ticks;
     size_t n;
     uint32_t ticks_encode = 0;
     t0 = ticks_begin(io);
-    st = sc_ctrl_step(&ctrl, out);
+    st = sc_ctrl_step(&state.ctrl, out);
     ticks = ticks_end(io, t0);
     /* The share of the step spent encoding its JOINT_CMD: decode the
      * command sent and time encoding it again (only where there is a
@@ -560,8 +576,8 @@ static int replay_ctrl_step(const sc_replay_io *io)
      * (docs/controller.md, "Report schedule"), so re-encoding a sent report
      * whole would charge its cycle with work the cycles before did. */
     if (io->ticks_begin != NULL && st == SC_OK) {
-        sc_proto_msg *msg = &scratch.ctrl.msg;
-        sc_can_frame *again = &scratch.ctrl.again;
+        sc_proto_msg *msg = &scratch.msg;
+        sc_can_frame *again = &scratch.again;
         unsigned k;
         for (k = 0; k < out->n_frames && k < SC_CTRL_MAX_TX; ++k) {
             if (out->frame[k].id == SC_PROTO_JOINT_CMD_ID &&
@@ -581,7 +597,7 @@ static int replay_ctrl_step(const sc_replay_io *io)
             }
         }
     }
-    n = sc_replay_encode_step(&ctrl, st, out, ticks, ticks_rx, ticks_encode, rec);
+    n = sc_replay_encode_step(&state.ctrl, st, out, ticks, ticks_rx, ticks_encode, rec);
     ticks_rx = 0;
     return put(io, rec, n) ? SC_REPLAY_OK : SC_REPLAY_ERR_WRITE;
 }
@@ -605,20 +621,20 @@ static int replay_ctrl_record(const sc_replay_io *io, uint8_t tag, sc_replay_res
         if (!get(io, b, 4)) {
             return SC_REPLAY_ERR_TRUNCATED;
         }
-        sc_ctrl_report_exec(&ctrl, rd_u32(b));
+        sc_ctrl_report_exec(&state.ctrl, rd_u32(b));
         return SC_REPLAY_OK;
     case 'B':
         if (!get(io, b, 4)) {
             return SC_REPLAY_ERR_TRUNCATED;
         }
-        sc_ctrl_bus_error(&ctrl, (sc_status)rd_u32(b));
+        sc_ctrl_bus_error(&state.ctrl, (sc_status)rd_u32(b));
         return SC_REPLAY_OK;
     case 'K': {
         uint8_t keys[2u * SC_SECOC_KEY_LEN];
         if (!get(io, keys, sizeof keys) || !get(io, b, 4)) {
             return SC_REPLAY_ERR_TRUNCATED;
         }
-        (void)sc_ctrl_set_keys(&ctrl, keys, keys + SC_SECOC_KEY_LEN, rd_u32(b));
+        (void)sc_ctrl_set_keys(&state.ctrl, keys, keys + SC_SECOC_KEY_LEN, rd_u32(b));
         memset(keys, 0, sizeof keys);
         return SC_REPLAY_OK;
     }

@@ -38,7 +38,7 @@ from typing import Dict, Iterable, List, Optional, Set, Tuple
 HARNESS_OBJECTS = {"replay.o", "main.o", "semihost.o", "counter.o"}
 # Input sections of harness objects that are application state (the
 # controller instance lives in replay.c, as it would in a firmware main).
-APP_SECTIONS = {".bss.ctrl": "sc_ctrl (controller state, in replay.o)"}
+APP_SECTIONS = {".bss.state": "sc_ctrl (controller state, in replay.o)"}
 # Entry points whose worst-case stack is reported.
 STACK_ROOTS = ["sc_ctrl_step", "sc_ctrl_rx", "sc_ctrl_init", "core_cycle", "main", "sc_reset_handler",
                "hardfault_handler"]
@@ -764,6 +764,11 @@ def cmd_budget(args: argparse.Namespace) -> int:
         result["flash_bytes"], result["ram_bytes"], stack_step, measured_step))
     print("  pass: %s" % ", ".join("%s=%s" % kv for kv in result["pass"].items()))
     print("  -> %s" % args.out)
+    failed = [k for k, ok in result["pass"].items() if not ok]
+    if failed:
+        # budget.json is written either way (it is the evidence); make target-test fails
+        print("report.py: budget not met: %s (targets in %s)" % (", ".join(failed), args.out), file=sys.stderr)
+        return 1
     return 0
 
 

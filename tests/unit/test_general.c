@@ -4,6 +4,7 @@
  * two- and three-point bases span the same space. */
 #include "testutil.h"
 
+#include <math.h>
 #include <string.h>
 
 static void check_general(const sc_contact *c, unsigned k, const sc_metric *want_metric, const sc_general *g)
@@ -127,6 +128,17 @@ static void test_metric_default_and_check(void **state)
     m.origin[1] = -tu_inf();
     TU_STATUS(sc_metric_check(&m), SC_ERR_NONFINITE_INPUT);
     TU_STATUS(sc_metric_check(NULL), SC_ERR_NULL_ARG);
+}
+
+/* The core clears its models with memset (SC_CLEAR): all-zero bits must
+ * read as +0.0 in sc_real (IEEE 754), which C99 alone does not promise. */
+static void test_zero_bits_are_zero(void **state)
+{
+    sc_real r[2];
+    (void)state;
+    memset(r, 0xA5, sizeof r);
+    memset(r, 0, sizeof r);
+    TU_TRUE(r[0] == (sc_real)0 && !signbit(r[0]) && r[1] == (sc_real)0);
 }
 
 static void expect_general_failure(const sc_contact *c, unsigned k, const sc_metric *m, sc_status want)
@@ -399,6 +411,7 @@ int main(void)
         cmocka_unit_test(test_same_span_as_two_and_three_point),
         cmocka_unit_test(test_same_span_and_rank),
         cmocka_unit_test(test_basis_errors),
+        cmocka_unit_test(test_zero_bits_are_zero),
     };
     return cmocka_run_group_tests_name(SC_REAL_IS_FLOAT ? "general (float)" : "general (double)", tests, NULL, NULL);
 }
