@@ -133,17 +133,6 @@
 /** Largest k of the reject window (reject_window_max): the window keeps the cycles of the last k rejects. */
 #define SC_CTRL_REJECT_WINDOW_MAX 32u
 
-/** Why a received frame of a consumed ID was rejected (CTRL_STATUS.reject_reason, ctrl_reject()). */
-typedef enum {
-    SC_CTRL_REJECT_NONE = SC_REJECT_NONE,      /**< nothing rejected yet (or since CLEAR_DIAG) */
-    SC_CTRL_REJECT_LENGTH = SC_REJECT_LENGTH,    /**< wrong length, or a classic frame where CAN FD is required */
-    SC_CTRL_REJECT_CRC = SC_REJECT_CRC,       /**< E2E CRC mismatch */
-    SC_CTRL_REJECT_RANGE = SC_REJECT_RANGE,     /**< CRC valid, a signal out of its range (sensor streams) */
-    SC_CTRL_REJECT_COUNTER = SC_REJECT_COUNTER,   /**< a repeated alive counter, or a skipped one of a sensor stream */
-    SC_CTRL_REJECT_MAC = SC_REJECT_MAC,       /**< the authentication tag does not verify */
-    SC_CTRL_REJECT_FRESHNESS = SC_REJECT_FRESHNESS, /**< the freshness value is stale or replayed */
-    SC_CTRL_REJECT_COUNT
-} sc_ctrl_reject_reason;
 
 /** Error-frame class bit of a bus-off (Linux CAN_ERR_BUSOFF), in sc_can_frame::id of an error frame. */
 #define SC_CTRL_CAN_ERR_BUSOFF 0x40u
@@ -279,9 +268,9 @@ typedef struct {
     uint32_t exec_ns;                    /**< last reported execution time (ns) */
     uint32_t rx_dropped;                 /**< last reported kernel receive drops (sc_ctrl_report_rx_dropped) */
     int tared;                           /**< bias tared since the last ARM */
-    uint32_t rejects;                    /**< rejected frames (every ::sc_ctrl_reject_reason) since init/CLEAR_DIAG, saturating */
+    uint32_t rejects;                    /**< rejected frames (every ::sc_reject_reason) since init/CLEAR_DIAG, saturating */
     uint32_t reject_id;                  /**< CAN ID of the last rejected frame (0: none) */
-    uint8_t reject_reason;               /**< ::sc_ctrl_reject_reason of the last rejected frame */
+    uint8_t reject_reason;               /**< ::sc_reject_reason of the last rejected frame */
     uint8_t reject_window;               /**< rejects within the last reject_window_cycles cycles, as of the last CTRL_STATUS snapshot */
     uint8_t reset_refused;               /**< fault whose cause still held at the last refused RESET (0: the last RESET was not refused) */
 } sc_ctrl_diag;
@@ -314,7 +303,6 @@ typedef struct {
     sc_secoc_rx sec_rx;                  /**< operator link: key of the TASK_* frames, this controller's epoch, last freshness per ID (kept over RESET) */
     sc_secoc_tx sec_tx;                  /**< drive link: key of the JOINT_CMD frames, the drives' epoch (DRIVE_STATUS), freshness counter */
     sc_proto_drive_status drive;         /**< last DRIVE_STATUS (the drives' epoch and their rejected commands) */
-    uint32_t auth_errors;                /**< secured frames rejected for their MAC or freshness since init (saturating) */
 
     /* task (from TASK_* frames) */
     sc_proto_task_config task;           /**< last TASK_CONFIG */

@@ -226,7 +226,8 @@ typedef struct {
     uint8_t sensor_status;    /**< SC_SENSOR_* bits */
 } sc_proto_ft_sensor;
 
-/** Why a receiver rejected a frame (DRIVE_STATUS.reject_reason; the DBC's VAL_ table). */
+/** Why a receiver (the controller, the drives) rejected a frame: the
+ *  reject_reason of CTRL_STATUS and DRIVE_STATUS (the DBC's VAL_ tables). */
 typedef enum {
     SC_REJECT_NONE = 0,       /**< nothing rejected */
     SC_REJECT_LENGTH = 1,     /**< wrong length, flags or an error frame */
@@ -234,7 +235,8 @@ typedef enum {
     SC_REJECT_RANGE = 3,      /**< a signal out of its DBC range */
     SC_REJECT_COUNTER = 4,    /**< alive counter repeated or skipped */
     SC_REJECT_MAC = 5,        /**< SecOC authenticator wrong (no key, wrong key, forged or altered) */
-    SC_REJECT_FRESHNESS = 6   /**< SecOC freshness value not newer than the last accepted one (replay) */
+    SC_REJECT_FRESHNESS = 6,  /**< SecOC freshness value not newer than the last accepted one (replay) */
+    SC_REJECT_COUNT           /**< number of reasons */
 } sc_reject_reason;
 
 /** DRIVE_STATUS (0x120, 12 bytes, ARM -> CTRL, every 10 ms). */
@@ -262,7 +264,7 @@ typedef struct {
     uint16_t rx_dropped;  /**< frames the kernel dropped for the controller's socket (SO_RXQ_OVFL), cumulative, saturating at 65535 */
     uint16_t rejects;     /**< frames rejected since start or CLEAR_DIAG (saturating is the sender's choice) */
     uint16_t reject_id;   /**< CAN ID of the last rejected frame, 0..2047 */
-    uint8_t reject_reason; /**< why (the controller's sc_ctrl_reject_reason), 0..6 */
+    uint8_t reject_reason; /**< why (::sc_reject_reason), 0..6 */
     uint8_t reject_window; /**< rejected frames within the controller's reject window */
     uint8_t reset_refused; /**< ::sc_ctrl_fault whose cause still held at the last refused RESET (0: none) */
     uint32_t epoch;       /**< the controller's SecOC epoch (secoc.h): TASK_* frames are authenticated for it */

@@ -169,11 +169,11 @@ CTRL_STAGE unsigned ctrl_reject_window(const sc_ctrl *c);
 
 /**
  * A received frame of a consumed ID (`can_id`) was rejected for `reason`
- * (::sc_ctrl_reject_reason): count it (totals, last ID and reason, the
+ * (::sc_reject_reason): count it (totals, last ID and reason, the
  * reject window) and latch CRC (COUNTER when the reason is COUNTER) once
  * reject_window_max rejects fall within reject_window_cycles cycles. The
  * frame itself must be dropped by the caller. The authentication layer
- * calls it with SC_CTRL_REJECT_MAC / _FRESHNESS. An unknown reason counts
+ * calls it with SC_REJECT_MAC / _FRESHNESS. An unknown reason counts
  * as CRC. Cost: O(SC_CTRL_REJECT_WINDOW_MAX) (the window count).
  */
 CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason);

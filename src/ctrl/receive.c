@@ -27,27 +27,27 @@ CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
     const unsigned k = c->params.reject_window_max;
     sc_status st = SC_ERR_CRC;
     uint8_t fault = SC_CTRL_FAULT_CRC;
-    if (reason == SC_CTRL_REJECT_NONE || reason >= SC_CTRL_REJECT_COUNT) {
-        reason = SC_CTRL_REJECT_CRC;
+    if (reason == SC_REJECT_NONE || reason >= SC_REJECT_COUNT) {
+        reason = SC_REJECT_CRC;
     }
     switch (reason) {
-    case SC_CTRL_REJECT_LENGTH:
+    case SC_REJECT_LENGTH:
         c->crc_errors = inc_sat(c->crc_errors);
         st = SC_ERR_BAD_FRAME;
         break;
-    case SC_CTRL_REJECT_RANGE:
+    case SC_REJECT_RANGE:
         c->range_errors = inc_sat(c->range_errors);
         st = SC_ERR_RANGE;
         break;
-    case SC_CTRL_REJECT_COUNTER:
+    case SC_REJECT_COUNTER:
         c->counter_errors = inc_sat(c->counter_errors);
         st = SC_ERR_COUNTER;
         fault = SC_CTRL_FAULT_COUNTER;
         break;
-    case SC_CTRL_REJECT_FRESHNESS:
+    case SC_REJECT_FRESHNESS:
         st = SC_ERR_COUNTER; /* the authentication layer's (a replayed or stale freshness value) */
         break;
-    case SC_CTRL_REJECT_MAC:
+    case SC_REJECT_MAC:
         st = SC_ERR_BAD_FRAME;
         break;
     default:
@@ -77,7 +77,7 @@ CTRL_STAGE void ctrl_clear_diag(sc_ctrl *c)
     c->late_total = 0;
     c->diag.rejects = 0;
     c->diag.reject_id = 0;
-    c->diag.reject_reason = SC_CTRL_REJECT_NONE;
+    c->diag.reject_reason = SC_REJECT_NONE;
     c->diag.reset_refused = SC_CTRL_FAULT_NONE;
 }
 
@@ -285,8 +285,7 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
         if (sc_e2e_verify(f) == SC_OK) {
             st = sc_secoc_verify(&c->sec_rx, f);
             if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
-                c->auth_errors = inc_sat(c->auth_errors);
-                ctrl_reject(c, f->id, (st == SC_ERR_MAC) ? (uint8_t)SC_CTRL_REJECT_MAC : (uint8_t)SC_CTRL_REJECT_FRESHNESS);
+                ctrl_reject(c, f->id, (st == SC_ERR_MAC) ? (uint8_t)SC_REJECT_MAC : (uint8_t)SC_REJECT_FRESHNESS);
                 return st;
             }
         }
@@ -298,12 +297,12 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     stream = (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_FT_SENSOR || kind == SC_PROTO_DRIVE_STATUS);
     st = decode_consumed(kind, f, &msg);
     if (st == SC_ERR_CRC || st == SC_ERR_BAD_FRAME) {
-        ctrl_reject(c, f->id, (st == SC_ERR_CRC) ? (uint8_t)SC_CTRL_REJECT_CRC : (uint8_t)SC_CTRL_REJECT_LENGTH);
+        ctrl_reject(c, f->id, (st == SC_ERR_CRC) ? (uint8_t)SC_REJECT_CRC : (uint8_t)SC_REJECT_LENGTH);
         return st;
     }
     if (st == SC_ERR_RANGE) {
         if (stream) {
-            ctrl_reject(c, f->id, SC_CTRL_REJECT_RANGE);
+            ctrl_reject(c, f->id, SC_REJECT_RANGE);
         } else {
             /* an authenticated task frame with a field
              * out of range is an invalid command: latch at once */
@@ -317,12 +316,12 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     }
     verdict = sc_e2e_check(&c->e2e[kind], msg.counter);
     if (verdict == SC_E2E_REPEATED) {
-        ctrl_reject(c, f->id, SC_CTRL_REJECT_COUNTER);
+        ctrl_reject(c, f->id, SC_REJECT_COUNTER);
         return SC_ERR_COUNTER; /* the same data again: discard */
     }
     if (verdict == SC_E2E_SKIPPED) {
         if (stream || c->params.task_counter_strict) {
-            ctrl_reject(c, f->id, SC_CTRL_REJECT_COUNTER); /* frames were lost; this one is fresh and kept */
+            ctrl_reject(c, f->id, SC_REJECT_COUNTER); /* frames were lost; this one is fresh and kept */
         } else {
             c->counter_errors = inc_sat(c->counter_errors); /* a restarted script: counted only */
         }

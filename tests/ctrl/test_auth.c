@@ -36,9 +36,10 @@ static sc_can_frame task_cmd(uint8_t command)
     return f;
 }
 
-static uint32_t auth_errors(void)
+/* frames rejected since init (CTRL_STATUS.rejects): here all for their tag or freshness */
+static uint32_t rejects(void)
 {
-    return H.ctrl.auth_errors;
+    return H.ctrl.diag.rejects;
 }
 
 static void test_unsigned_wrong_key_and_replayed_frames_do_nothing(void **state)
@@ -67,7 +68,8 @@ static void test_unsigned_wrong_key_and_replayed_frames_do_nothing(void **state)
     assert_int_equal(sc_secoc_sign(&rogue, &f), SC_OK);
     assert_int_equal(sc_ctrl_rx(&H.ctrl, &f), SC_ERR_MAC);
     assert_int_equal(h_state(&H), SC_CTRL_STATE_IDLE);
-    assert_int_equal(auth_errors(), 2u);
+    assert_int_equal(rejects(), 2u);
+    assert_int_equal(H.ctrl.diag.reject_reason, SC_REJECT_MAC);
     /* the real key, for an earlier epoch of the controller (a recording): refused */
     sc_secoc_tx_init(&rogue, H.keys.operator_key);
     sc_secoc_tx_epoch(&rogue, H.keys.ctrl_epoch + 1u);
@@ -90,7 +92,8 @@ static void test_unsigned_wrong_key_and_replayed_frames_do_nothing(void **state)
     assert_int_equal(sc_ctrl_rx(&H.ctrl, &signed_arm), SC_ERR_FRESHNESS);
     assert_int_equal(h_run(&H, 50u, SC_CTRL_STATE_ARMED), 50u);
     assert_int_equal(h_state(&H), SC_CTRL_STATE_IDLE);
-    assert_int_equal(auth_errors(), 4u);
+    assert_int_equal(rejects(), 4u);
+    assert_int_equal(H.ctrl.diag.reject_reason, SC_REJECT_FRESHNESS);
 }
 
 static void test_forged_out_of_range_command_does_not_fault(void **state)

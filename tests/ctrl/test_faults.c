@@ -157,7 +157,7 @@ static void test_crc_error_tolerated(void **state)
     assert_int_equal(H.status.rejects, 2u);
     assert_int_equal(H.status.reject_window, 2u);
     assert_int_equal(H.status.reject_id, SC_PROTO_JOINT_STATE_ID);
-    assert_int_equal(H.status.reject_reason, SC_CTRL_REJECT_COUNTER);
+    assert_int_equal(H.status.reject_reason, SC_REJECT_COUNTER);
     assert_int_equal(sc_ctrl_diagnostics(&H.ctrl)->crc_errors, 1u);
     assert_false(H.violation);
 }
@@ -179,7 +179,7 @@ static void test_crc_burst(void **state)
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP);
     h_run(&H, SC_CTRL_EVENT_REPORT_CYCLES, -1);
     assert_int_equal(H.status.fault, SC_CTRL_FAULT_CRC);
-    assert_int_equal(H.status.reject_reason, SC_CTRL_REJECT_CRC);
+    assert_int_equal(H.status.reject_reason, SC_REJECT_CRC);
     /* the window is still full: RESET is refused, and says why */
     h_send_cmd(&H, SC_TASK_COMMAND_RESET);
     h_run(&H, 2u * SC_CTRL_REPORT_CYCLES + SC_CTRL_EVENT_REPORT_CYCLES, -1);
@@ -198,7 +198,7 @@ static void test_crc_burst(void **state)
     h_run(&H, 2u * SC_CTRL_REPORT_CYCLES + SC_CTRL_EVENT_REPORT_CYCLES, -1);
     assert_int_equal(H.status.rejects, 0u);
     assert_int_equal(H.status.rx_errors, 0u);
-    assert_int_equal(H.status.reject_reason, SC_CTRL_REJECT_NONE);
+    assert_int_equal(H.status.reject_reason, SC_REJECT_NONE);
     assert_int_equal(h_state(&H), SC_CTRL_STATE_IDLE);
 }
 

@@ -286,16 +286,16 @@ static void test_reject_hook(void **state)
     C.params.reject_window_max = 3u;
     C.params.reject_window_cycles = 100u;
     C.cycle = 10u;
-    ctrl_reject(&C, 0x300u, SC_CTRL_REJECT_MAC);
+    ctrl_reject(&C, 0x300u, SC_REJECT_MAC);
     C.cycle = 20u;
-    ctrl_reject(&C, 0x340u, SC_CTRL_REJECT_MAC);
+    ctrl_reject(&C, 0x340u, SC_REJECT_MAC);
     assert_int_equal(C.state, SC_CTRL_STATE_CONTACT);
     assert_int_equal(C.diag.rejects, 2u);
     assert_int_equal(C.diag.reject_id, 0x340u);
-    assert_int_equal(C.diag.reject_reason, SC_CTRL_REJECT_MAC);
+    assert_int_equal(C.diag.reject_reason, SC_REJECT_MAC);
     assert_int_equal(C.crc_errors, 0u); /* not a CRC error */
     C.cycle = 30u;
-    ctrl_reject(&C, 0x310u, SC_CTRL_REJECT_FRESHNESS);
+    ctrl_reject(&C, 0x310u, SC_REJECT_FRESHNESS);
     assert_true(C.state == SC_CTRL_STATE_FAULT && C.fault == SC_CTRL_FAULT_CRC);
     assert_int_equal(ctrl_reject_window(&C), 3u);
     ctrl_fire(&C, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
@@ -308,10 +308,10 @@ static void test_reject_hook(void **state)
     assert_int_equal(C.diag.rejects, 3u); /* kept */
     /* an unknown reason counts as CRC; CLEAR_DIAG clears the totals, not the window */
     ctrl_reject(&C, 0x100u, 200u);
-    assert_int_equal(C.diag.reject_reason, SC_CTRL_REJECT_CRC);
+    assert_int_equal(C.diag.reject_reason, SC_REJECT_CRC);
     assert_int_equal(C.crc_errors, 1u);
     ctrl_clear_diag(&C);
-    assert_true(C.diag.rejects == 0u && C.crc_errors == 0u && C.diag.reject_reason == SC_CTRL_REJECT_NONE);
+    assert_true(C.diag.rejects == 0u && C.crc_errors == 0u && C.diag.reject_reason == SC_REJECT_NONE);
     assert_int_equal(ctrl_reject_window(&C), 3u);
     assert_int_equal(C.state, SC_CTRL_STATE_FAULT); /* that fourth one filled the window again */
 }
