@@ -105,8 +105,13 @@ static void setup_params(const uint8_t *o)
     params.speed_max_mps = (sc_real)speed[(o[2] >> 6) & 3u];
     params.joint_speed_max_radps = (sc_real)jspeed[o[3] & 3u];
     params.rate_max_radps = (sc_real)rate[(o[3] >> 2) & 3u];
-    params.reapproach_travel_m = (sc_real)(0.001 * (double)(1u + ((o[3] >> 4) & 3u)));
+    params.reapproach_travel_m = (sc_real)(0.001 * (double)(1u + ((o[3] >> 4) & 1u)));
     params.period_us = period[(o[3] >> 6) & 3u];
+    /* bit 5 of d: a task timeout of FZ_TASK_TIMEOUT_CYCLES, so TASK_TIMEOUT is
+     * reachable within an input (the default, 2 s, is longer than any input) */
+    if ((o[3] >> 5) & 1u) {
+        params.task_timeout_ms = FZ_TASK_TIMEOUT_CYCLES * params.period_us / 1000u;
+    }
 }
 
 static void setup(const uint8_t *param_ops)

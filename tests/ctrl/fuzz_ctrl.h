@@ -24,8 +24,9 @@
  *                           on/lost, tracking and stale cycles, tolerated CRC
  *                           and counter errors, lockstep, strict task counters,
  *                           acceleration, speed, joint-speed and rate caps,
- *                           re-approach travel, period 1..10 ms (fuzz_ctrl.c,
- *                           setup_params())
+ *                           re-approach travel 1 or 2 mm, the task timeout
+ *                           (default, or FZ_TASK_TIMEOUT_CYCLES), period
+ *                           1..10 ms (fuzz_ctrl.c, setup_params())
  *   FZ_DISTURB f d          the plant's standing faults from now on (bits
  *                           FZ_D_*): drive and sensor status bits, an arm that
  *                           does not follow, joint d % 6 drifting at
@@ -55,6 +56,8 @@ enum {
 };
 
 #define FZ_MAX_STEPS 128u
+/* the short task timeout FZ_PARAMS can choose, in controller cycles */
+#define FZ_TASK_TIMEOUT_CYCLES 40u
 
 /* FZ_DISTURB bits */
 enum {

@@ -50,14 +50,26 @@ static void plant_n(unsigned n, unsigned char faults)
 
 /* FZ_PARAMS: tare 4, contact on 2 and lost 4 cycles, tracking 10, stale 2,
  * lockstep, one CRC and one counter error tolerated, 20 rad/s^2, the
- * default caps, re-approach 2 mm, period 5 ms (fuzz_ctrl.c, setup_params()) */
-static void params(void)
+ * default caps, re-approach 2 mm, period 5 ms, the default task timeout
+ * (fuzz_ctrl.c, setup_params()); params_task_timeout(): the same with the
+ * short task timeout (FZ_TASK_TIMEOUT_CYCLES) */
+static void params_d(unsigned char d)
 {
     put(FZ_PARAMS);
     put(0x6Bu);
     put(0x6Au);
     put(0x25u);
-    put(0x90u);
+    put(d);
+}
+
+static void params(void)
+{
+    params_d(0x90u);
+}
+
+static void params_task_timeout(void)
+{
+    params_d(0xB0u);
 }
 
 static void disturb(unsigned char f, unsigned char d)
@@ -198,6 +210,15 @@ int main(int argc, char **argv)
         arm_start();
         plant_n(60u, 0u);
         save(argv[1], "travel_limit");
+        /* task timeout: the approach goes on with no TASK_* frame for longer
+         * than the short timeout */
+        params_task_timeout();
+        task(FZ_T_CONFIG, 2u | (40u << 2), 0x00u, 6u << 2, 40u << 2);
+        task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
+        task(FZ_T_NORMAL, 1u, 1u, 2u, 0u);
+        arm_start();
+        plant_n(80u, 0u);
+        save(argv[1], "task_timeout");
     }
 
     /* noise: raw, sealed and error frames between steps */
