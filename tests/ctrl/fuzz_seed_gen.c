@@ -51,8 +51,10 @@ static void plant_n(unsigned n, unsigned char faults)
 /* FZ_PARAMS: tare 4, contact on 2 and lost 4 cycles, tracking 10, stale 2,
  * lockstep, one CRC and one counter error tolerated, 20 rad/s^2, the
  * default caps, re-approach 2 mm, period 5 ms, the default task timeout
- * (fuzz_ctrl.c, setup_params()); params_task_timeout(): the same with the
- * short task timeout (FZ_TASK_TIMEOUT_CYCLES) */
+ * (fuzz_ctrl.c, setup_params()); with bit 5 of the last operand set
+ * (PARAMS_TASK_TIMEOUT) the short task timeout, FZ_TASK_TIMEOUT_CYCLES */
+#define PARAMS_DEFAULT 0x90u
+#define PARAMS_TASK_TIMEOUT 0xB0u
 static void params_d(unsigned char d)
 {
     put(FZ_PARAMS);
@@ -64,12 +66,17 @@ static void params_d(unsigned char d)
 
 static void params(void)
 {
-    params_d(0x90u);
+    params_d(PARAMS_DEFAULT);
 }
 
-static void params_task_timeout(void)
+/* FZ_PARAMS, a two-slot TASK_CONFIG (operands a, c, d), slot 0 on plane 1
+ * and slot 1 on plane `plane1`, all from the parameter byte `d` */
+static void two_slot_task(unsigned char d, unsigned char a, unsigned char c, unsigned char cd, unsigned char plane1)
 {
-    params_d(0xB0u);
+    params_d(d);
+    task(FZ_T_CONFIG, a, 0x00u, c, cd);
+    task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
+    task(FZ_T_NORMAL, 1u, 1u, plane1, 0u);
 }
 
 static void disturb(unsigned char f, unsigned char d)
@@ -91,10 +98,7 @@ static void arm_start(void)
 /* approach speed 0.002 + 0.0015 x 6 m/s, travel_max 41 mm, force_max 50 N */
 static void groove_task(unsigned char motion_mode)
 {
-    params();
-    task(FZ_T_CONFIG, 2u | (40u << 2), 0x00u, (unsigned char)(motion_mode | (6u << 2)), (unsigned char)(0u | (40u << 2)));
-    task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
-    task(FZ_T_NORMAL, 1u, 1u, 2u, 0u);
+    two_slot_task(PARAMS_DEFAULT, 2u | (40u << 2), (unsigned char)(motion_mode | (6u << 2)), 40u << 2, 2u);
     task(FZ_T_FORCE, 25u, 25u, 0u, 0u);
     arm_start();
 }
@@ -195,27 +199,18 @@ int main(int argc, char **argv)
             save(argv[1], cases[k].name);
         }
         /* degenerate geometry: both slots given the same plane */
-        params();
-        task(FZ_T_CONFIG, 2u | (40u << 2), 0x00u, 6u << 2, 40u << 2);
-        task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
-        task(FZ_T_NORMAL, 1u, 1u, 1u, 0u);
+        two_slot_task(PARAMS_DEFAULT, 2u | (40u << 2), 6u << 2, 40u << 2, 1u);
         arm_start();
         plant_n(80u, 0u);
         save(argv[1], "same_plane");
         /* travel limit: approaching away from the plate (+z) */
-        params();
-        task(FZ_T_CONFIG, 2u, 0x00u, 20u << 2, (unsigned char)(1u | (2u << 2)));
-        task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
-        task(FZ_T_NORMAL, 1u, 1u, 2u, 0u);
+        two_slot_task(PARAMS_DEFAULT, 2u, 20u << 2, (unsigned char)(1u | (2u << 2)), 2u);
         arm_start();
         plant_n(60u, 0u);
         save(argv[1], "travel_limit");
         /* task timeout: the approach goes on with no TASK_* frame for longer
          * than the short timeout */
-        params_task_timeout();
-        task(FZ_T_CONFIG, 2u | (40u << 2), 0x00u, 6u << 2, 40u << 2);
-        task(FZ_T_NORMAL, 0u, 0u, 1u, 0u);
-        task(FZ_T_NORMAL, 1u, 1u, 2u, 0u);
+        two_slot_task(PARAMS_TASK_TIMEOUT, 2u | (40u << 2), 6u << 2, 40u << 2, 2u);
         arm_start();
         plant_n(80u, 0u);
         save(argv[1], "task_timeout");
