@@ -84,6 +84,39 @@ def test_sign_is_the_documented_cmac_and_verify_rejects_replay_forgery(db):
         s.sign(0x100, bytes(48))
 
 
+def test_signer_freshness_never_repeats_while_another_thread_raises_it(db):
+    """The API's receive thread raises the counter to CTRL_STATUS.task_fv
+    (Signer.at_least) while a script thread signs: every signed frame must
+    still carry a new, larger freshness value (a repeated one is a replay
+    to the controller). Seen in a closed-loop log before at_least took the
+    signer's lock: two TASK_CMD frames with one freshness value."""
+    import threading
+    frame = bus.Encoder(db).encode("TASK_CMD", command=0)
+    msg = db.get_message_by_name("TASK_CMD")
+    fv_b = msg.get_signal_by_name("fv").start // 8
+    s = secoc.Signer(bytes(16), db)
+    s.epoch = 1
+    fvs: list[int] = []
+    done = threading.Event()
+
+    def status_thread() -> None:
+        while not done.is_set():
+            s.at_least(max(0, s.fv - 3))   # a CTRL_STATUS a few frames old: must change nothing
+
+    t = threading.Thread(target=status_thread)
+    t.start()
+    try:
+        for _ in range(3000):
+            data = s.sign(frame.arbitration_id, frame.data)
+            fvs.append(int.from_bytes(data[fv_b:fv_b + 4], "little"))
+    finally:
+        done.set()
+        t.join()
+    assert fvs == list(range(1, 3001))
+    s.at_least(10_000)
+    assert int.from_bytes(s.sign(frame.arbitration_id, frame.data)[fv_b:fv_b + 4], "little") == 10_001
+
+
 def test_read_only_controller_sends_nothing(channel):
     import seamctl
     with seamctl.connect(channel, "virtual", keys=False, heartbeat_timeout=None) as ctl:

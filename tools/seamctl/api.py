@@ -425,7 +425,8 @@ class Controller(can.Listener):
                     if self.signer.epoch != st.epoch:
                         self.signer.epoch = st.epoch
                     # a script started after another continues above what the controller accepted
-                    self.signer.fv = max(self.signer.fv, int(sig["task_fv"]))
+                    # (at_least: under the signer's lock, or a send on another thread could be undone)
+                    self.signer.at_least(int(sig["task_fv"]))
                 self._status = st
                 self._seq += 1
                 self.frames_received["CTRL_STATUS"] += 1

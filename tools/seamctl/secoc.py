@@ -23,6 +23,7 @@ from __future__ import annotations
 import os
 import secrets
 import stat
+import threading
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -165,6 +166,13 @@ class Signer:
         self.db = db
         self.epoch: int | None = None
         self.fv = 0
+        self._lock = threading.Lock()  # sign() and at_least() may run on different threads
+
+    def at_least(self, fv: int) -> None:
+        """Continue above `fv` (the receiver's last accepted value, e.g.
+        CTRL_STATUS.task_fv); never goes back."""
+        with self._lock:
+            self.fv = max(self.fv, int(fv))
 
     def sign(self, frame_id: int, data: bytes | bytearray) -> bytes:
         """`data` with fv, tag and CRC filled in. Raises SeamctlError for a
@@ -175,12 +183,14 @@ class Signer:
             raise SeamctlError(f"0x{frame_id:03X} is not a secured message")
         if self.epoch is None:
             raise SeamctlError("cannot sign: the receiver has not announced its epoch yet")
-        if self.fv >= 0xFFFFFFFF:
-            raise SeamctlError("cannot sign: the freshness counter is exhausted (restart the receiver and sender)")
-        self.fv += 1
+        with self._lock:
+            if self.fv >= 0xFFFFFFFF:
+                raise SeamctlError("cannot sign: the freshness counter is exhausted (restart the receiver and sender)")
+            self.fv += 1
+            fv = self.fv
         fv_byte, mac_byte = where
         out = bytearray(data)
-        out[fv_byte:fv_byte + 4] = self.fv.to_bytes(4, "little")
+        out[fv_byte:fv_byte + 4] = fv.to_bytes(4, "little")
         out[mac_byte:mac_byte + TAG_LEN] = tag(self._key, frame_id, self.epoch, out, mac_byte)
         return seal(frame_id, out)
 
