@@ -116,21 +116,31 @@ class Bus:
     status: list[dict[str, Any]] = field(default_factory=list)    # CTRL_STATUS
     model: list[dict[str, Any]] = field(default_factory=list)     # CTRL_MODEL
     task: list[dict[str, Any]] = field(default_factory=list)      # TASK_* frames
+    drive: list[dict[str, Any]] = field(default_factory=list)     # DRIVE_STATUS
+    #: secured frames (JOINT_CMD, TASK_*) their receiver rejects: no valid tag for its epoch, or
+    #: not fresh (a rogue node's forgeries and replays); kept out of cmds and task
+    forged: list[dict[str, Any]] = field(default_factory=list)
     bad: dict[str, int] = field(default_factory=dict)             # frames failing the E2E checks, per message
     counts: dict[str, int] = field(default_factory=dict)          # valid frames per message
     first_ts: float = 0.0
     last_ts: float = 0.0
 
 
-def read_bus(path: Path, truth_range: tuple[int, int] | None = None) -> Bus:
+def read_bus(path: Path, truth_range: tuple[int, int] | None = None, keys: Path | None = None) -> Bus:
     """The bus log, every frame with its step (:mod:`seamctl.align`; -1
     before the first JOINT_CMD). `truth_range`: first and last truth step,
-    for the wrap count of the 16-bit steps."""
+    for the wrap count of the 16-bit steps. With the run's key directory
+    `keys`, every secured frame is checked as its receiver does (the tag
+    for the epoch last announced in CTRL_STATUS or DRIVE_STATUS, a rising
+    freshness value per ID): the rejected ones go to ``forged``."""
     import can
     from seamctl import align
     from seamctl import bus as busmod
+    from seamctl import secoc
     db = busmod.load_dbc()
     names = {m.frame_id: m.name for m in db.messages}
+    key = {"TASK": secoc.load_key(keys, "operator"), "JOINT": secoc.load_key(keys, "drive")} if keys else None
+    verifier: dict[str, Any] = {"TASK": None, "JOINT": None}
     b = Bus()
     recs: list[tuple[str, dict[str, Any]]] = []
     carriers: dict[str, tuple[list[float], list[float]]] = {"JOINT_CMD": ([], []), "JOINT_STATE": ([], [])}
@@ -149,6 +159,18 @@ def read_bus(path: Path, truth_range: tuple[int, int] | None = None) -> Bus:
             if name == "FT_SENSOR":
                 continue
             sig = db.decode_message(msg.arbitration_id, msg.data, decode_choices=False)
+            if key is not None and name in ("CTRL_STATUS", "DRIVE_STATUS"):
+                link = "TASK" if name == "CTRL_STATUS" else "JOINT"
+                v = verifier[link]
+                if v is None or v.epoch != int(sig["epoch"]):
+                    verifier[link] = secoc.Verifier(key[link], int(sig["epoch"]), db)
+            link = "JOINT" if name == "JOINT_CMD" else "TASK" if name.startswith("TASK_") else ""
+            if key is not None and link:
+                why = "no epoch announced" if verifier[link] is None else \
+                    verifier[link].check(msg.arbitration_id, msg.data)
+                if why is not None:
+                    b.forged.append({"seq": seq, "ts": msg.timestamp, "name": name, "why": why})
+                    continue
             if name in carriers:
                 carriers[name][0].append(msg.timestamp)
                 carriers[name][1].append(float(sig["step"]))
@@ -166,6 +188,8 @@ def read_bus(path: Path, truth_range: tuple[int, int] | None = None) -> Bus:
             b.status.append(rec)
         elif name == "CTRL_MODEL":
             b.model.append(rec)
+        elif name == "DRIVE_STATUS":
+            b.drive.append(rec)
         elif name.startswith("TASK_"):
             rec["name"] = name
             b.task.append(rec)
@@ -268,7 +292,8 @@ def load(d: Path) -> tuple[dict[str, Any], Truth, Bus]:
     run = json.loads((d / "run.json").read_text())
     truth = read_truth(d / "truth.jsonl")
     rng = (int(truth.steps[0]), int(truth.steps[-1])) if len(truth.steps) else None
-    return run, truth, read_bus(d / run.get("bus_log", "bus.log"), rng)
+    keys = Path(run["keys"]) if run.get("keys") and Path(run["keys"]).is_dir() else None
+    return run, truth, read_bus(d / run.get("bus_log", "bus.log"), rng, keys)
 
 
 def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | None = None) -> dict[str, Any]:
@@ -313,6 +338,10 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
         if r["state_name"] != "FAULT":
             prev_state = r["state_name"]
     m["faults"] = faults
+
+    # --- a rogue node's attempts (tools/demo/rogue.py), if the run had any
+    if (d / "rogue.jsonl").exists():
+        m["rogue"] = rogue_metrics(run, truth, bus, d / "rogue.jsonl")
 
     # --- force error (truth), contact losses
     if "contact" in w:
@@ -411,6 +440,62 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
             m["slide_steps"] = slide["steps"]
     m["checks"] = checks(sc, truth, bus, lim)
     return m
+
+
+def rogue_metrics(run: dict[str, Any], truth: Truth, bus: Bus, path: Path) -> dict[str, Any]:
+    """What a rogue node tried (its report, one JSON line per attack) and
+    what the receivers made of it, from the attacks' first phase on:
+
+    - ``sent``: frames per receiver ("controller", "drives");
+    - ``ctrl_rejects_delta``: CTRL_STATUS.rejects at the end less before the
+      first attack; ``ctrl_reject_reasons``: the reasons reported after it;
+      ``ctrl_rejects_decreased``: how often the counter went down (a
+      forged CLEAR_DIAG or RESET that worked would do that);
+    - ``drive_rejects_delta``: the same for DRIVE_STATUS.rejected;
+    - ``states_during``: the controller's states from the first attack to
+      the end of the last;
+    - ``forged_in_log``: secured frames of the log that fail their
+      receiver's checks (:func:`read_bus`), per message;
+    - ``true_joint_speed_max_radps`` and ``authentic_cmd_speed_max_radps``:
+      the largest true joint speed and the largest authentic command of the
+      run (an injected command that moved a joint shows as the first above
+      the second)."""
+    from seamctl import bus as busmod
+    db = busmod.load_dbc()
+    reasons = busmod.choices(db, "CTRL_STATUS", "reject_reason")
+    attacks = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    entries = [e for e in run.get("phases", []) if "rogue" in e["phase"]]
+    t0 = min((e["t_wall"] for e in entries), default=None)
+    t1 = max((e["t_wall"] + e["wall_s"] for e in entries), default=None)
+    sent: dict[str, int] = {"controller": 0, "drives": 0}
+    for a in attacks:
+        for x in a["sent"]:
+            sent[x["to"]] = sent.get(x["to"], 0) + int(x["frames"])
+
+    def delta(rows: list[dict[str, Any]], key: str) -> int | None:
+        if t0 is None or not rows:
+            return None
+        before = [r for r in rows if r["ts"] < t0]
+        return int(rows[-1][key]) - (int(before[-1][key]) if before else 0)
+
+    series = [int(r["rejects"]) for r in bus.status]
+    after = [r for r in bus.status if t0 is not None and r["ts"] >= t0]
+    forged: dict[str, int] = {}
+    for f in bus.forged:
+        if t0 is not None and f["ts"] >= t0:
+            forged[f["name"]] = forged.get(f["name"], 0) + 1
+    speeds = [max(abs(r[f"qd{i}"]) for i in range(1, 7)) for r in bus.cmds]
+    return {"attacks": [a["attack"] for a in attacks], "sent": sent,
+            "ctrl_rejects_delta": delta(bus.status, "rejects"),
+            "ctrl_reject_reasons": sorted({reasons.get(int(r["reject_reason"]), str(int(r["reject_reason"])))
+                                          for r in after if int(r["rejects"]) > 0}),
+            "ctrl_rejects_decreased": sum(1 for x, y in zip(series, series[1:]) if y < x),
+            "drive_rejects_delta": delta(bus.drive, "rejected"),
+            "states_during": sorted({r["state_name"] for r in bus.status
+                                     if t0 is not None and t0 <= r["ts"] <= (t1 or t0)}),
+            "forged_in_log": forged,
+            "true_joint_speed_max_radps": _r(float(np.max(np.abs(truth.qd))), 5) if len(truth.qd) else None,
+            "authentic_cmd_speed_max_radps": _r(max(speeds), 5) if speeds else None}
 
 
 def checks(sc: Scenario, truth: Truth, bus: Bus, lim: dict[str, float]) -> dict[str, Any]:

@@ -16,6 +16,8 @@ Phases (each a dict with one action key):
   send TASK_MOTION (``label`` names the phase in the logs and the metrics);
 - ``{"command": "STOP"}``: send a TASK_CMD;
 - ``{"kill_sim": "SIGKILL"}``: send the simulator a signal;
+- ``{"rogue": "commands"}``: run one attack of ``tools/demo/rogue.py``, a
+  process without the keys (commands, task, joint_cmd, replay, flood);
 - ``{"wait_fault": true}``: until CTRL_STATUS reports FAULT.
 
 The task frames and ARM, START (and an optional first TASK_MOTION) go out
@@ -377,6 +379,44 @@ def faults() -> list[Scenario]:
     return out
 
 
+#: Rogue attacks per window: the controller latches at reject_window_max (5)
+#: rejects within reject_window_cycles (1000, config/vgroove.conf), so each
+#: group of attacks stays below 5 frames and the next waits ROGUE_GAP cycles.
+ROGUE_GAP = 1100
+
+
+def rogue() -> Scenario:
+    """The V-groove slide while a process without the keys (tools/demo/rogue.py)
+    tries forged RESET/CLEAR_DIAG/STOP/ARM, forged TASK_MOTION/TASK_FORCE,
+    JOINT_CMD injection to the drives and replays of authentic frames; the
+    task must go on as if nothing happened, every attempt reported."""
+    v = DEMO_SPEED_MPS / 2
+    phases: list[dict[str, Any]] = [
+        {"wait": "CONTACT", "label": "contact"}, {"hold": 400, "label": "settle"},
+        {"motion": [0, 0, 0, v], "mask": 0b1111, "label": "slide"}, {"hold": 200},
+        {"rogue": "commands", "label": "rogue_commands"}, {"hold": ROGUE_GAP},
+        {"rogue": "task", "label": "rogue_task"}, {"rogue": "joint_cmd", "label": "rogue_joint_cmd"},
+        {"hold": ROGUE_GAP},
+        {"rogue": "replay", "label": "rogue_replay"}, {"hold": 300},
+        {"motion": [0, 0, 0, 0], "mask": 0b1111, "label": "hold"}, {"hold": 50},
+        {"command": "STOP", "label": "retract"}, {"wait": "IDLE", "label": "idle"},
+    ]
+    return Scenario(name="rogue", scene="sim/scenes/vgroove.scene", config="config/vgroove.conf",
+                    task=task_for("sim/scenes/vgroove.scene", [DEMO_FORCE_N, DEMO_FORCE_N]), phases=phases,
+                    sim_seconds=2.5 + 0.4 + 0.2 + 2 * ROGUE_GAP / 1000 + 0.3 + 2.5 + 6.0,  # + the attacks' listening
+                    tags={"slide_speed_mps": v, "force_n": DEMO_FORCE_N})
+
+
+def rogue_flood() -> Scenario:
+    """A flood of forged TASK_MOTION frames while sliding: more rejects than
+    the reject window tolerates, so the controller stops (FAULT CRC, the last
+    reject's reason MAC in CTRL_STATUS)."""
+    sc = fault("rogue_flood", [], "CRC")
+    sc.phases = [{"wait": "CONTACT", "label": "contact"}, {"hold": 300, "label": "slide"},
+                 {"rogue": "flood", "label": "rogue_flood"}, {"wait_fault": True, "label": "fault"}]
+    return sc
+
+
 USER_ANGLES = (60, 95, 150)
 USER_TEMPLATE = ROOT / "tests/integration/scenes/user_groove.scene.in"
 
@@ -405,7 +445,7 @@ def user_scenes() -> list[Scenario]:
 def acceptance() -> list[Scenario]:
     """Every scenario of tests/integration, in run order."""
     return [seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf"), pipe_plate(), pulley(),
-            corner(), plane(), *faults(), *user_scenes()]
+            corner(), plane(), *faults(), rogue(), rogue_flood(), *user_scenes()]
 
 
 def by_name() -> dict[str, Scenario]:

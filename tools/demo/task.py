@@ -36,6 +36,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import select
 import shutil
 import signal
 import subprocess
@@ -69,12 +70,12 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
     are written to a scratch directory under $TMPDIR (a tmpfs in the VM,
     where writing the 2 kB-a-step truth log through the 9p work-tree share
     would slow the loop down) and moved to `dest` at the end."""
-    secoc.dev_keys(_abs("build"))  # the controller, the simulator and this script use one key directory
+    keys = secoc.dev_keys(_abs("build"))  # the controller, the simulator and this script use one key directory
     dest.mkdir(parents=True, exist_ok=True)
     out = Path(tempfile.mkdtemp(prefix=f"seamctl-{sc.name}-"))
     channel = plan.get("channel", "vcan0")
     rec: dict[str, Any] = {"name": sc.name, "ok": False, "phases": [], "error": None,
-                           "started": time.time(), "bus_log": "bus.log"}
+                           "started": time.time(), "bus_log": "bus.log", "keys": str(keys)}
     t0 = time.monotonic()
     candump = shutil.which("candump")
     logger = None
@@ -87,6 +88,15 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
         print("task: candump not found (apt package can-utils): the controller's --log is the bus log",
               file=sys.stderr)
     time.sleep(0.3)
+    # the rogue node (if the scenario has one) is listening before the controller starts:
+    # its Python start takes seconds of the microVM's CPU, and a controller without sensor
+    # data for stale_cycles latches STATE_STALE even in IDLE
+    rogue = Rogue(out / "rogue.jsonl", channel) if any("rogue" in ph for ph in sc.phases) else None
+    if rogue is not None:
+        try:
+            rogue.wait_ready()
+        except RuntimeError as exc:
+            print(f"task: {sc.name}: {exc}", file=sys.stderr, flush=True)
     ctrl = Proc([plan["ctrl"], "--can", channel, "--config", str(_abs(sc.config)),
                  "--log", str(out / "ctrl.log"), "--timeout-us", str(plan.get("ctrl_timeout_us", 2000000)),
                  *sc.ctrl_args], "controller")
@@ -112,7 +122,7 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
         sim = Proc([plan["sim"], "--can", channel, "--scene", str(_abs(sc.scene)), "--truth",
                     str(out / "truth.jsonl"), "--cmd-timeout-ms", str(plan.get("sim_cmd_timeout_ms", 500)),
                     *sc.sim_args], "sim")
-        rec["phases"] = run_phases(ctl, sc, sim, watch)
+        rec["phases"] = run_phases(ctl, sc, sim, watch, rogue=rogue)
         if sc.expect_fault is not None and (ctl.latest is None or ctl.latest.state != "FAULT"):
             raise RuntimeError(f"expected a fault, got {ctl.latest.describe() if ctl.latest else 'no status'}")
         rec["ok"] = True
@@ -122,6 +132,8 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
     finally:
         if watch:
             watch.close()
+        if rogue is not None:
+            rec["rogue_exit"] = rogue.close()
         rec["final_status"] = _status_dict(ctl.latest) if ctl is not None else None
         rec["ctrl_exit"] = ctrl.stop()
         time.sleep(0.2)
@@ -136,7 +148,7 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
             rec["logger_stderr"] = logger.lines
         rec["ctrl_stderr"] = ctrl.lines
         rec["wall_s"] = round(time.monotonic() - t0, 2)
-        for f in ("bus.log", "ctrl.log", "truth.jsonl"):
+        for f in ("bus.log", "ctrl.log", "truth.jsonl", "rogue.jsonl"):
             (dest / f).unlink(missing_ok=True)
             if (out / f).exists():
                 shutil.move(str(out / f), str(dest / f))
@@ -145,11 +157,66 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
     return rec
 
 
-def run_phases(ctl: Any, sc: Scenario, sim: Proc, watch: Watcher | None = None) -> list[dict[str, Any]]:
+class Rogue:
+    """``tools/demo/rogue.py --serve``, a process without the keys (its
+    environment has no SEAMCTL_KEYS), started once per scenario: Python's
+    start takes seconds in the microVM."""
+
+    #: wall seconds an attack (or the start) may take: the microVM under load is slow
+    TIMEOUT_S = 300.0
+
+    def __init__(self, report: Path, channel: str) -> None:
+        env = {k: v for k, v in os.environ.items() if k != secoc.ENV}
+        self.p = subprocess.Popen([sys.executable, str(HERE / "rogue.py"), "--serve", "--channel", channel,
+                                   "--report", str(report)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                  text=True, bufsize=1, env=env)
+        self.ready = False
+
+    def _line(self) -> str:
+        assert self.p.stdout is not None
+        r, _, _ = select.select([self.p.stdout], [], [], self.TIMEOUT_S)
+        line = self.p.stdout.readline() if r else ""
+        if not line:
+            raise RuntimeError(f"the rogue node gave no answer within {self.TIMEOUT_S:.0f} s "
+                               f"(exit {self.p.poll()})")
+        return line.strip()
+
+    def wait_ready(self) -> None:
+        """Until it is listening (RuntimeError when it does not start)."""
+        if not self.ready:
+            line = self._line()
+            if line != "ready":
+                raise RuntimeError(f"the rogue node did not start: {line}")
+            self.ready = True
+
+    def attack(self, name: str) -> str:
+        """Run attack `name`; its line (RuntimeError when it failed)."""
+        self.wait_ready()
+        assert self.p.stdin is not None
+        self.p.stdin.write(name + "\n")
+        self.p.stdin.flush()
+        line = self._line()
+        if not line.startswith("ok "):
+            raise RuntimeError(f"the rogue's {name} attack did not run: {line}")
+        return line[3:]
+
+    def close(self) -> int | None:
+        try:
+            if self.p.stdin is not None:
+                self.p.stdin.close()
+            return self.p.wait(timeout=30)
+        except (subprocess.TimeoutExpired, OSError):
+            self.p.kill()
+            return self.p.wait()
+
+
+def run_phases(ctl: Any, sc: Scenario, sim: Proc, watch: Watcher | None = None, *,
+               rogue: Rogue | None = None) -> list[dict[str, Any]]:
     """Work through the scenario's phases; the record of each. Without an
     expected fault a FAULT status raises ControllerFault; with one, the
     first FAULT skips straight to the ``wait_fault`` phase. `watch` is told
-    each phase as it starts and ends (it never blocks)."""
+    each phase as it starts and ends (it never blocks). A ``rogue`` phase
+    runs one attack of `rogue` to its end."""
     done: list[dict[str, Any]] = []
     expect_fault = sc.expect_fault is not None
     faulted = False
@@ -175,6 +242,11 @@ def run_phases(ctl: Any, sc: Scenario, sim: Proc, watch: Watcher | None = None) 
             ctl.set_motion(ph["motion"], ph.get("mask"))
         elif "command" in ph:
             ctl.command(ph["command"])
+        elif "rogue" in ph:
+            if rogue is None:
+                raise RuntimeError("a rogue phase without a rogue node")
+            entry["rogue"] = rogue.attack(ph["rogue"])
+            print(f"task: {sc.name}: {entry['rogue'].removeprefix('rogue: ')}", file=sys.stderr, flush=True)
         elif "kill_sim" in ph:
             sim.send(getattr(signal, ph["kill_sim"]))
         elif "wait_fault" in ph:
