@@ -53,8 +53,7 @@ class Script:
         self.cmds = 0
         self.last_cmd: dict | None = None
         self.task_seen: list[float] = []  # arrival of other scripts' TASK_CMD frames (the API's heartbeat)
-        self.key = secoc.load_key(secoc.key_dir(), "operator")
-        self.fv = 0
+        self.signer = secoc.Signer(secoc.load_key(secoc.key_dir(), "operator"), db)
 
     def send(self, name: str, **signals: float) -> None:
         msg = self.db.get_message_by_name(name)
@@ -65,15 +64,12 @@ class Script:
         values["crc"] = 0
         data = bytearray(msg.encode(values, scaling=True, strict=True))
         # SecOC: fv and the tag for the controller's epoch (CTRL_STATUS), then the CRC over all of it
-        self.fv += 1
-        fv_byte = msg.get_signal_by_name("fv").start // 8
-        mac_byte = msg.get_signal_by_name("mac").start // 8
-        data[fv_byte:fv_byte + 4] = self.fv.to_bytes(4, "little")
-        data[mac_byte:mac_byte + 8] = secoc.tag(self.key, msg.frame_id, int(self.status["epoch"]) if self.status else 0,
-                                                data, mac_byte)
+        self.signer.epoch = int(self.status["epoch"]) if self.status else 0
+        data = bytearray(self.signer.sign(msg.frame_id, data))
         crc = crc16_ccitt_false(bytes([msg.frame_id & 0xFF, (msg.frame_id >> 8) & 0xFF]) + bytes(data[:-2]))
-        data[-2] = crc & 0xFF
-        data[-1] = crc >> 8
+        if crc != int.from_bytes(data[-2:], "little"):  # this script's own CRC against the tools'
+            got = int.from_bytes(data[-2:], "little")
+            raise AssertionError(f"0x{msg.frame_id:03X}: secoc.Signer sealed CRC 0x{got:04X}, expected 0x{crc:04X}")
         self.bus.send(can.Message(arbitration_id=msg.frame_id, data=bytes(data), is_fd=True,
                                   bitrate_switch=True, is_extended_id=False))
 
