@@ -229,8 +229,13 @@ TEST_TARGETS += test-vbus
 test-tools: python
 	$(VENV)/bin/python -m pytest -q tests/tools
 # the same over a real vcan0, with the simulator and the controller (one boot)
+# (the closed loop's logs are decoded and plotted on the host afterwards: minutes in the VM)
+VCAN_ARTIFACTS := $(BUILD)/tools-vcan
 test-tools-vcan: python $(ALL_TARGETS)
-	tools/vbus/vbus --timeout 900 -- $(VENV)/bin/python -m pytest -q --durations=8 tests/tools -k vcan
+	rm -rf $(VCAN_ARTIFACTS)
+	tools/vbus/vbus --timeout 900 -- env SEAMCTL_VCAN_ARTIFACTS=$(VCAN_ARTIFACTS) SEAMCTL_VCAN_ANALYSE_ON_HOST=1 \
+	  $(VENV)/bin/python -m pytest -q --durations=8 tests/tools -k vcan
+	SEAMCTL_VCAN_ARTIFACTS=$(VCAN_ARTIFACTS) $(VENV)/bin/python -m pytest -q tests/tools/test_closed_loop_artifacts.py
 TEST_TARGETS += test-tools test-tools-vcan
 
 ## test-docs             the fast command blocks of README.md and docs/*.md, as written (the slow ones: test-integration)

@@ -18,7 +18,9 @@ tools/vbus microVM where the kernel has no SocketCAN:
   seamctl-controller on vcan0, `seamctl log` recording, `seamctl run
   tools/examples/vgroove.task` driving the task, then `seamctl plot` with the
   truth log. Artifacts stay in $SEAMCTL_VCAN_ARTIFACTS (default: pytest's
-  tmp_path).
+  tmp_path); with $SEAMCTL_VCAN_ANALYSE_ON_HOST=1 (make test-tools-vcan) the
+  decoding and plotting are left to tests/tools/test_closed_loop_artifacts.py on
+  the host.
 
 Skipped with the reason when AF_CAN is unavailable or the interface
 $SC_CAN_IF (default vcan0) is missing.
@@ -245,10 +247,9 @@ def test_vcan_api_and_status_once(db):
 
 @pytest.mark.skipif(not (SIM.exists() and CTRL.exists()), reason="seamctl-sim / seamctl-controller not built (make)")
 def test_vcan_closed_loop_vgroove(db, artifacts):
-    from seamctl import plot as plotmod
     log = artifacts / "vgroove.log"
     truth = artifacts / "vgroove.truth.jsonl"
-    for f in (log, truth):
+    for f in (log, truth, artifacts / "vgroove.done"):
         f.unlink(missing_ok=True)
     procs: list[subprocess.Popen] = []
     try:
@@ -270,9 +271,26 @@ def test_vcan_closed_loop_vgroove(db, artifacts):
     finally:
         for p in reversed(procs):
             stop(p)
-    # decode once; the truth-aligned plots only (matplotlib is slow under the VM's emulation)
-    data = plotmod.load_bus(str(log), db)
-    truth_log = plotmod.load_truth(str(truth))
+    assert log.stat().st_size > 0 and truth.stat().st_size > 0
+    if os.environ.get(ANALYSE_ON_HOST) == "1":
+        # make test-tools-vcan: decoding and plotting take minutes under the VM's
+        # emulation; tests/tools/test_closed_loop_artifacts.py does them on the host at once
+        (artifacts / "vgroove.done").write_text("ok\n")
+        return
+    check_closed_loop_artifacts(db, artifacts)
+
+
+#: set to 1 by make test-tools-vcan: the closed loop's logs are analysed on the host afterwards
+ANALYSE_ON_HOST = "SEAMCTL_VCAN_ANALYSE_ON_HOST"
+
+
+def check_closed_loop_artifacts(db, artifacts: Path) -> None:
+    """The closed loop's bus log and truth log (vgroove.log,
+    vgroove.truth.jsonl in `artifacts`): valid frames, the truth-aligned
+    plots, normal estimates within 10 degrees of the true flanks."""
+    from seamctl import plot as plotmod
+    data = plotmod.load_bus(str(artifacts / "vgroove.log"), db)
+    truth_log = plotmod.load_truth(str(artifacts / "vgroove.truth.jsonl"))
     assert not data.bad and len(data.status) > 50 and len(data.joint_state) > 1000
     written = plotmod.plot_all(data, artifacts / "plots", truth_log, {"forces", "normals"})
     assert sorted(p.name for p in written) == ["forces.png", "normals.png"]
