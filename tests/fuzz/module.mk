@@ -33,6 +33,10 @@ FUZZ_INC := $(INC) -Isrc/core -Isrc/ctrl -Itests/fuzz -I$(PROTO_GEN)
 FUZZ_NOCMP := -fno-sanitize-coverage=trace-cmp
 $(FUZZ_DIR)/obj-d/src/core/%.o $(FUZZ_DIR)/obj-f/src/core/%.o: FUZZ_COV := $(FUZZ_NOCMP)
 $(FUZZ_DIR)/obj-d/src/ctrl/%.o $(FUZZ_DIR)/obj-f/src/ctrl/%.o: FUZZ_COV := $(FUZZ_NOCMP)
+# The float build's protocol objects serve fuzz_ctrl_f alone: their compares
+# (scaling, CRC, AES) cost it 15% and are fuzzed with their hooks by
+# fuzz_proto and fuzz_cmac, whose objects (obj-d) keep them.
+$(FUZZ_DIR)/obj-f/src/protocol/%.o $(FUZZ_DIR)/obj-f/$(PROTO_GEN)/%.o: FUZZ_COV := $(FUZZ_NOCMP)
 $(FUZZ_DIR)/obj-d/%.o: %.c | $(PROTO_GEN_HDR)
 	@command -v $(FUZZ_CC) >/dev/null || { echo "fuzz: $(FUZZ_CC) not found (scripts/setup-system.sh)" >&2; exit 1; }
 	@mkdir -p $(@D)
