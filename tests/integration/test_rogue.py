@@ -28,10 +28,12 @@ def test_rogue_frames_are_all_rejected_and_reported(runs):
     assert r["sent"]["drives"] >= 20, r
     # every forged or replayed task frame counted once, with its reason; the counter never went back
     assert r["ctrl_rejects_delta"] == r["sent"]["controller"], r
-    assert set(r["ctrl_reject_reasons"]) == {"MAC", "FRESHNESS"}, r
+    assert r["expected_reasons"] == {"controller": ["FRESHNESS", "MAC"], "drives": ["FRESHNESS", "MAC"]}, r
+    assert r["ctrl_reject_reasons"] == r["expected_reasons"]["controller"], r
     assert r["ctrl_rejects_decreased"] == 0, r
     # the drives rejected every injected and replayed JOINT_CMD (DRIVE_STATUS.rejected)
     assert r["drive_rejects_delta"] == r["sent"]["drives"], r
+    assert r["drive_reject_reasons"] == r["expected_reasons"]["drives"], r
     # the log holds exactly the rogue's frames as the ones failing their receiver's checks
     assert sum(r["forged_in_log"].values()) == r["sent"]["controller"] + r["sent"]["drives"], r
 

@@ -46,14 +46,6 @@ def test_faults_are_placed_while_sliding():
             assert step > scenarios.CONTACT_STEP
 
 
-def test_first_fault_step_is_deterministic_and_rate_dependent():
-    a = scenarios.first_fault_step(7, 0.0002)
-    assert a == scenarios.first_fault_step(7, 0.0002)
-    hits = [scenarios.first_fault_step(s, 0.01, 100000)[0] for s in range(1, 201)]
-    # one draw per frame, two frames per step: the first fault after ~1/(2 rate) steps on average
-    assert 35 < sum(hits) / len(hits) < 65
-
-
 def test_groups_balance_and_keep_the_order():
     scs = scenarios.acceptance()
     gs = runner.groups(scs, 2)

@@ -451,7 +451,10 @@ def rogue_metrics(run: dict[str, Any], truth: Truth, bus: Bus, path: Path) -> di
       first attack; ``ctrl_reject_reasons``: the reasons reported after it;
       ``ctrl_rejects_decreased``: how often the counter went down (a
       forged CLEAR_DIAG or RESET that worked would do that);
+    - ``expected_reasons``: per receiver, the reject reasons the attacks
+      expect (their report's ``expect``);
     - ``drive_rejects_delta``: the same for DRIVE_STATUS.rejected;
+      ``drive_reject_reasons``: the reasons DRIVE_STATUS reported after it;
     - ``states_during``: the controller's states from the first attack to
       the end of the last;
     - ``forged_in_log``: secured frames of the log that fail their
@@ -468,9 +471,11 @@ def rogue_metrics(run: dict[str, Any], truth: Truth, bus: Bus, path: Path) -> di
     t0 = min((e["t_wall"] for e in entries), default=None)
     t1 = max((e["t_wall"] + e["wall_s"] for e in entries), default=None)
     sent: dict[str, int] = {"controller": 0, "drives": 0}
+    expected: dict[str, set[str]] = {"controller": set(), "drives": set()}
     for a in attacks:
         for x in a["sent"]:
             sent[x["to"]] = sent.get(x["to"], 0) + int(x["frames"])
+            expected.setdefault(x["to"], set()).add(str(x["expect"]))
 
     def delta(rows: list[dict[str, Any]], key: str) -> int | None:
         if t0 is None or not rows:
@@ -490,7 +495,11 @@ def rogue_metrics(run: dict[str, Any], truth: Truth, bus: Bus, path: Path) -> di
             "ctrl_reject_reasons": sorted({reasons.get(int(r["reject_reason"]), str(int(r["reject_reason"])))
                                           for r in after if int(r["rejects"]) > 0}),
             "ctrl_rejects_decreased": sum(1 for x, y in zip(series, series[1:]) if y < x),
+            "expected_reasons": {k: sorted(v) for k, v in expected.items()},
             "drive_rejects_delta": delta(bus.drive, "rejected"),
+            "drive_reject_reasons": sorted({reasons.get(int(r["reject_reason"]), str(int(r["reject_reason"])))
+                                           for r in bus.drive if t0 is not None and r["ts"] >= t0
+                                           and int(r["rejected"]) > 0}),
             "states_during": sorted({r["state_name"] for r in bus.status
                                      if t0 is not None and t0 <= r["ts"] <= (t1 or t0)}),
             "forged_in_log": forged,

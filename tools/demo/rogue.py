@@ -88,7 +88,8 @@ class Rogue:
             if want is not None and want <= set(self.heard):
                 return
 
-    def _last(self, name: str, signal: str) -> int:
+    def last(self, name: str, signal: str) -> int:
+        """`signal` of the last frame of `name` heard (0 before any)."""
         frames = self.heard.get(self.ids[name])
         if not frames:
             return 0
@@ -98,7 +99,7 @@ class Rogue:
         """The largest freshness value heard on `name`'s link (the operator
         signs all TASK_* frames from one counter; JOINT_CMD is the other link)."""
         names = ["JOINT_CMD"] if name == "JOINT_CMD" else [n for n in self.ids if n.startswith("TASK_")]
-        return max([self._last(n, "fv") for n in names if self.heard.get(self.ids[n])] or [0])
+        return max([self.last(n, "fv") for n in names if self.heard.get(self.ids[n])] or [0])
 
     def forge(self, name: str, signals: dict[str, Any], offset: int = 1) -> bytes:
         """A frame of message `name`: `signals`, the next alive counter
@@ -108,7 +109,7 @@ class Rogue:
         msg = self.db.get_message_by_name(name)
         full = {s.name: 0 for s in msg.signals}
         full.update(signals)
-        full["counter"] = (self._last(name, "counter") + offset) & 0xFF
+        full["counter"] = (self.last(name, "counter") + offset) & 0xFF
         full["fv"] = min(self._fv_heard(name) + FV_AHEAD + offset, 0xFFFFFFFF)
         data = bytearray(msg.encode(full, scaling=True, strict=True))
         where = secoc.layout(self.db, msg.frame_id)
@@ -134,10 +135,9 @@ def attack(r: Rogue, name: str) -> dict[str, Any]:
 
     if name == "commands":
         r.listen(3.0, {r.ids["TASK_CMD"]})
-        cmds = busmod.choices(r.db, "TASK_CMD", "command")
-        code = {v: k for k, v in cmds.items()}
         for k, c in enumerate(("RESET", "CLEAR_DIAG", "STOP", "ARM")):
-            out("TASK_CMD", [r.forge("TASK_CMD", {"command": code[c]}, offset=1 + k)], "controller", "MAC", 0.02)
+            cmd = busmod.choice_code(r.db, "TASK_CMD", "command", c)
+            out("TASK_CMD", [r.forge("TASK_CMD", {"command": cmd}, offset=1 + k)], "controller", "MAC", 0.02)
     elif name == "task":
         r.listen(3.0, {r.ids["TASK_CMD"]})
         out("TASK_MOTION", [r.forge("TASK_MOTION", {"mode": 0, "mask": 63, **{f"v{i}": 1.0 for i in range(1, 7)}})],
@@ -145,7 +145,7 @@ def attack(r: Rogue, name: str) -> dict[str, Any]:
         out("TASK_FORCE", [r.forge("TASK_FORCE", {"f1": 300.0, "f2": 300.0, "f3": 300.0})], "controller", "MAC", 0.02)
     elif name == "joint_cmd":
         r.listen(3.0, {r.ids["JOINT_CMD"], r.ids["TASK_CMD"]}, also=("JOINT_CMD",))
-        step = r._last("JOINT_CMD", "step")
+        step = r.last("JOINT_CMD", "step")
         frames = [r.forge("JOINT_CMD", {"qd1": 1.0, "mode": 1, "step": (step + k) & 0xFFFF}, offset=1 + k)
                   for k in range(JOINT_CMD_FRAMES)]
         out("JOINT_CMD", frames, "drives", "MAC", 0.001)

@@ -278,76 +278,12 @@ def fault(name: str, sim_args: list[str], expect: str, *, kill: bool = False, sl
 #: tare 200 steps, approach 26 mm at 10 mm/s, both contacts made at step
 #: 2803 (measured; the same in every run of one build), the slide starts
 #: there at once.
-#: Faults are placed (spike) or drawn (the rate faults' seeds) inside
-#: FAULT_WINDOW, i.e. while sliding in two-point contact.
+#: Faults are placed inside FAULT_WINDOW, i.e. while sliding in two-point
+#: contact (bursts and the spike from SPIKE_STEP on).
 CONTACT_STEP = 2803
 FAULT_WINDOW = (3100, 3900)
 SPIKE_STEP = 3300
 BURST_STEPS = 20   # steps of a bus-fault burst: more rejects than the reject window tolerates
-FAULT_RATE = 0.0004
-
-
-# ---- deterministic fault placement ---------------------------------------------------------
-
-
-_M64 = (1 << 64) - 1
-
-
-def _splitmix64(x: int) -> tuple[int, int]:
-    x = (x + 0x9E3779B97F4A7C15) & _M64
-    z = x
-    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _M64
-    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _M64
-    return x, z ^ (z >> 31)
-
-
-def _rotl(x: int, k: int) -> int:
-    return ((x << k) | (x >> (64 - k))) & _M64
-
-
-def _xoshiro(seed: int):  # noqa: ANN202 (a generator of uniforms in [0, 1))
-    x, st = seed & _M64, []
-    for _ in range(4):
-        x, z = _splitmix64(x)
-        st.append(z)
-    s0, s1, s2, s3 = st
-    while True:
-        result = (_rotl((s1 * 5) & _M64, 7) * 9) & _M64
-        t = (s1 << 17) & _M64
-        s2 ^= s0
-        s3 ^= s1
-        s1 ^= s2
-        s0 ^= s3
-        s2 ^= t
-        s3 = _rotl(s3, 45)
-        yield (result >> 11) * 2.0 ** -53
-
-
-def first_fault_step(seed: int, rate: float, max_steps: int = 10000) -> tuple[int, str] | None:
-    """Step and frame (JOINT_STATE or FT_SENSOR) of the first transmit fault
-    of ``seamctl-sim --drop/--corrupt/--delay-rate RATE --fault-seed SEED``
-    with one fault kind active: the simulator draws one uniform per frame
-    it sends (sim/fault.c: sim_prng_chance, drawing only for a rate in
-    (0, 1)), JOINT_STATE then FT_SENSOR of every step, from xoshiro256**
-    seeded by splitmix64 (sim/prng.c). In lockstep that frame sequence is
-    the same in every run, so the fault is too. The integration tests check
-    that the fault really came in contact (a changed generator fails there)."""
-    g = _xoshiro(seed)
-    for i in range(2 * max_steps):
-        if next(g) < rate:
-            return i // 2, "JOINT_STATE" if i % 2 == 0 else "FT_SENSOR"
-    return None
-
-
-def pick_seed(rate: float, window: tuple[int, int] = FAULT_WINDOW, frame: str | None = None,
-              start: int = 1) -> int:
-    """The first seed >= `start` whose first fault falls inside `window`
-    (and hits `frame`, if given)."""
-    for seed in range(start, start + 100000):
-        hit = first_fault_step(seed, rate, window[1] + 1)
-        if hit is not None and window[0] <= hit[0] <= window[1] and (frame is None or hit[1] == frame):
-            return seed
-    raise ValueError(f"no seed puts a fault of rate {rate} into steps {window}")
 
 
 def faults() -> list[Scenario]:

@@ -171,6 +171,7 @@ class Rogue:
                                    "--report", str(report)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                   text=True, bufsize=1, env=env)
         self.ready = False
+        self.failed: str | None = None   # why it did not start: said once, every later attack fails at once
 
     def _line(self) -> str:
         assert self.p.stdout is not None
@@ -183,10 +184,17 @@ class Rogue:
 
     def wait_ready(self) -> None:
         """Until it is listening (RuntimeError when it does not start)."""
+        if self.failed is not None:
+            raise RuntimeError(self.failed)
         if not self.ready:
-            line = self._line()
+            try:
+                line = self._line()
+            except RuntimeError as exc:
+                self.failed = str(exc)
+                raise
             if line != "ready":
-                raise RuntimeError(f"the rogue node did not start: {line}")
+                self.failed = f"the rogue node did not start: {line}"
+                raise RuntimeError(self.failed)
             self.ready = True
 
     def attack(self, name: str) -> str:
