@@ -43,6 +43,11 @@ The frame model (ISO 11898-1:2015, CAN FD with ISO CRC), base format:
   Classic CAN frames: 34 + 8n stuffable bits (54 + 8n extended), 15-bit CRC,
   then CRC delimiter, ACK 2, EOF 7, intermission 3.
 
+A secured variant (attribute SeamctlSecuredOf = "BASE": a sensor stream
+sent authenticated, docs/security.md) is sent instead of BASE, never with
+it: by default it is left out (the plain protocol), with --secured it takes
+BASE's place (the protocol with every variant in use).
+
 Event frames (GenMsgCycleTime 0) count with the rate given by --event
 NAME=HZ (default: TASK_MOTION streamed at 100 Hz) and as negligible
 otherwise. The highest cycle rate scales every cyclic frame together
@@ -131,6 +136,16 @@ class Message:
     extended: bool = False
     fd: bool = False
     brs: bool = False
+    variant_of: str = ""
+
+
+def select_variants(messages: list[Message], secured: bool) -> list[Message]:
+    """The messages on the bus: each secured variant instead of its base
+    (`secured`), or the bases alone."""
+    replaced = {m.variant_of for m in messages if m.variant_of}
+    if secured:
+        return [m for m in messages if m.name not in replaced]
+    return [m for m in messages if not m.variant_of]
 
 
 def _load(path: Path) -> object:
@@ -161,7 +176,8 @@ def parse_dbc(path: Path) -> list[Message]:
     for m in db.messages:  # type: ignore[attr-defined]
         brs = m.is_fd and str(_attribute(db, m.dbc, "CANFD_BRS")) == "1"
         out.append(Message(m.frame_id, m.name, m.length, m.senders[0] if m.senders else "",
-                           cycle_ms=int(m.cycle_time or 0), extended=m.is_extended_frame, fd=m.is_fd, brs=brs))
+                           cycle_ms=int(m.cycle_time or 0), extended=m.is_extended_frame, fd=m.is_fd, brs=brs,
+                           variant_of=str(_attribute(db, m.dbc, "SeamctlSecuredOf") or "")))
     return sorted(out, key=lambda x: x.frame_id)
 
 
@@ -234,13 +250,13 @@ def format_table(result: dict) -> str:
     lines = [
         f"CAN FD bus load, arbitration {a['arbitration_bitrate'] / 1e6:g} Mbit/s, "
         f"data {a['data_bitrate'] / 1e6:g} Mbit/s, worst-case stuffing",
-        f"{'ID':>5}  {'message':<12} {'len':>3} {'cycle':>7} {'rate/Hz':>8} "
+        f"{'ID':>5}  {'message':<15} {'len':>3} {'cycle':>7} {'rate/Hz':>8} "
         f"{'bits@arb':>8} {'bits@data':>9} {'time/us':>8} {'load/%':>7}",
     ]
     for r in result["frames"]:
         cycle = f"{r['cycle_ms']} ms" if r["kind"] == "cyclic" else "event"
         lines.append(
-            f"0x{r['id']:03X}  {r['name']:<12} {r['length']:>3} {cycle:>7} {r['rate_hz']:>8.0f} "
+            f"0x{r['id']:03X}  {r['name']:<15} {r['length']:>3} {cycle:>7} {r['rate_hz']:>8.0f} "
             f"{r['bits_nominal']:>8} {r['bits_data']:>9} {r['time_us']:>8.1f} {r['load_percent']:>7.3f}"
         )
     limit = result["limit_percent"]
@@ -285,12 +301,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="data-phase bit rate with BRS (default: the DBC's BaudrateCANFD, else 5e6)")
     parser.add_argument("--event", action="append", metavar="NAME=HZ",
                         help="rate of an event frame (repeatable; default TASK_MOTION=100)")
+    parser.add_argument("--secured", action="store_true",
+                        help="the secured variants (SeamctlSecuredOf) instead of their base messages")
     parser.add_argument("--limit", type=float, default=40.0, metavar="PERCENT",
                         help="load limit; exit status 1 above it (default 40)")
     args = parser.parse_args(argv)
     try:
         events = parse_events(args.event)
-        messages = parse_dbc(args.dbc)
+        messages = select_variants(parse_dbc(args.dbc), args.secured)
         arb_dbc, data_dbc = dbc_bitrates(args.dbc)
     except (OSError, argparse.ArgumentTypeError, ValueError) as exc:
         print(f"busload: {exc}", file=sys.stderr)
@@ -303,6 +321,7 @@ def main(argv: list[str] | None = None) -> int:
     data = args.data_bitrate or data_dbc or 5e6
     result = analyse(messages, arb, data, events, args.limit)
     result["dbc"] = str(args.dbc)
+    result["secured_variants"] = args.secured
     print(format_table(result))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

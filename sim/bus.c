@@ -31,6 +31,10 @@ void sim_bus_init(sim_bus *bus, sim_world *world, sc_can_port *port, const sim_b
     sc_e2e_rx_init(&bus->rx_cmd);
     sc_e2e_tx_init(&bus->tx_drive);
     sc_secoc_rx_init(&bus->sec, cfg->has_key ? cfg->drive_key : NULL, cfg->epoch);
+    sc_secoc_tx_init(&bus->sens_tx, cfg->sensor_auth ? cfg->sensor_key : NULL);
+    if (cfg->sensor_auth && cfg->ctrl_epoch != 0u) {
+        sc_secoc_tx_epoch(&bus->sens_tx, cfg->ctrl_epoch);
+    }
     sim_fault_init(&bus->txf, &cfg->tx_fault);
     sim_fault_init(&bus->rxf, &cfg->rx_fault);
     bus->cmd.mode = SC_JOINT_MODE_STOP;
@@ -73,6 +77,18 @@ static sc_status send_faulty(sim_bus *bus, const sc_can_frame *fr, uint64_t step
         }
     }
     return first;
+}
+
+/* A sensor frame just encoded (status `st`): signed first with sensor_auth
+ * (not sent at all while it cannot be: an unsigned secured frame would only
+ * be rejected), then through the transmit fault injector. */
+static sc_status send_sensor(sim_bus *bus, sc_status st, sc_can_frame *fr, uint64_t step)
+{
+    if (st == SC_OK && bus->cfg.sensor_auth && sc_secoc_sign(&bus->sens_tx, fr) != SC_OK) {
+        bus->count.tx_unsigned++;
+        return SC_OK;
+    }
+    return (st == SC_OK) ? send_faulty(bus, fr, step) : st;
 }
 
 sc_status sim_bus_publish(sim_bus *bus)
@@ -132,17 +148,21 @@ sc_status sim_bus_publish(sim_bus *bus)
             first = st;
         }
     }
-    st = sc_proto_encode_joint_state(&js, sc_e2e_tx_next(&bus->tx_state), &fr);
-    if (st == SC_OK) {
-        st = send_faulty(bus, &fr, s->step);
+    if (bus->cfg.sensor_auth) {
+        st = sc_proto_encode_joint_state_sec(&js, sc_e2e_tx_next(&bus->tx_state), &fr);
+    } else {
+        st = sc_proto_encode_joint_state(&js, sc_e2e_tx_next(&bus->tx_state), &fr);
     }
+    st = send_sensor(bus, st, &fr, s->step);
     if (first == SC_OK) {
         first = st;
     }
-    st = sc_proto_encode_ft_sensor(&ft, sc_e2e_tx_next(&bus->tx_ft), &fr);
-    if (st == SC_OK) {
-        st = send_faulty(bus, &fr, s->step);
+    if (bus->cfg.sensor_auth) {
+        st = sc_proto_encode_ft_sensor_sec(&ft, sc_e2e_tx_next(&bus->tx_ft), &fr);
+    } else {
+        st = sc_proto_encode_ft_sensor(&ft, sc_e2e_tx_next(&bus->tx_ft), &fr);
     }
+    st = send_sensor(bus, st, &fr, s->step);
     if (first == SC_OK) {
         first = st;
     }
@@ -166,6 +186,16 @@ static int handle(sim_bus *bus, const sc_can_frame *fr, int lockstep)
     sc_status st;
     sc_e2e_verdict verdict;
     const uint16_t step = (uint16_t)(sim_world_state(bus->world)->step & 0xFFFFu);
+    if ((fr->flags & SC_CAN_FLAG_ERR) == 0u && fr->id == SC_PROTO_CTRL_STATUS_ID && bus->cfg.sensor_auth) {
+        sc_proto_ctrl_status cs;
+        /* the controller's epoch: the sensor frames are signed for it */
+        if (sc_proto_decode_ctrl_status(fr, &cs, &counter) == SC_OK &&
+            (!bus->sens_tx.has_epoch || bus->sens_tx.epoch != cs.epoch)) {
+            sc_secoc_tx_epoch(&bus->sens_tx, cs.epoch);
+        }
+        bus->count.rx_other++;
+        return 0;
+    }
     if ((fr->flags & SC_CAN_FLAG_ERR) != 0u || fr->id != SC_PROTO_JOINT_CMD_ID) {
         bus->count.rx_other++;
         return 0;

@@ -57,6 +57,9 @@ typedef struct {
     uint64_t stuck_step;            /**< from this step on */
     uint8_t drive_key[SC_SECOC_KEY_LEN]; /**< SecOC key of the controller -> drives link (JOINT_CMD) */
     int has_key;                    /**< drive_key is set; without it every JOINT_CMD is rejected (MAC) */
+    int sensor_auth;                /**< send JOINT_STATE_SEC / FT_SENSOR_SEC signed with sensor_key instead of the plain frames */
+    uint8_t sensor_key[SC_SECOC_KEY_LEN]; /**< SecOC key of the sensor link (sensor_auth) */
+    uint32_t ctrl_epoch;            /**< sensor_auth: the controller's epoch when known at the start (0: learn it from CTRL_STATUS) */
     uint32_t epoch;                 /**< the drives' SecOC epoch, announced in DRIVE_STATUS (random per start) */
 } sim_bus_config;
 
@@ -76,6 +79,7 @@ typedef struct {
     uint32_t rx_port_errors; /**< receive calls that failed (SC_ERR_IO, SC_ERR_BUS_OFF) */
     uint32_t rx_auth;        /**< JOINT_CMD frames with a wrong authenticator (no key, forged, altered, another epoch) */
     uint32_t rx_replay;      /**< JOINT_CMD frames whose freshness value was not newer (replayed) */
+    uint32_t tx_unsigned;    /**< sensor_auth: secured sensor frames not sent, no controller epoch known yet (or the counter ran out) */
 } sim_bus_counts;
 
 /** Optional hooks of the process (NULL members: none). */
@@ -96,6 +100,7 @@ typedef struct {
     sc_e2e_rx rx_cmd;               /**< JOINT_CMD counter check */
     sc_e2e_tx tx_drive;             /**< DRIVE_STATUS alive counter */
     sc_secoc_rx sec;                /**< JOINT_CMD authentication (drive key, epoch, last freshness) */
+    sc_secoc_tx sens_tx;            /**< sensor_auth: signer of the sensor frames (sensor key, the controller's epoch from CTRL_STATUS) */
     uint32_t rejected;              /**< JOINT_CMD frames rejected (any reason), saturating */
     uint16_t reject_id;             /**< ID of the last rejected frame */
     uint8_t reject_reason;          /**< ::sc_reject_reason of the last rejected frame */

@@ -33,6 +33,9 @@ static void usage(FILE *f)
           "  --keys DIR             SecOC key directory: the drives accept only JOINT_CMD frames\n"
           "                         authenticated with DIR/drive.key (seamctl keygen DIR; default\n"
           "                         $SEAMCTL_KEYS; docs/security.md)\n"
+          "  --sensor-auth          send JOINT_STATE_SEC and FT_SENSOR_SEC, authenticated with\n"
+          "                         DIR/sensor.key for the epoch CTRL_STATUS announces, instead of\n"
+          "                         JOINT_STATE and FT_SENSOR (for a controller with sensor_auth = yes)\n"
           "  --truth FILE.jsonl     ground-truth log, one JSON line per step (never on the bus)\n"
           "  --lockstep             (default) publish step n, wait for JOINT_CMD with step n, then step\n"
           "  --realtime             step on the wall clock at the scene's period with the latest command\n"
@@ -108,7 +111,7 @@ static int parse_u64_list(const char *opt, const char *s, unsigned flags, uint64
 
 typedef struct {
     const char *can, *scene, *truth, *keys;
-    int check, realtime, quiet;
+    int check, realtime, quiet, sensor_auth;
     uint64_t steps, cmd_timeout_ms, start_timeout_ms, watchdog, fault_seed, sensor_seed;
     int have_sensor_seed;
     double drop, delay_rate, duplicate, corrupt;
@@ -188,6 +191,8 @@ static int parse_args(int argc, char **argv, options *o)
             o->realtime = 1;
         } else if (strcmp(a, "--quiet") == 0) {
             o->quiet = 1;
+        } else if (strcmp(a, "--sensor-auth") == 0) {
+            o->sensor_auth = 1;
         } else if (strcmp(a, "--steps") == 0) {
             U64_OPT(o->steps, 0u, UINT64_MAX);
         } else if (strcmp(a, "--cmd-timeout-ms") == 0) {
@@ -389,11 +394,13 @@ int main(int argc, char **argv)
             sim_world_destroy(world);
             return SC_EXIT_USAGE;
         }
-        if (sc_key_read(dir, SC_KEY_DRIVE, o.bus.drive_key, kerr, sizeof kerr) != SC_OK) {
+        if (sc_key_read(dir, SC_KEY_DRIVE, o.bus.drive_key, kerr, sizeof kerr) != SC_OK ||
+            (o.sensor_auth && sc_key_read(dir, SC_KEY_SENSOR, o.bus.sensor_key, kerr, sizeof kerr) != SC_OK)) {
             fprintf(stderr, "seamctl-sim: %s\n", kerr);
             sim_world_destroy(world);
             return SC_EXIT_USAGE;
         }
+        o.bus.sensor_auth = o.sensor_auth;
         if (sc_key_epoch(&o.bus.epoch) != SC_OK) {
             fprintf(stderr, "seamctl-sim: no random epoch: getrandom failed (%s)\n", strerror(errno));
             sim_world_destroy(world);
@@ -405,12 +412,13 @@ int main(int argc, char **argv)
     sc_proc_catch_stop();
 
     {
-        const uint32_t ids[1] = {SC_PROTO_JOINT_CMD_ID};
+        /* the commands, and the controller's epoch for the sensor link */
+        const uint32_t ids[2] = {SC_PROTO_JOINT_CMD_ID, SC_PROTO_CTRL_STATUS_ID};
         sc_socketcan_config cc;
         memset(&cc, 0, sizeof cc);
         cc.ifname = o.can;
         cc.rx_ids = ids;
-        cc.n_rx_ids = 1u;
+        cc.n_rx_ids = o.sensor_auth ? 2u : 1u;
         st = sc_socketcan_open(&can, &port, &cc);
         if (st != SC_OK) {
             fprintf(stderr, "seamctl-sim: --can %s: %s (%s)\n", o.can, can.message, sc_status_name(st));
@@ -502,6 +510,10 @@ int main(int argc, char **argv)
                 bus.count.late, bus.count.watchdog_trips, o.realtime ? "" : " (lockstep)");
         if (o.realtime) {
             fprintf(stderr, "seamctl-sim: %llu deadline overruns\n", (unsigned long long)overruns);
+        }
+        if (o.sensor_auth) {
+            fprintf(stderr, "seamctl-sim: sensor link: %u secured frames not sent (no controller epoch known yet)\n",
+                    bus.count.tx_unsigned);
         }
     }
     port.close(&port);

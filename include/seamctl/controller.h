@@ -213,6 +213,7 @@ typedef struct {
     uint32_t reject_window_max;        /**< ... and k of them within the window latch the fault (CRC, or COUNTER when a counter error completes it) [frames] */
     int task_counter_strict;           /**< 1: a skipped TASK_* counter is a COUNTER fault too (otherwise it is only counted) */
     int lockstep;                      /**< 1: the F/T sample must carry the joint state's step number */
+    int sensor_auth;                   /**< 1: take the sensor streams only authenticated: JOINT_STATE_SEC and FT_SENSOR_SEC with the sensor key (a plain JOINT_STATE / FT_SENSOR is rejected, reason MAC; docs/security.md) */
     uint32_t task_timeout_ms;          /**< while APPROACH / CONTACT, no accepted TASK_* frame for this long is TASK_TIMEOUT; the motion is ramped to zero over its second half (0: off) [ms] */
     int task_timeout_retract;          /**< 1: after the TASK_TIMEOUT stop, retract (then latch the fault) instead of holding */
     /* tare */
@@ -302,6 +303,7 @@ typedef struct {
     int bus_off;                         /**< bus-off reported */
     sc_secoc_rx sec_rx;                  /**< operator link: key of the TASK_* frames, this controller's epoch, last freshness per ID (kept over RESET) */
     sc_secoc_tx sec_tx;                  /**< drive link: key of the JOINT_CMD frames, the drives' epoch (DRIVE_STATUS), freshness counter */
+    sc_secoc_rx sec_sensor;              /**< sensor link (params.sensor_auth): key of JOINT_STATE_SEC / FT_SENSOR_SEC, this controller's epoch, last freshness per ID */
     sc_proto_drive_status drive;         /**< last DRIVE_STATUS (the drives' epoch and their rejected commands) */
 
     /* task (from TASK_* frames) */
@@ -330,6 +332,7 @@ typedef struct {
     sc_status fault_status;              /**< cause */
     uint8_t reported_state, reported_fault; /**< those of the last CTRL_STATUS snapshot */
     int reported_once;                   /**< a CTRL_STATUS snapshot was taken (0: take one, the next step) */
+    int sensor_link_up;                  /**< params.sensor_auth: a secured sensor frame was accepted (until then CTRL_STATUS, with the epoch the sensors sign for, goes out every SC_CTRL_EVENT_REPORT_CYCLES + 1 steps) */
     int taring, start_pending, enter_pending; /**< tare running; START waiting for the tare; entry action due (written by the state machine, src/ctrl/state.c) */
     uint32_t tare_count;                 /**< samples in tare_sum */
     sc_real tare_sum_sensor[6];          /**< sum of still-arm readings minus gravity, sensor frame */
@@ -456,6 +459,20 @@ sc_status sc_ctrl_init(sc_ctrl *ctrl, const sc_arm *arm, const sc_ctrl_tool *too
  */
 sc_status sc_ctrl_set_keys(sc_ctrl *ctrl, const uint8_t *operator_key, const uint8_t *drive_key, uint32_t epoch);
 
+/**
+ * Install the sensor link's key (SC_SECOC_KEY_LEN bytes): with params.sensor_auth
+ * the controller takes the sensor streams only as JOINT_STATE_SEC and
+ * FT_SENSOR_SEC authenticated with it for this controller's epoch (the one of
+ * sc_ctrl_set_keys(): call that first). Without a key, or with sensor_auth = 0,
+ * no secured sensor frame is accepted. Calling it again restarts the link's
+ * freshness state.
+ * @retval SC_OK
+ * @retval SC_ERR_NULL_ARG a pointer is NULL
+ * @retval SC_ERR_BAD_PARAM not initialised
+ * Cost: one AES key expansion and one AES block.
+ */
+sc_status sc_ctrl_set_sensor_key(sc_ctrl *ctrl, const uint8_t *sensor_key);
+
 /** Name of the key that made sc_ctrl_init() fail (a static string), or NULL. O(1). */
 const char *sc_ctrl_init_error(const sc_ctrl *ctrl);
 
@@ -549,8 +566,9 @@ const char *sc_ctrl_fault_name(unsigned fault);
 
 /**
  * The IDs the controller consumes (for receive filters): JOINT_STATE,
- * FT_SENSOR, TASK_CMD, TASK_CONFIG, TASK_NORMAL, TASK_FORCE, TASK_MOTION.
- * Returns their number (7) and writes up to `n` of them to `ids`. O(1).
+ * JOINT_STATE_SEC, FT_SENSOR, FT_SENSOR_SEC, DRIVE_STATUS, TASK_CMD,
+ * TASK_CONFIG, TASK_NORMAL, TASK_FORCE, TASK_MOTION. Returns their number
+ * (10) and writes up to `n` of them to `ids`. O(1).
  */
 unsigned sc_ctrl_rx_ids(uint32_t *ids, unsigned n);
 

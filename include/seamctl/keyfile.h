@@ -10,6 +10,8 @@
  *
  *     DIR/operator.key   operator -> controller: the TASK_* frames
  *     DIR/drive.key      controller -> drives: the JOINT_CMD frames
+ *     DIR/sensor.key     drives and F/T sensor -> controller: JOINT_STATE_SEC and
+ *                        FT_SENSOR_SEC (read only where sensor_auth is on)
  *
  * A key file must be a regular file owned by the user (any owner when the
  * reader is root, as in the microVM of tools/vbus), with no permission for
@@ -29,9 +31,11 @@
 #define SC_KEY_OPERATOR "operator.key"
 /** File name of the controller -> drives key in a key directory. */
 #define SC_KEY_DRIVE "drive.key"
+/** File name of the sensor link's key (drives and F/T sensor -> controller). */
+#define SC_KEY_SENSOR "sensor.key"
 
 /**
- * Read the key `name` (SC_KEY_OPERATOR or SC_KEY_DRIVE) of directory `dir`.
+ * Read the key `name` (SC_KEY_OPERATOR, SC_KEY_DRIVE or SC_KEY_SENSOR) of directory `dir`.
  * @retval SC_OK key holds the 16 bytes
  * @retval SC_ERR_NULL_ARG
  * @retval SC_ERR_IO the file cannot be opened or read (errno's text in err)

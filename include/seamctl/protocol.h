@@ -78,10 +78,19 @@
 #define SC_PROTO_JOINT_STATE_ID 0x100u
 /** JOINT_STATE payload length (bytes). */
 #define SC_PROTO_JOINT_STATE_LEN 48u
+/** JOINT_STATE_SEC: ARM -> CTRL, JOINT_STATE authenticated (the sensor link; sent
+ *  instead of JOINT_STATE where the controller has sensor_auth = 1), 1 ms. */
+#define SC_PROTO_JOINT_STATE_SEC_ID 0x101u
+/** JOINT_STATE_SEC payload length (bytes). */
+#define SC_PROTO_JOINT_STATE_SEC_LEN 64u
 /** FT_SENSOR: FTS -> CTRL, wrist force/torque reading, 1 ms. */
 #define SC_PROTO_FT_SENSOR_ID 0x110u
 /** FT_SENSOR payload length (bytes). */
 #define SC_PROTO_FT_SENSOR_LEN 24u
+/** FT_SENSOR_SEC: FTS -> CTRL, FT_SENSOR authenticated (as JOINT_STATE_SEC), 1 ms. */
+#define SC_PROTO_FT_SENSOR_SEC_ID 0x111u
+/** FT_SENSOR_SEC payload length (bytes). */
+#define SC_PROTO_FT_SENSOR_SEC_LEN 48u
 /** DRIVE_STATUS: ARM -> CTRL, the drives' SecOC epoch and rejected commands, 10 ms. */
 #define SC_PROTO_DRIVE_STATUS_ID 0x120u
 /** DRIVE_STATUS payload length (bytes). */
@@ -461,10 +470,20 @@ sc_status sc_proto_decode_joint_cmd(const sc_can_frame *frame, sc_proto_joint_cm
 sc_status sc_proto_encode_joint_state(const sc_proto_joint_state *msg, uint8_t counter, sc_can_frame *out);
 /** Decodes JOINT_STATE (see the decoder contract above). */
 sc_status sc_proto_decode_joint_state(const sc_can_frame *frame, sc_proto_joint_state *msg, uint8_t *counter);
+/** Encodes JOINT_STATE_SEC: JOINT_STATE's signals with fv and mac zero, to be
+ *  signed with sc_secoc_sign() (see the encoder contract above). */
+sc_status sc_proto_encode_joint_state_sec(const sc_proto_joint_state *msg, uint8_t counter, sc_can_frame *out);
+/** Decodes JOINT_STATE_SEC into JOINT_STATE's struct (see the decoder contract above):
+ *  the length and CRC only; its tag is sc_secoc_verify()'s. */
+sc_status sc_proto_decode_joint_state_sec(const sc_can_frame *frame, sc_proto_joint_state *msg, uint8_t *counter);
 /** Encodes FT_SENSOR (see the encoder contract above). */
 sc_status sc_proto_encode_ft_sensor(const sc_proto_ft_sensor *msg, uint8_t counter, sc_can_frame *out);
 /** Decodes FT_SENSOR (see the decoder contract above). */
 sc_status sc_proto_decode_ft_sensor(const sc_can_frame *frame, sc_proto_ft_sensor *msg, uint8_t *counter);
+/** Encodes FT_SENSOR_SEC (as sc_proto_encode_joint_state_sec). */
+sc_status sc_proto_encode_ft_sensor_sec(const sc_proto_ft_sensor *msg, uint8_t counter, sc_can_frame *out);
+/** Decodes FT_SENSOR_SEC into FT_SENSOR's struct (as sc_proto_decode_joint_state_sec). */
+sc_status sc_proto_decode_ft_sensor_sec(const sc_can_frame *frame, sc_proto_ft_sensor *msg, uint8_t *counter);
 /** Encodes DRIVE_STATUS (see the encoder contract above). */
 sc_status sc_proto_encode_drive_status(const sc_proto_drive_status *msg, uint8_t counter, sc_can_frame *out);
 /** Decodes DRIVE_STATUS (see the decoder contract above). */
@@ -542,7 +561,9 @@ sc_status sc_proto_decode_task_motion(const sc_can_frame *frame, sc_proto_task_m
 typedef enum {
     SC_PROTO_JOINT_CMD = 0,  /**< 0x080 sc_proto_joint_cmd */
     SC_PROTO_JOINT_STATE,    /**< 0x100 sc_proto_joint_state */
+    SC_PROTO_JOINT_STATE_SEC, /**< 0x101 sc_proto_joint_state (the authenticated variant) */
     SC_PROTO_FT_SENSOR,      /**< 0x110 sc_proto_ft_sensor */
+    SC_PROTO_FT_SENSOR_SEC,  /**< 0x111 sc_proto_ft_sensor (the authenticated variant) */
     SC_PROTO_DRIVE_STATUS,   /**< 0x120 sc_proto_drive_status */
     SC_PROTO_CTRL_STATUS,    /**< 0x200 sc_proto_ctrl_status */
     SC_PROTO_CTRL_MODEL,     /**< 0x210 sc_proto_ctrl_model */
@@ -566,7 +587,7 @@ typedef struct {
 const sc_proto_info *sc_proto_msg_info(sc_proto_kind kind);
 
 /** The message with CAN ID `id`, or SC_PROTO_MSG_COUNT for an unknown ID.
- *  Cost: O(SC_PROTO_MSG_COUNT) = 11 compares. Cannot fail. */
+ *  Cost: O(SC_PROTO_MSG_COUNT) = 13 compares. Cannot fail. */
 sc_proto_kind sc_proto_kind_of(uint32_t id);
 
 /** Any message, tagged by `kind`. */
@@ -575,8 +596,8 @@ typedef struct {
     uint8_t counter;     /**< alive counter (encode: to send; decode: received) */
     union {
         sc_proto_joint_cmd joint_cmd;       /**< kind SC_PROTO_JOINT_CMD */
-        sc_proto_joint_state joint_state;   /**< kind SC_PROTO_JOINT_STATE */
-        sc_proto_ft_sensor ft_sensor;       /**< kind SC_PROTO_FT_SENSOR */
+        sc_proto_joint_state joint_state;   /**< kind SC_PROTO_JOINT_STATE and SC_PROTO_JOINT_STATE_SEC */
+        sc_proto_ft_sensor ft_sensor;       /**< kind SC_PROTO_FT_SENSOR and SC_PROTO_FT_SENSOR_SEC */
         sc_proto_drive_status drive_status; /**< kind SC_PROTO_DRIVE_STATUS */
         sc_proto_ctrl_status ctrl_status;   /**< kind SC_PROTO_CTRL_STATUS */
         sc_proto_ctrl_model ctrl_model;     /**< kind SC_PROTO_CTRL_MODEL */

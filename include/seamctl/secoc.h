@@ -6,8 +6,10 @@
  *
  * Secured messages are those of SC_PROTO_SECURED_TABLE (protocol_wire.h,
  * generated from the DBC: the messages with `fv` and `mac` signals):
- * JOINT_CMD (controller -> drives) and the five TASK_* frames (operator ->
- * controller). Layout of a secured frame's payload, in byte order:
+ * JOINT_CMD (controller -> drives), the five TASK_* frames (operator ->
+ * controller) and, where the sensor streams are authenticated (sensor_auth),
+ * JOINT_STATE_SEC and FT_SENSOR_SEC (drives and F/T sensor -> controller, the
+ * sensor link's key). Layout of a secured frame's payload, in byte order:
  *
  *     authentic payload (the signals, incl. the E2E alive counter)
  *     fv   4 bytes LE   freshness value, at SC_PROTO_<MSG>_FV_BYTE
@@ -37,8 +39,9 @@
  *
  * Pure C99: no OS, no clock, no heap; the key material lives in the
  * caller's structs. Cost (the CMAC of 2 + 4 + mac-byte bytes): 2 AES blocks
- * for JOINT_CMD, TASK_CMD, TASK_FORCE; 3 for TASK_NORMAL, TASK_CONFIG and
- * TASK_MOTION (cmac.h has the instruction cost per block on the M4F).
+ * for JOINT_CMD, TASK_CMD, TASK_FORCE and FT_SENSOR_SEC; 3 for TASK_NORMAL,
+ * TASK_CONFIG and TASK_MOTION; 4 for JOINT_STATE_SEC (cmac.h has the
+ * instruction cost per block on the M4F).
  */
 #ifndef SEAMCTL_SECOC_H
 #define SEAMCTL_SECOC_H
@@ -56,7 +59,7 @@
 /** Truncated MAC on the wire (bytes): 64 bits, the minimum SecOC recommends for CAN FD. */
 #define SC_SECOC_TAG_LEN 8u
 /** Number of secured messages (SC_PROTO_SECURED_TABLE). */
-#define SC_SECOC_MSGS 6u
+#define SC_SECOC_MSGS 8u
 
 /** Sender side of one link (zero-initialise and call sc_secoc_tx_init). */
 typedef struct {

@@ -39,8 +39,9 @@ static void usage(FILE *out)
             "  --can IFACE       CAN FD interface, e.g. vcan0 or can0\n"
             "  --config FILE     controller configuration (key = value; see docs/controller.md\n"
             "                    and config/*.conf); names the tool file\n"
-            "  --keys DIR        SecOC key directory (operator.key, drive.key; made by\n"
-            "                    `seamctl keygen DIR`; default: $SEAMCTL_KEYS; docs/security.md)\n"
+            "  --keys DIR        SecOC key directory (operator.key, drive.key, and sensor.key with\n"
+            "                    sensor_auth = yes; made by `seamctl keygen DIR`; default:\n"
+            "                    $SEAMCTL_KEYS; docs/security.md)\n"
             "  --log FILE        write every frame received and sent in candump -L format, flushed\n"
             "                    every report period (10 ms); a failed write is reported once on\n"
             "                    stderr, its frames dropped and counted, the loop goes on\n"
@@ -63,10 +64,10 @@ int main(int argc, char **argv)
     static sc_socketcan sock;
     static char tool_path[SC_CTRL_PATH_MAX];
     const char *ifname = NULL, *config = NULL, *log_path = NULL, *key_dir = getenv("SEAMCTL_KEYS");
-    uint8_t operator_key[SC_KEY_LEN], drive_key[SC_KEY_LEN];
+    uint8_t operator_key[SC_KEY_LEN], drive_key[SC_KEY_LEN], sensor_key[SC_KEY_LEN];
     uint32_t epoch = 0u;
     char key_err[512];
-    uint32_t timeout_us = 0, ids[8];
+    uint32_t timeout_us = 0, ids[16];
     uint64_t log_max_bytes = SC_APP_LOG_MAX_BYTES_DEFAULT;
     static sc_app_log log;
     int quiet = 0, i, code = SC_EXIT_OK;
@@ -155,6 +156,9 @@ int main(int argc, char **argv)
     if (st == SC_OK) {
         st = sc_key_read(key_dir, SC_KEY_DRIVE, drive_key, key_err, sizeof key_err);
     }
+    if (st == SC_OK && params.sensor_auth) {
+        st = sc_key_read(key_dir, SC_KEY_SENSOR, sensor_key, key_err, sizeof key_err);
+    }
     if (st != SC_OK) {
         fprintf(stderr, PROG ": %s\n", key_err);
         return SC_EXIT_USAGE;
@@ -164,6 +168,10 @@ int main(int argc, char **argv)
         return SC_EXIT_ENV;
     }
     (void)sc_ctrl_set_keys(&ctrl, operator_key, drive_key, epoch);
+    if (params.sensor_auth) {
+        (void)sc_ctrl_set_sensor_key(&ctrl, sensor_key);
+        memset(sensor_key, 0, sizeof sensor_key);
+    }
     memset(operator_key, 0, sizeof operator_key);
     memset(drive_key, 0, sizeof drive_key);
 
@@ -172,6 +180,11 @@ int main(int argc, char **argv)
     scfg.ifname = ifname;
     scfg.rx_ids = ids;
     scfg.n_rx_ids = sc_ctrl_rx_ids(ids, (unsigned)(sizeof ids / sizeof ids[0]));
+    if (scfg.n_rx_ids > (unsigned)(sizeof ids / sizeof ids[0])) {
+        fprintf(stderr, PROG ": internal: %u receive IDs, room for %u\n", (unsigned)scfg.n_rx_ids,
+                (unsigned)(sizeof ids / sizeof ids[0]));
+        return SC_EXIT_ENV;
+    }
     st = sc_socketcan_open(&sock, &port, &scfg);
     if (st != SC_OK) {
         if (sock.message[0] != '\0') {

@@ -28,9 +28,10 @@ const char *sc_ctrl_fault_name(unsigned fault)
 
 unsigned sc_ctrl_rx_ids(uint32_t *ids, unsigned n)
 {
-    static const uint32_t rx[] = {SC_PROTO_JOINT_STATE_ID, SC_PROTO_FT_SENSOR_ID,   SC_PROTO_DRIVE_STATUS_ID,
-                                  SC_PROTO_TASK_CMD_ID,    SC_PROTO_TASK_CONFIG_ID, SC_PROTO_TASK_NORMAL_ID,
-                                  SC_PROTO_TASK_FORCE_ID,  SC_PROTO_TASK_MOTION_ID};
+    static const uint32_t rx[] = {SC_PROTO_JOINT_STATE_ID, SC_PROTO_JOINT_STATE_SEC_ID, SC_PROTO_FT_SENSOR_ID,
+                                  SC_PROTO_FT_SENSOR_SEC_ID, SC_PROTO_DRIVE_STATUS_ID, SC_PROTO_TASK_CMD_ID,
+                                  SC_PROTO_TASK_CONFIG_ID, SC_PROTO_TASK_NORMAL_ID,  SC_PROTO_TASK_FORCE_ID,
+                                  SC_PROTO_TASK_MOTION_ID};
     const unsigned count = (unsigned)(sizeof rx / sizeof rx[0]);
     unsigned i;
     for (i = 0; ids != NULL && i < n && i < count; ++i) {
@@ -177,6 +178,21 @@ sc_status sc_ctrl_set_keys(sc_ctrl *c, const uint8_t *operator_key, const uint8_
     if (drive_known) {
         sc_secoc_tx_epoch(&c->sec_tx, drive_epoch);
     }
+    /* the sensor link follows this controller's epoch (its key, if any, stays) */
+    c->sec_sensor.epoch = epoch;
+    memset(c->sec_sensor.last_fv, 0, sizeof c->sec_sensor.last_fv);
+    return SC_OK;
+}
+
+sc_status sc_ctrl_set_sensor_key(sc_ctrl *c, const uint8_t *sensor_key)
+{
+    if (c == NULL || sensor_key == NULL) {
+        return SC_ERR_NULL_ARG;
+    }
+    if (!c->initialised) {
+        return SC_ERR_BAD_PARAM;
+    }
+    sc_secoc_rx_init(&c->sec_sensor, sensor_key, c->sec_rx.epoch);
     return SC_OK;
 }
 

@@ -145,6 +145,7 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
     unsigned k;
     switch (m->kind) {
     case SC_PROTO_JOINT_STATE:
+    case SC_PROTO_JOINT_STATE_SEC:
         c->js = m->u.joint_state;
         c->js_new = 1;
         c->js_seen = 1;
@@ -156,6 +157,7 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         }
         break;
     case SC_PROTO_FT_SENSOR:
+    case SC_PROTO_FT_SENSOR_SEC:
         c->ft = m->u.ft_sensor;
         c->ft_new = 1;
         c->ft_seen = 1;
@@ -225,6 +227,8 @@ static sc_status decode_consumed(sc_proto_kind kind, const sc_can_frame *f, sc_p
     switch (kind) {
     case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(f, &m->u.joint_state, &m->counter); break;
     case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(f, &m->u.ft_sensor, &m->counter); break;
+    case SC_PROTO_JOINT_STATE_SEC: st = sc_proto_decode_joint_state_sec(f, &m->u.joint_state, &m->counter); break;
+    case SC_PROTO_FT_SENSOR_SEC: st = sc_proto_decode_ft_sensor_sec(f, &m->u.ft_sensor, &m->counter); break;
     case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(f, &m->u.drive_status, &m->counter); break;
     case SC_PROTO_TASK_CMD: st = sc_proto_decode_task_cmd(f, &m->u.task_cmd, &m->counter); break;
     case SC_PROTO_TASK_CONFIG: st = sc_proto_decode_task_config(f, &m->u.task_config, &m->counter); break;
@@ -272,6 +276,26 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     switch (kind) {
     case SC_PROTO_JOINT_STATE:
     case SC_PROTO_FT_SENSOR:
+        if (c->params.sensor_auth) {
+            /* an unauthenticated sensor frame where only authenticated ones count */
+            ctrl_reject(c, f->id, SC_REJECT_MAC);
+            return SC_ERR_MAC;
+        }
+        break;
+    case SC_PROTO_JOINT_STATE_SEC:
+    case SC_PROTO_FT_SENSOR_SEC:
+        if (!c->params.sensor_auth) {
+            return SC_OK; /* the plain streams are in use */
+        }
+        if (sc_e2e_verify(f) == SC_OK) {
+            st = sc_secoc_verify(&c->sec_sensor, f);
+            if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
+                ctrl_reject(c, f->id, (st == SC_ERR_MAC) ? (uint8_t)SC_REJECT_MAC : (uint8_t)SC_REJECT_FRESHNESS);
+                return st;
+            }
+            c->sensor_link_up = 1;
+        }
+        break;
     case SC_PROTO_DRIVE_STATUS:
         break;
     case SC_PROTO_TASK_CMD:
@@ -294,7 +318,8 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
         return SC_OK; /* not ours (our own frames, other nodes) */
     }
     /* the drives' and sensor's frames; everything else consumed is a (secured) task frame */
-    stream = (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_FT_SENSOR || kind == SC_PROTO_DRIVE_STATUS);
+    stream = (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_FT_SENSOR || kind == SC_PROTO_DRIVE_STATUS ||
+              kind == SC_PROTO_JOINT_STATE_SEC || kind == SC_PROTO_FT_SENSOR_SEC);
     st = decode_consumed(kind, f, &msg);
     if (st == SC_ERR_CRC || st == SC_ERR_BAD_FRAME) {
         ctrl_reject(c, f->id, (st == SC_ERR_CRC) ? (uint8_t)SC_REJECT_CRC : (uint8_t)SC_REJECT_LENGTH);
@@ -328,7 +353,7 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     }
     if (!stream) {
         c->task_seen_cycle = c->cycle; /* the task heartbeat: any accepted TASK_* frame */
-    } else if (kind == SC_PROTO_JOINT_STATE) {
+    } else if (kind == SC_PROTO_JOINT_STATE || kind == SC_PROTO_JOINT_STATE_SEC) {
         c->bus_off = 0; /* the bus carries valid frames again (BUS_OFF's cause) */
     }
     st = dispatch(c, &msg);

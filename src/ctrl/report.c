@@ -202,7 +202,9 @@ typedef char sc_report_cycles_is_10[(SC_CTRL_REPORT_CYCLES == 10u && SC_PROTO_CT
  *   p 0: CTRL_STATUS snapshot, stage 0    p 3: CTRL_MODEL snapshot, stage 0
  *   p 1: CTRL_STATUS stage 1              p 4..8: CTRL_MODEL stages 1..5
  *   p 2: CTRL_STATUS CRC; send            p 9: CTRL_MODEL CRC; send
- * A state or fault change (or the first step) takes the CTRL_STATUS snapshot
+ * A state or fault change (or the first step; or, with sensor_auth, any step
+ * with the status pipeline free until the first authentic sensor frame)
+ * takes the CTRL_STATUS snapshot
  * on its step, runs its stage 0 at once and restarts the status pipeline
  * (dropping an older snapshot in flight: the latest state wins); stage 1 and
  * the seal run on the next two steps, so the frame goes out
@@ -220,7 +222,9 @@ typedef char sc_report_cycles_is_10[(SC_CTRL_REPORT_CYCLES == 10u && SC_PROTO_CT
  * consecutive. */
 CTRL_STAGE void ctrl_run_reports(sc_ctrl *c, sc_ctrl_out *out, uint32_t phase)
 {
-    const int changed = !c->reported_once || c->reported_state != c->state || c->reported_fault != c->fault;
+    /* a sensor link waiting for its first authentic frame wants the epoch announced at once and again */
+    const int changed = !c->reported_once || c->reported_state != c->state || c->reported_fault != c->fault ||
+                        (c->params.sensor_auth && !c->sensor_link_up && c->rep_status_next == 0u);
     int status_busy = 1;
     if (changed || (phase == 0u && c->rep_status_next == 0u && c->rep_model_next == 0u)) {
         status_start(c);

@@ -31,7 +31,9 @@
     SC_STATIC_ASSERT(SEAMCTL_DBC_##NAME##_IS_EXTENDED == 0, name##_std)
 CHECK_MSG(JOINT_CMD, joint_cmd);
 CHECK_MSG(JOINT_STATE, joint_state);
+CHECK_MSG(JOINT_STATE_SEC, joint_state_sec);
 CHECK_MSG(FT_SENSOR, ft_sensor);
+CHECK_MSG(FT_SENSOR_SEC, ft_sensor_sec);
 CHECK_MSG(DRIVE_STATUS, drive_status);
 CHECK_MSG(CTRL_STATUS, ctrl_status);
 CHECK_MSG(CTRL_MODEL, ctrl_model);
@@ -186,7 +188,10 @@ static sc_status decode_tail(int ok, uint8_t raw_counter, void *msg, size_t size
     raw.crc = 0u;                                                                      \
     return encode_tail(ok, ok ? seamctl_dbc_##M##_pack(out->data, &raw, sizeof out->data) : 0, \
                        SC_PROTO_##NAME##_ID, (uint8_t)SC_PROTO_##NAME##_LEN, out)
-#define DECODE_BEGIN(M, NAME)                                                           \
+#define DECODE_BEGIN(M, NAME) DECODE_BEGIN_AT(M, SC_PROTO_##NAME##_ID, SC_PROTO_##NAME##_LEN)
+/* the same for a frame of ID and LEN: a message's or its secured variant's
+ * (the variant carries the same signals at the same bits, gen_wire.py) */
+#define DECODE_BEGIN_AT(M, ID, LEN)                                                     \
     struct seamctl_dbc_##M##_t raw;                                                     \
     int ok;                                                                             \
     sc_status st;                                                                       \
@@ -196,7 +201,7 @@ static sc_status decode_tail(int ok, uint8_t raw_counter, void *msg, size_t size
     if (msg != NULL) {                                                                  \
         memset(msg, 0, sizeof *msg);                                                    \
     }                                                                                   \
-    st = decode_head(frame, msg, SC_PROTO_##NAME##_ID, (uint8_t)SC_PROTO_##NAME##_LEN); \
+    st = decode_head(frame, msg, (ID), (uint8_t)(LEN));                                 \
     if (st != SC_OK) {                                                                  \
         return st;                                                                      \
     }                                                                                   \
@@ -204,6 +209,34 @@ static sc_status decode_tail(int ok, uint8_t raw_counter, void *msg, size_t size
         return SC_ERR_BAD_FRAME;                                                        \
     }
 #define DECODE_END() return decode_tail(ok, raw.counter, msg, sizeof *msg, counter)
+
+/* The encoder and decoder of NAME_SEC, the secured variant of NAME: the
+ * base's encoder with to_variant(), the base's decoder at the variant's ID
+ * and length (decode_<name>_at, defined with the base). */
+#define SECURED_VARIANT_CODEC(name, NAME)                                                              \
+    sc_status sc_proto_encode_##name##_sec(const sc_proto_##name *msg, uint8_t counter, sc_can_frame *out) \
+    {                                                                                                  \
+        return to_variant(sc_proto_encode_##name(msg, counter, out), SC_PROTO_##NAME##_SEC_ID,         \
+                          (uint8_t)SC_PROTO_##NAME##_SEC_LEN, out);                                    \
+    }                                                                                                  \
+    sc_status sc_proto_decode_##name##_sec(const sc_can_frame *frame, sc_proto_##name *msg, uint8_t *counter) \
+    {                                                                                                  \
+        return decode_##name##_at(frame, msg, counter, SC_PROTO_##NAME##_SEC_ID, SC_PROTO_##NAME##_SEC_LEN); \
+    }
+
+/* A secured variant from its base message's frame (encoded, CRC sealed):
+ * the variant's ID and length, fv, mac and padding zero, the CRC re-sealed.
+ * The base's CRC bytes are overwritten: the variant's fv starts there. */
+static sc_status to_variant(sc_status st, uint32_t id, uint8_t len, sc_can_frame *out)
+{
+    if (st != SC_OK) {
+        return st;
+    }
+    memset(&out->data[out->len - 2u], 0, (size_t)len - (size_t)(out->len - 2u));
+    out->id = id;
+    out->len = len;
+    return sc_e2e_seal(out);
+}
 
 /* ---- JOINT_CMD ------------------------------------------------------------ */
 sc_status sc_proto_encode_joint_cmd(const sc_proto_joint_cmd *msg, uint8_t counter, sc_can_frame *out)
@@ -265,9 +298,10 @@ sc_status sc_proto_encode_joint_state(const sc_proto_joint_state *msg, uint8_t c
     ENCODE_END(joint_state, JOINT_STATE);
 }
 
-sc_status sc_proto_decode_joint_state(const sc_can_frame *frame, sc_proto_joint_state *msg, uint8_t *counter)
+static sc_status decode_joint_state_at(const sc_can_frame *frame, sc_proto_joint_state *msg, uint8_t *counter,
+                                       uint32_t id, unsigned len)
 {
-    DECODE_BEGIN(joint_state, JOINT_STATE);
+    DECODE_BEGIN_AT(joint_state, id, len);
     ok = DEC_SCALED(joint_state, q1, msg->q_rad[0]) && DEC_SCALED(joint_state, q2, msg->q_rad[1]) &&
          DEC_SCALED(joint_state, q3, msg->q_rad[2]) && DEC_SCALED(joint_state, q4, msg->q_rad[3]) &&
          DEC_SCALED(joint_state, q5, msg->q_rad[4]) && DEC_SCALED(joint_state, q6, msg->q_rad[5]) &&
@@ -281,6 +315,13 @@ sc_status sc_proto_decode_joint_state(const sc_can_frame *frame, sc_proto_joint_
     DECODE_END();
 }
 
+sc_status sc_proto_decode_joint_state(const sc_can_frame *frame, sc_proto_joint_state *msg, uint8_t *counter)
+{
+    return decode_joint_state_at(frame, msg, counter, SC_PROTO_JOINT_STATE_ID, SC_PROTO_JOINT_STATE_LEN);
+}
+
+SECURED_VARIANT_CODEC(joint_state, JOINT_STATE)
+
 /* ---- FT_SENSOR ------------------------------------------------------------ */
 sc_status sc_proto_encode_ft_sensor(const sc_proto_ft_sensor *msg, uint8_t counter, sc_can_frame *out)
 {
@@ -292,15 +333,23 @@ sc_status sc_proto_encode_ft_sensor(const sc_proto_ft_sensor *msg, uint8_t count
     ENCODE_END(ft_sensor, FT_SENSOR);
 }
 
-sc_status sc_proto_decode_ft_sensor(const sc_can_frame *frame, sc_proto_ft_sensor *msg, uint8_t *counter)
+static sc_status decode_ft_sensor_at(const sc_can_frame *frame, sc_proto_ft_sensor *msg, uint8_t *counter, uint32_t id,
+                                     unsigned len)
 {
-    DECODE_BEGIN(ft_sensor, FT_SENSOR);
+    DECODE_BEGIN_AT(ft_sensor, id, len);
     ok = DEC_SCALED(ft_sensor, fx, msg->wrench_sensor[0]) && DEC_SCALED(ft_sensor, fy, msg->wrench_sensor[1]) &&
          DEC_SCALED(ft_sensor, fz, msg->wrench_sensor[2]) && DEC_SCALED(ft_sensor, mx, msg->wrench_sensor[3]) &&
          DEC_SCALED(ft_sensor, my, msg->wrench_sensor[4]) && DEC_SCALED(ft_sensor, mz, msg->wrench_sensor[5]) &&
          DEC_INT(ft_sensor, step, msg->step) && DEC_INT(ft_sensor, sensor_status, msg->sensor_status);
     DECODE_END();
 }
+
+sc_status sc_proto_decode_ft_sensor(const sc_can_frame *frame, sc_proto_ft_sensor *msg, uint8_t *counter)
+{
+    return decode_ft_sensor_at(frame, msg, counter, SC_PROTO_FT_SENSOR_ID, SC_PROTO_FT_SENSOR_LEN);
+}
+
+SECURED_VARIANT_CODEC(ft_sensor, FT_SENSOR)
 
 /* ---- DRIVE_STATUS --------------------------------------------------------- */
 sc_status sc_proto_encode_drive_status(const sc_proto_drive_status *msg, uint8_t counter, sc_can_frame *out)
@@ -606,9 +655,9 @@ sc_status sc_proto_decode_task_motion(const sc_can_frame *frame, sc_proto_task_m
 #define INFO(NAME) \
     { SC_PROTO_##NAME##_ID, (uint8_t)SC_PROTO_##NAME##_LEN, (uint16_t)(SEAMCTL_DBC_##NAME##_CYCLE_TIME_MS), SEAMCTL_DBC_##NAME##_NAME }
 static const sc_proto_info msg_info[SC_PROTO_MSG_COUNT] = {
-    INFO(JOINT_CMD),   INFO(JOINT_STATE), INFO(FT_SENSOR),   INFO(DRIVE_STATUS), INFO(CTRL_STATUS),
-    INFO(CTRL_MODEL),  INFO(TASK_CMD),    INFO(TASK_CONFIG), INFO(TASK_NORMAL),  INFO(TASK_FORCE),
-    INFO(TASK_MOTION),
+    INFO(JOINT_CMD),   INFO(JOINT_STATE), INFO(JOINT_STATE_SEC), INFO(FT_SENSOR),  INFO(FT_SENSOR_SEC),
+    INFO(DRIVE_STATUS), INFO(CTRL_STATUS), INFO(CTRL_MODEL),    INFO(TASK_CMD),   INFO(TASK_CONFIG),
+    INFO(TASK_NORMAL), INFO(TASK_FORCE),  INFO(TASK_MOTION),
 };
 
 const sc_proto_info *sc_proto_msg_info(sc_proto_kind kind)
@@ -642,7 +691,11 @@ sc_status sc_proto_decode(const sc_can_frame *frame, sc_proto_msg *msg)
     switch (sc_proto_kind_of(frame->id)) {
     case SC_PROTO_JOINT_CMD: st = sc_proto_decode_joint_cmd(frame, &msg->u.joint_cmd, &msg->counter); break;
     case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(frame, &msg->u.joint_state, &msg->counter); break;
+    case SC_PROTO_JOINT_STATE_SEC:
+        st = sc_proto_decode_joint_state_sec(frame, &msg->u.joint_state, &msg->counter);
+        break;
     case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(frame, &msg->u.ft_sensor, &msg->counter); break;
+    case SC_PROTO_FT_SENSOR_SEC: st = sc_proto_decode_ft_sensor_sec(frame, &msg->u.ft_sensor, &msg->counter); break;
     case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(frame, &msg->u.drive_status, &msg->counter); break;
     case SC_PROTO_CTRL_STATUS: st = sc_proto_decode_ctrl_status(frame, &msg->u.ctrl_status, &msg->counter); break;
     case SC_PROTO_CTRL_MODEL: st = sc_proto_decode_ctrl_model(frame, &msg->u.ctrl_model, &msg->counter); break;
@@ -674,7 +727,9 @@ sc_status sc_proto_encode(const sc_proto_msg *msg, sc_can_frame *out)
     switch (msg->kind) {
     case SC_PROTO_JOINT_CMD: return sc_proto_encode_joint_cmd(&msg->u.joint_cmd, msg->counter, out);
     case SC_PROTO_JOINT_STATE: return sc_proto_encode_joint_state(&msg->u.joint_state, msg->counter, out);
+    case SC_PROTO_JOINT_STATE_SEC: return sc_proto_encode_joint_state_sec(&msg->u.joint_state, msg->counter, out);
     case SC_PROTO_FT_SENSOR: return sc_proto_encode_ft_sensor(&msg->u.ft_sensor, msg->counter, out);
+    case SC_PROTO_FT_SENSOR_SEC: return sc_proto_encode_ft_sensor_sec(&msg->u.ft_sensor, msg->counter, out);
     case SC_PROTO_DRIVE_STATUS: return sc_proto_encode_drive_status(&msg->u.drive_status, msg->counter, out);
     case SC_PROTO_CTRL_STATUS: return sc_proto_encode_ctrl_status(&msg->u.ctrl_status, msg->counter, out);
     case SC_PROTO_CTRL_MODEL: return sc_proto_encode_ctrl_model(&msg->u.ctrl_model, msg->counter, out);

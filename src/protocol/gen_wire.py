@@ -21,6 +21,16 @@ order; the script stops when the fields are not whole bytes, the 4-byte
 freshness value is not right before the 8-byte tag, or the tag does not end
 where the CRC's two last bytes begin (at most padding between).
 
+A message with the attribute SeamctlSecuredOf = "BASE" is the secured
+variant of BASE (a sensor stream sent authenticated, docs/security.md): it
+must carry every signal of BASE but the CRC with the same definition at the
+same bit, then fv, mac and its CRC. So BASE's decoder reads it and BASE's
+limits are its limits (none are generated for it); the header defines
+
+  SC_PROTO_SECURED_VARIANT_TABLE(X), one X(VARIANT, BASE) per variant
+
+and the script stops, naming the signal, when a variant's layout differs.
+
 Signals that differ only by a trailing index (qd1..qd6, f1..f3, n1x..n3z)
 share one name (QD, F, N) when their scale and range agree; the script stops
 with the signal's name when they do not. Numbers are copied as exact decimals
@@ -45,6 +55,50 @@ SGPOS = re.compile(r"^\s*SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@")
 BOLEN = re.compile(r"^BO_\s+\d+\s+(\w+)\s*:\s*(\d+)")
 SG = re.compile(r"^\s*SG_\s+(\w+)\s*:\s*\d+\|\d+@[01][+-]\s*\(([^,]+),([^)]+)\)\s*\[([^|]+)\|([^\]]+)\]")
 BO = re.compile(r"^BO_\s+\d+\s+(\w+)\s*:")
+BOID = re.compile(r"^BO_\s+(\d+)\s+(\w+)\s*:")
+SGDEF = re.compile(r"^\s*SG_\s+(\w+)\s*:\s*(.*?)\s*\"[^\"]*\"\s*\w+\s*$")
+VARIANT = re.compile(r'^BA_\s+"SeamctlSecuredOf"\s+BO_\s+(\d+)\s+"(\w+)"\s*;')
+
+
+def variants(path: str) -> List[Tuple[str, str]]:
+    """(variant, base) of every message with SeamctlSecuredOf, in DBC order,
+    after checking that the variant carries its base's signals unchanged."""
+    names: Dict[int, str] = {}
+    sigs: Dict[str, Dict[str, str]] = {}
+    order: List[str] = []
+    of: Dict[str, str] = {}
+    msg = None
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            m = BOID.match(line)
+            if m:
+                msg = m.group(2)
+                names[int(m.group(1))] = msg
+                sigs[msg] = {}
+                order.append(msg)
+                continue
+            m = SGDEF.match(line)
+            if m and msg is not None:
+                sigs[msg][m.group(1)] = m.group(2)
+                continue
+            m = VARIANT.match(line)
+            if m:
+                of[names[int(m.group(1))]] = m.group(2)
+    rows = []
+    for name in order:
+        base = of.get(name)
+        if not base:
+            continue
+        if base not in sigs or base in of:
+            raise SystemExit(f"gen_wire: {name}: SeamctlSecuredOf names {base!r}, not a plain message of the DBC")
+        for sig, definition in sigs[base].items():
+            if sig != "crc" and sigs[name].get(sig) != definition:
+                raise SystemExit(f"gen_wire: {name}.{sig}: must be {base}.{sig} unchanged ({definition})")
+        extra = set(sigs[name]) - set(sigs[base])
+        if extra != {"fv", "mac"}:
+            raise SystemExit(f"gen_wire: {name}: may add fv and mac to {base}'s signals only, adds {sorted(extra)}")
+        rows.append((name, base))
+    return rows
 
 
 def fmt(d: Decimal) -> str:
@@ -108,7 +162,10 @@ def secured(path: str) -> List[Tuple[str, int, int]]:
 def render(dbc: str) -> str:
     groups: Dict[Tuple[str, str], Tuple[Decimal, Decimal, Decimal, str]] = {}
     order: List[Tuple[str, str]] = []
+    var = variants(dbc)
     for msg, name, res, lo, hi in parse(dbc):
+        if msg in {v for v, _ in var}:
+            continue  # its base's limits
         base = re.sub(r"\d+[xyz]?$", "", name) or name
         key = (msg, base.upper())
         if key in groups:
@@ -142,6 +199,10 @@ def render(dbc: str) -> str:
             out.append(f"#define SC_PROTO_{name}_MAC_BYTE {macb}u")
         out.append("/* X(MSG) for every secured message, in DBC order. */")
         out.append("#define SC_PROTO_SECURED_TABLE(X) " + " ".join(f"X({n})" for n, _, _ in rows))
+    if var:
+        out += ["/* X(VARIANT, BASE) for every secured variant of a plain message (SeamctlSecuredOf):",
+                " * BASE's signals at the same bits, then fv, mac and the CRC. */"]
+        out.append("#define SC_PROTO_SECURED_VARIANT_TABLE(X) " + " ".join(f"X({v}, {b})" for v, b in var))
     out += ["", "#endif /* SEAMCTL_PROTOCOL_WIRE_H */", ""]
     return "\n".join(out)
 

@@ -23,6 +23,9 @@ typedef struct {
     cl_loop cl;
     int violation;
     double cap;
+    sc_can_frame last_js;  /* the last JOINT_STATE_SEC the controller received */
+    sc_can_frame first_js; /* the first one */
+    unsigned js_seen;
 } loop_t;
 
 static loop_t L;
@@ -39,15 +42,20 @@ static void check_out(void *user, const sc_ctrl_out *out)
     }
 }
 
-static void setup_loop(loop_t *l, const char *scene, const char *config)
+static void setup_loop_opts(loop_t *l, const char *scene, const char *config, unsigned opts)
 {
     memset(l, 0, sizeof *l);
-    if (cl_setup(&l->cl, scene, config) != SC_OK) {
+    if (cl_setup_opts(&l->cl, scene, config, opts) != SC_OK) {
         fail_msg("%s", l->cl.error);
     }
     l->cap = (double)l->cl.params.joint_speed_max_radps;
     l->cl.hooks.out = check_out;
     l->cl.user = l;
+}
+
+static void setup_loop(loop_t *l, const char *scene, const char *config)
+{
+    setup_loop_opts(l, scene, config, 0u);
 }
 
 /* cmocka teardown: runs after a failed test too */
@@ -243,6 +251,73 @@ static void test_vgroove_slide(void **state)
     assert_false(L.violation);
 }
 
+static void keep_js(void *user, const sc_can_frame *f)
+{
+    loop_t *l = user;
+    if (f->id == SC_PROTO_JOINT_STATE_SEC_ID) {
+        if (l->js_seen++ == 0u) {
+            l->first_js = *f;
+        }
+        l->last_js = *f;
+    }
+}
+
+static void expect_reject(loop_t *l, const sc_can_frame *f, sc_status want, unsigned reason, uint32_t rejects)
+{
+    const sc_ctrl_diag *d = sc_ctrl_diagnostics(&l->cl.ctrl);
+    assert_int_equal(sc_ctrl_rx(&l->cl.ctrl, f), want);
+    assert_int_equal(d->rejects, rejects);
+    assert_int_equal(d->reject_reason, reason);
+    assert_int_equal(d->reject_id, f->id);
+}
+
+/* sensor_auth: the V-groove task on authenticated sensor streams; a forged,
+ * a replayed and a plain sensor frame are each rejected with their reason,
+ * and the task goes on (3 rejects, under the window's 5). */
+static void test_vgroove_sensor_auth(void **state)
+{
+    double f[3];
+    sc_can_frame forged, plain;
+    sc_proto_joint_state js;
+    uint8_t counter = 0;
+    uint32_t fv;
+    unsigned i;
+    (void)state;
+    setup_loop_opts(&L, "sim/scenes/vgroove.scene", "config/vgroove.conf", CL_SENSOR_AUTH);
+    L.cl.hooks.rx = keep_js;
+    engage(&L, 8.0, 0.0);
+    run(&L, 2000u, -1);
+    mean_true_forces(&L, 500u, f);
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    assert_true(fabs(f[0] - 8.0) < 0.8);
+    assert_true(fabs(f[1] - 8.0) < 0.8);
+    assert_int_equal(sc_ctrl_diagnostics(&L.cl.ctrl)->rejects, 0u);
+    assert_true(L.js_seen > 2000u);
+    assert_int_equal(L.cl.bus.count.tx_unsigned, 0u);
+    /* a forger without the key: the last frame with another position and a
+     * fresh freshness value (fv + 1: the tag is what fails), CRC re-sealed */
+    forged = L.last_js;
+    forged.data[0] ^= 0x40u;
+    fv = sc_secoc_frame_fv(&forged) + 1u;
+    for (i = 0; i < SC_SECOC_FV_LEN; ++i) {
+        forged.data[SC_PROTO_JOINT_STATE_SEC_FV_BYTE + i] = (uint8_t)(fv >> (8u * i));
+    }
+    assert_int_equal(sc_e2e_seal(&forged), SC_OK);
+    expect_reject(&L, &forged, SC_ERR_MAC, SC_REJECT_MAC, 1u);
+    /* a replay of the first authentic frame */
+    expect_reject(&L, &L.first_js, SC_ERR_FRESHNESS, SC_REJECT_FRESHNESS, 2u);
+    /* the plain stream is not taken at all */
+    assert_int_equal(sc_proto_decode_joint_state_sec(&L.last_js, &js, &counter), SC_OK);
+    assert_int_equal(sc_proto_encode_joint_state(&js, (uint8_t)(counter + 1u), &plain), SC_OK);
+    expect_reject(&L, &plain, SC_ERR_MAC, SC_REJECT_MAC, 3u);
+    run(&L, 500u, -1);
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    send_cmd(&L, SC_TASK_COMMAND_STOP);
+    run(&L, 5000u, SC_CTRL_STATE_IDLE);
+    expect_state(&L, SC_CTRL_STATE_IDLE);
+    assert_false(L.violation);
+}
+
 static void test_corner(void **state)
 {
     double f[3];
@@ -302,6 +377,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_teardown(test_plane, teardown),
         cmocka_unit_test_teardown(test_vgroove_slide, teardown),
+        cmocka_unit_test_teardown(test_vgroove_sensor_auth, teardown),
         cmocka_unit_test_teardown(test_corner, teardown),
         cmocka_unit_test_teardown(test_pipe_plate, teardown),
         cmocka_unit_test_teardown(test_pulley_follow, teardown),

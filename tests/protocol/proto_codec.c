@@ -113,7 +113,8 @@ static const field f_task_motion[] = {
     FR("v5", sc_proto_task_motion, value[4]), FR("v6", sc_proto_task_motion, value[5]), END};
 
 static const field *const fields[SC_PROTO_MSG_COUNT] = {
-    f_joint_cmd, f_joint_state, f_ft_sensor, f_drive_status, f_ctrl_status, f_ctrl_model,
+    f_joint_cmd, f_joint_state, f_joint_state /* _SEC */, f_ft_sensor, f_ft_sensor /* _SEC */, f_drive_status,
+    f_ctrl_status, f_ctrl_model,
     f_task_cmd, f_task_config, f_task_normal, f_task_force, f_task_motion};
 
 static sc_proto_kind kind_by_name(const char *name)

@@ -162,3 +162,24 @@ def test_docs_quote_the_current_numbers(result):
         assert f"{r['time_us']:.1f}" in cells, (r["name"], cells)
     for key, hz in result["max_fastest_cycle_hz"].items():
         assert f"{hz:.0f} Hz" in doc, f"docs/protocol.md does not quote the {key} % cycle rate"
+
+
+def test_secured_variants_replace_their_base(tmp_path):
+    """The secured sensor variants are counted only with --secured, and then
+    instead of their base messages (one of the two is on the bus)."""
+    msgs = busload.parse_dbc(DBC)
+    plain = {m.name for m in busload.select_variants(msgs, False)}
+    secured = {m.name for m in busload.select_variants(msgs, True)}
+    variants = {m.name: m.variant_of for m in msgs if m.variant_of}
+    assert variants == {"JOINT_STATE_SEC": "JOINT_STATE", "FT_SENSOR_SEC": "FT_SENSOR"}
+    assert not plain & set(variants) and set(variants) <= secured
+    assert not secured & set(variants.values())
+    assert plain - set(variants.values()) == secured - set(variants)
+    out = tmp_path / "secured.json"
+    r = subprocess.run([sys.executable, str(SCRIPT), str(DBC), "--secured", "--json", str(out), "--limit", "100"],
+                       capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    res = json.loads(out.read_text())
+    rows = {f["name"]: f for f in res["frames"]}
+    assert rows["JOINT_STATE_SEC"]["length"] == 64 and rows["FT_SENSOR_SEC"]["length"] == 48
+    assert "JOINT_STATE" not in rows and res["secured_variants"]

@@ -27,7 +27,10 @@ ENUMS = {
     ("DRIVE_STATUS", "reject_reason"): "SC_REJECT_",
 }
 # the SecOC-secured messages (docs/security.md): everything that can move the arm or change the controller's state
-SECURED = {"JOINT_CMD", "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE", "TASK_MOTION"}
+SECURED = {"JOINT_CMD", "JOINT_STATE_SEC", "FT_SENSOR_SEC", "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE",
+           "TASK_MOTION"}
+#: the secured variants of the sensor streams and their base messages (attribute SeamctlSecuredOf)
+VARIANTS = {"JOINT_STATE_SEC": "JOINT_STATE", "FT_SENSOR_SEC": "FT_SENSOR"}
 
 
 def header_enum(prefix: str) -> dict[str, int]:
@@ -101,6 +104,26 @@ def test_secoc_layout(db):
         assert fv.byte_order == mac.byte_order == "little_endian", m.name
 
 
+def test_secured_variants_carry_their_base_unchanged(db):
+    """A secured variant is its base message with fv and mac after the
+    signals (the same bits, scales and ranges) and its own CRC at the end:
+    the C layer decodes it with the base's code (gen_wire.py checks the same)."""
+    got = {m.name: m.dbc.attributes["SeamctlSecuredOf"].value for m in db.messages
+           if "SeamctlSecuredOf" in m.dbc.attributes and m.dbc.attributes["SeamctlSecuredOf"].value}
+    assert got == VARIANTS
+    for name, base in VARIANTS.items():
+        v, b = db.get_message_by_name(name), db.get_message_by_name(base)
+        assert v.senders == b.senders and v.cycle_time == b.cycle_time, name
+        assert {s.name for s in v.signals} == {s.name for s in b.signals} | {"fv", "mac"}, name
+        for s in b.signals:
+            if s.name == "crc":
+                continue
+            t = v.get_signal_by_name(s.name)
+            assert (t.start, t.length, t.is_signed, t.scale, t.offset, t.minimum, t.maximum) == \
+                (s.start, s.length, s.is_signed, s.scale, s.offset, s.minimum, s.maximum), (name, s.name)
+        assert v.get_signal_by_name("fv").start == b.get_signal_by_name("crc").start, name
+
+
 def test_every_range_fits_its_bits(db):
     for m in db.messages:
         for s in m.signals:
@@ -156,6 +179,6 @@ def test_wire_limits_agree_with_cantools(db):
             if s.scale == 1:
                 continue
             base = re.sub(r"\d+[xyz]?$", "", s.name).upper() or s.name.upper()
-            key = f"SC_PROTO_{msg.name}_{base}"
+            key = f"SC_PROTO_{VARIANTS.get(msg.name, msg.name)}_{base}"   # a variant has its base's limits
             assert defs[key + "_MAX"] == pytest.approx(s.maximum, abs=1e-12)
             assert defs[key + "_SAFE_MAX"] == pytest.approx(s.maximum - s.scale, abs=1e-9)

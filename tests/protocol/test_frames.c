@@ -422,7 +422,11 @@ static void test_wrong_id_length_or_kind(void **state)
             switch ((sc_proto_kind)j) {
             case SC_PROTO_JOINT_CMD: st = sc_proto_decode_joint_cmd(&f, &other.u.joint_cmd, &counter); break;
             case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(&f, &other.u.joint_state, &counter); break;
+            case SC_PROTO_JOINT_STATE_SEC:
+                st = sc_proto_decode_joint_state_sec(&f, &other.u.joint_state, &counter);
+                break;
             case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(&f, &other.u.ft_sensor, &counter); break;
+            case SC_PROTO_FT_SENSOR_SEC: st = sc_proto_decode_ft_sensor_sec(&f, &other.u.ft_sensor, &counter); break;
             case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(&f, &other.u.drive_status, &counter); break;
             case SC_PROTO_CTRL_STATUS: st = sc_proto_decode_ctrl_status(&f, &other.u.ctrl_status, &counter); break;
             case SC_PROTO_CTRL_MODEL: st = sc_proto_decode_ctrl_model(&f, &other.u.ctrl_model, &counter); break;
@@ -517,15 +521,78 @@ static void test_null_arguments(void **state)
     expect_zero_frame(&f);
 }
 
+/* A secured variant (JOINT_STATE_SEC, FT_SENSOR_SEC) is its base message's
+ * frame with fv, tag and padding appended: the same bytes before the base's
+ * CRC, zeros after until its own CRC, the same decoded message. */
+static void check_variant(const sc_can_frame *plain, const sc_can_frame *sec, uint32_t sec_id, unsigned sec_len)
+{
+    unsigned i;
+    assert_int_equal(sec->id, sec_id);
+    assert_int_equal(sec->len, sec_len);
+    assert_memory_equal(sec->data, plain->data, plain->len - 2u);
+    for (i = plain->len - 2u; i < sec_len - 2u; ++i) {
+        assert_int_equal(sec->data[i], 0u);
+    }
+    assert_int_equal(sc_e2e_verify(sec), SC_OK);
+}
+
+static void test_secured_variants_carry_the_base_signals(void **state)
+{
+    unsigned t, i;
+    (void)state;
+    for (t = 0; t < 50u; ++t) {
+        sc_proto_joint_state js, js_back;
+        sc_proto_ft_sensor ft, ft_back;
+        sc_proto_msg m;
+        sc_can_frame a, b;
+        uint8_t counter = 0;
+        memset(&js, 0, sizeof js);
+        memset(&ft, 0, sizeof ft);
+        for (i = 0; i < 6u; ++i) {
+            js.q_rad[i] = (sc_real)(-8.0 + 16.0 * rnd01());
+            js.qd_radps[i] = (sc_real)(-3.0 + 6.0 * rnd01());
+            js.tau_nm[i] = (sc_real)(-300.0 + 600.0 * rnd01());
+            ft.wrench_sensor[i] = (sc_real)(-800.0 + 1600.0 * rnd01());
+        }
+        js.step = (uint16_t)(t * 1311u);
+        js.drive_status = (uint8_t)t;
+        ft.step = js.step;
+        ft.sensor_status = (uint8_t)(t & 3u);
+        assert_int_equal(sc_proto_encode_joint_state(&js, (uint8_t)t, &a), SC_OK);
+        assert_int_equal(sc_proto_encode_joint_state_sec(&js, (uint8_t)t, &b), SC_OK);
+        check_variant(&a, &b, SC_PROTO_JOINT_STATE_SEC_ID, SC_PROTO_JOINT_STATE_SEC_LEN);
+        assert_int_equal(sc_proto_decode_joint_state_sec(&b, &js_back, &counter), SC_OK);
+        assert_int_equal(counter, (uint8_t)t);
+        assert_int_equal(sc_proto_decode_joint_state(&a, &js, &counter), SC_OK);
+        assert_memory_equal(&js_back, &js, sizeof js);
+        assert_int_equal(sc_proto_decode_joint_state(&b, &js_back, &counter), SC_ERR_BAD_FRAME);
+        assert_int_equal(sc_proto_decode(&b, &m), SC_OK);
+        assert_int_equal(m.kind, SC_PROTO_JOINT_STATE_SEC);
+        assert_memory_equal(&m.u.joint_state, &js, sizeof js);
+
+        assert_int_equal(sc_proto_encode_ft_sensor(&ft, (uint8_t)(t + 1u), &a), SC_OK);
+        assert_int_equal(sc_proto_encode_ft_sensor_sec(&ft, (uint8_t)(t + 1u), &b), SC_OK);
+        check_variant(&a, &b, SC_PROTO_FT_SENSOR_SEC_ID, SC_PROTO_FT_SENSOR_SEC_LEN);
+        assert_int_equal(sc_proto_decode_ft_sensor_sec(&b, &ft_back, &counter), SC_OK);
+        assert_int_equal(sc_proto_decode_ft_sensor(&a, &ft, &counter), SC_OK);
+        assert_memory_equal(&ft_back, &ft, sizeof ft);
+        assert_int_equal(sc_proto_decode_ft_sensor_sec(&a, &ft_back, &counter), SC_ERR_BAD_FRAME);
+        /* out of range: no frame, as the base's encoder */
+        js.q_rad[0] = (sc_real)9.0;
+        assert_int_equal(sc_proto_encode_joint_state_sec(&js, 0u, &b), SC_ERR_RANGE);
+        assert_int_equal(b.len, 0u);
+    }
+}
+
 static void test_message_table(void **state)
 {
-    static const uint32_t ids[SC_PROTO_MSG_COUNT] = {0x080u, 0x100u, 0x110u, 0x120u, 0x200u, 0x210u,
-                                                     0x300u, 0x310u, 0x320u, 0x330u, 0x340u};
-    static const uint8_t lens[SC_PROTO_MSG_COUNT] = {32u, 48u, 24u, 12u, 48u, 48u, 20u, 48u, 32u, 24u, 48u};
-    static const uint16_t cycles[SC_PROTO_MSG_COUNT] = {1u, 1u, 1u, 10u, 10u, 10u, 0u, 0u, 0u, 0u, 0u};
+    static const uint32_t ids[SC_PROTO_MSG_COUNT] = {0x080u, 0x100u, 0x101u, 0x110u, 0x111u, 0x120u, 0x200u,
+                                                     0x210u, 0x300u, 0x310u, 0x320u, 0x330u, 0x340u};
+    static const uint8_t lens[SC_PROTO_MSG_COUNT] = {32u, 48u, 64u, 24u, 48u, 12u, 48u, 48u, 20u, 48u, 32u, 24u, 48u};
+    static const uint16_t cycles[SC_PROTO_MSG_COUNT] = {1u, 1u, 1u, 1u, 1u, 10u, 10u, 10u, 0u, 0u, 0u, 0u, 0u};
     static const char *const names[SC_PROTO_MSG_COUNT] = {
-        "JOINT_CMD", "JOINT_STATE", "FT_SENSOR", "DRIVE_STATUS", "CTRL_STATUS", "CTRL_MODEL",
-        "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE", "TASK_MOTION"};
+        "JOINT_CMD", "JOINT_STATE", "JOINT_STATE_SEC", "FT_SENSOR", "FT_SENSOR_SEC", "DRIVE_STATUS", "CTRL_STATUS",
+        "CTRL_MODEL", "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE", "TASK_MOTION"};
     unsigned k;
     (void)state;
     for (k = 0; k < (unsigned)SC_PROTO_MSG_COUNT; ++k) {
@@ -720,6 +787,7 @@ int main(void)
         cmocka_unit_test(test_null_arguments),
         cmocka_unit_test(test_joint_cmd_raw_equals_the_encoder),
         cmocka_unit_test(test_message_table),
+        cmocka_unit_test(test_secured_variants_carry_the_base_signals),
         cmocka_unit_test(test_counter_is_carried),
         cmocka_unit_test(test_staged_reports_equal_the_encoder),
         cmocka_unit_test(test_through_the_loopback_port),

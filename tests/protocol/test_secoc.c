@@ -47,6 +47,10 @@ static void test_layout_is_the_dbc(void **state)
     assert_true(mac + SC_SECOC_TAG_LEN <= SC_PROTO_JOINT_CMD_LEN - 2u);
     assert_true(sc_secoc_layout(SC_PROTO_TASK_MOTION_ID, NULL, NULL, NULL));
     /* the sensor streams, the reports and DRIVE_STATUS are not secured */
+    assert_true(sc_secoc_layout(SC_PROTO_JOINT_STATE_SEC_ID, NULL, &fv, &mac));
+    assert_int_equal(fv, SC_PROTO_JOINT_STATE_LEN - 2u); /* right after JOINT_STATE's signals */
+    assert_int_equal(mac, SC_PROTO_JOINT_STATE_SEC_MAC_BYTE);
+    assert_true(sc_secoc_layout(SC_PROTO_FT_SENSOR_SEC_ID, NULL, NULL, NULL));
     assert_false(sc_secoc_layout(SC_PROTO_JOINT_STATE_ID, &idx, &fv, &mac));
     assert_false(sc_secoc_layout(SC_PROTO_FT_SENSOR_ID, NULL, NULL, NULL));
     assert_false(sc_secoc_layout(SC_PROTO_CTRL_STATUS_ID, NULL, NULL, NULL));
@@ -97,7 +101,7 @@ static void test_verify_accepts_fresh_rejects_replay_forgery_other_epoch(void **
     sc_secoc_tx tx;
     sc_secoc_rx rx, rx_restarted, rx_other_key, rx_nokey;
     sc_can_frame a = task_cmd_frame(SC_TASK_COMMAND_ARM, 0u), b = task_cmd_frame(SC_TASK_COMMAND_START, 1u), c;
-    unsigned bit;
+    unsigned bit, idx = 0;
     (void)state;
     make_key(key, 2u);
     make_key(other, 3u);
@@ -113,7 +117,8 @@ static void test_verify_accepts_fresh_rejects_replay_forgery_other_epoch(void **
     assert_int_equal(sc_secoc_verify(&rx_other_key, &a), SC_ERR_MAC);
     assert_int_equal(sc_secoc_verify(&rx_nokey, &a), SC_ERR_MAC);
     assert_int_equal(sc_secoc_verify(&rx, &b), SC_OK);
-    assert_int_equal(rx.last_fv[1], 2u);
+    assert_true(sc_secoc_layout(SC_PROTO_TASK_CMD_ID, &idx, NULL, NULL));
+    assert_int_equal(rx.last_fv[idx], 2u);
     assert_int_equal(sc_secoc_verify(&rx, &b), SC_ERR_FRESHNESS); /* replay */
     assert_int_equal(sc_secoc_verify(&rx, &a), SC_ERR_FRESHNESS); /* older than the last accepted */
     /* every single-bit change of payload, fv or tag is caught (CRC re-sealed, as a forger would) */

@@ -18,7 +18,7 @@ static sc_status fail(cl_loop *l, sc_status st, const char *fmt, ...)
     return st == SC_OK ? SC_ERR_BAD_CONFIG : st;
 }
 
-static sc_status load_ctrl(cl_loop *l, const char *config)
+static sc_status load_ctrl(cl_loop *l, const char *config, int sensor_auth)
 {
     static sc_kv kv, tkv;
     static char tool_path[SC_CTRL_PATH_MAX];
@@ -31,6 +31,7 @@ static sc_status load_ctrl(cl_loop *l, const char *config)
     if (st != SC_OK) {
         return fail(l, st, "%s", sc_kv_message(&kv));
     }
+    l->params.sensor_auth = sensor_auth ? 1 : l->params.sensor_auth;
     st = sc_kv_load(&tkv, tool_path);
     if (st == SC_OK) {
         st = sc_ctrl_tool_from_kv(&tkv, &tool);
@@ -45,6 +46,12 @@ static sc_status load_ctrl(cl_loop *l, const char *config)
 
 sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
 {
+    return cl_setup_opts(l, scene_path, config_path, 0u);
+}
+
+sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts)
+{
+    const int sensor_auth = (opts & CL_SENSOR_AUTH) != 0u;
     char msg[1024];
     sim_bus_config bc;
     sc_status st;
@@ -64,15 +71,26 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
     memcpy(bc.drive_key, l->keys.drive_key, sizeof bc.drive_key);
     bc.has_key = 1;
     bc.epoch = l->keys.drive_epoch;
+    if (sensor_auth) {
+        bc.sensor_auth = 1;
+        memcpy(bc.sensor_key, l->keys.sensor_key, sizeof bc.sensor_key);
+        bc.ctrl_epoch = l->keys.ctrl_epoch; /* in one process the first frames can be signed at once */
+    }
     sim_bus_init(&l->bus, l->world, &l->pa, &bc, NULL);
     l->heartbeat_cycles = 200u; /* a live script, well inside task_timeout_ms */
-    st = load_ctrl(l, config_path);
+    st = load_ctrl(l, config_path, sensor_auth);
     if (st != SC_OK) {
         return st;
     }
     st = sc_ctrl_set_keys(&l->ctrl, l->keys.operator_key, l->keys.drive_key, l->keys.ctrl_epoch);
     if (st != SC_OK) {
         return fail(l, st, "sc_ctrl_set_keys: %s", sc_status_name(st));
+    }
+    if (sensor_auth) {
+        st = sc_ctrl_set_sensor_key(&l->ctrl, l->keys.sensor_key);
+        if (st != SC_OK) {
+            return fail(l, st, "sc_ctrl_set_sensor_key: %s", sc_status_name(st));
+        }
     }
     sc_secoc_tx_init(&l->op_tx, l->keys.operator_key);
     sc_secoc_tx_epoch(&l->op_tx, l->keys.ctrl_epoch);

@@ -47,6 +47,11 @@ typedef struct {
 
 /** Load scene and configuration (and its tool file), create the world, init the controller. */
 sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path);
+/** Option of cl_setup_opts: the sensor streams authenticated (sensor_auth = yes, the
+ *  simulator sending JOINT_STATE_SEC / FT_SENSOR_SEC with the run's sensor key). */
+#define CL_SENSOR_AUTH 1u
+/** cl_setup with options (CL_*). */
+sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts);
 /** Destroy the world (idempotent). */
 void cl_destroy(cl_loop *l);
 

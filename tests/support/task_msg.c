@@ -37,6 +37,9 @@ void task_keys_make(uint64_t seed, task_keys *k)
     }
     k->ctrl_epoch = (uint32_t)(splitmix64(&x) >> 32) | 1u;
     k->drive_epoch = (uint32_t)(splitmix64(&x) >> 32) | 1u;
+    for (i = 0; i < SC_SECOC_KEY_LEN; ++i) { /* drawn last: the other keys stay what recorded runs used */
+        k->sensor_key[i] = (uint8_t)(splitmix64(&x) >> 56);
+    }
 }
 
 sc_status task_msg_encode(sc_e2e_tx tx[TASK_TX_COUNT], sc_secoc_tx *sec, sc_proto_msg *m, sc_can_frame *f)

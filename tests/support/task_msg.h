@@ -14,7 +14,7 @@
 /** Alive counters of the task side, one per TASK_* message. */
 #define TASK_TX_COUNT 5u
 
-/** The SecOC material of one test run: both link keys and both epochs, made
+/** The SecOC material of one test run: the link keys and both epochs, made
  *  at run time from `seed` (splitmix64; no key is stored anywhere), so a
  *  recorded run can be replayed with the same keys. */
 typedef struct {
@@ -22,6 +22,7 @@ typedef struct {
     uint8_t drive_key[SC_SECOC_KEY_LEN];    /**< controller -> drives (JOINT_CMD) */
     uint32_t ctrl_epoch;                    /**< the controller's epoch */
     uint32_t drive_epoch;                   /**< the drives' epoch */
+    uint8_t sensor_key[SC_SECOC_KEY_LEN];   /**< drives and F/T sensor -> controller (JOINT_STATE_SEC, FT_SENSOR_SEC) */
 } task_keys;
 
 /** Fill `k` from `seed`. */

@@ -139,8 +139,11 @@ def read_bus(path: Path, truth_range: tuple[int, int] | None = None, keys: Path 
     from seamctl import secoc
     db = busmod.load_dbc()
     names = {m.frame_id: m.name for m in db.messages}
+    base = busmod.secured_variants(db)   # JOINT_STATE_SEC -> JOINT_STATE: analysed as its base
     key = {"TASK": secoc.load_key(keys, "operator"), "JOINT": secoc.load_key(keys, "drive")} if keys else None
-    verifier: dict[str, Any] = {"TASK": None, "JOINT": None}
+    if key is not None and (Path(keys) / secoc.KEY_FILES["sensor"]).is_file():
+        key["SENSOR"] = secoc.load_key(keys, "sensor")
+    verifier: dict[str, Any] = {"TASK": None, "JOINT": None, "SENSOR": None}
     b = Bus()
     recs: list[tuple[str, dict[str, Any]]] = []
     carriers: dict[str, tuple[list[float], list[float]]] = {"JOINT_CMD": ([], []), "JOINT_STATE": ([], [])}
@@ -156,21 +159,27 @@ def read_bus(path: Path, truth_range: tuple[int, int] | None = None, keys: Path 
                 b.bad[name] = b.bad.get(name, 0) + 1
                 continue
             b.counts[name] = b.counts.get(name, 0) + 1
-            if name == "FT_SENSOR":
+            sensor = name in base
+            if base.get(name, name) == "FT_SENSOR" and not (sensor and key is not None):
                 continue
             sig = db.decode_message(msg.arbitration_id, msg.data, decode_choices=False)
             if key is not None and name in ("CTRL_STATUS", "DRIVE_STATUS"):
-                link = "TASK" if name == "CTRL_STATUS" else "JOINT"
-                v = verifier[link]
-                if v is None or v.epoch != int(sig["epoch"]):
-                    verifier[link] = secoc.Verifier(key[link], int(sig["epoch"]), db)
-            link = "JOINT" if name == "JOINT_CMD" else "TASK" if name.startswith("TASK_") else ""
-            if key is not None and link:
+                # the controller's epoch serves the operator's link and the sensor link
+                for link in (("TASK", "SENSOR") if name == "CTRL_STATUS" else ("JOINT",)):
+                    v = verifier[link]
+                    if link in key and (v is None or v.epoch != int(sig["epoch"])):
+                        verifier[link] = secoc.Verifier(key[link], int(sig["epoch"]), db)
+            link = "JOINT" if name == "JOINT_CMD" else "TASK" if name.startswith("TASK_") else \
+                "SENSOR" if sensor else ""
+            if key is not None and link and (link in key or not sensor):
                 why = "no epoch announced" if verifier[link] is None else \
                     verifier[link].check(msg.arbitration_id, msg.data)
                 if why is not None:
                     b.forged.append({"seq": seq, "ts": msg.timestamp, "name": name, "why": why})
                     continue
+            name = base.get(name, name)   # an authentic secured sensor frame is its stream's sample
+            if name == "FT_SENSOR":
+                continue
             if name in carriers:
                 carriers[name][0].append(msg.timestamp)
                 carriers[name][1].append(float(sig["step"]))
@@ -338,6 +347,13 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
         if r["state_name"] != "FAULT":
             prev_state = r["state_name"]
     m["faults"] = faults
+
+    # --- the bus: valid frames per message, secured frames that fail their receiver's checks
+    m["bus_frames"] = dict(sorted(bus.counts.items()))
+    forged: dict[str, int] = {}
+    for f in bus.forged:
+        forged[f["name"]] = forged.get(f["name"], 0) + 1
+    m["forged_frames"] = forged   # per message (the controller's unsigned JOINT_CMD before the drives' epoch too)
 
     # --- a rogue node's attempts (tools/demo/rogue.py), if the run had any
     if (d / "rogue.jsonl").exists():

@@ -56,6 +56,9 @@ class Scenario:
     task: dict[str, Any]                         #: configure() arguments: model, vertices, normals, forces, ...
     phases: list[dict[str, Any]]
     presend_motion: dict[str, Any] | None = None  #: a TASK_MOTION sent with the task, before START
+    #: start the simulator before the task is sent and wait for its data (the
+    #: default sends the task before the simulator's step 0)
+    sim_first: bool = False
     sim_args: list[str] = field(default_factory=list)
     ctrl_args: list[str] = field(default_factory=list)
     expect_fault: str | None = None              #: the fault reason(s) the run must end in, "A|B"
@@ -353,6 +356,21 @@ def rogue_flood() -> Scenario:
     return sc
 
 
+def sensor_auth() -> Scenario:
+    """The V-groove task on authenticated sensor streams: the controller with
+    sensor_auth = yes (tests/integration/sensor_auth.conf: the defaults of
+    config/vgroove.conf otherwise), the simulator with --sensor-auth
+    (JOINT_STATE_SEC and FT_SENSOR_SEC signed with the run's sensor.key for
+    the epoch CTRL_STATUS announces)."""
+    sc = seam_task("sensor_auth", "sim/scenes/vgroove.scene", "tests/integration/sensor_auth.conf",
+                   distance_m=0.04, settle_cycles=400)
+    sc.sim_args = ["--sensor-auth"]
+    # the sensors sign from the first CTRL_STATUS they hear (its epoch): they are up before
+    # the task arms the controller, as on a real cell
+    sc.sim_first = True
+    return sc
+
+
 USER_ANGLES = (60, 95, 150)
 USER_TEMPLATE = ROOT / "tests/integration/scenes/user_groove.scene.in"
 
@@ -381,7 +399,7 @@ def user_scenes() -> list[Scenario]:
 def acceptance() -> list[Scenario]:
     """Every scenario of tests/integration, in run order."""
     return [seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf"), pipe_plate(), pulley(),
-            corner(), plane(), *faults(), rogue(), rogue_flood(), *user_scenes()]
+            corner(), plane(), *faults(), rogue(), rogue_flood(), sensor_auth(), *user_scenes()]
 
 
 def by_name() -> dict[str, Scenario]:

@@ -111,17 +111,23 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
         ctl = seamctl.connect(channel, heartbeat_timeout=None)
         # its first CTRL_STATUS (the epoch the task frames are signed for) comes with its first
         # step, which waits for the simulator's data or the controller's --timeout-us
-        ctl.status(timeout=120.0)
+        first = ctl.status(timeout=120.0)
+        sim_cmd = [plan["sim"], "--can", channel, "--scene", str(_abs(sc.scene)), "--truth",
+                   str(out / "truth.jsonl"), "--cmd-timeout-ms", str(plan.get("sim_cmd_timeout_ms", 500)),
+                   *sc.sim_args]
+        if sc.sim_first:
+            sim = Proc(sim_cmd, "sim")
+            # the loop runs on the simulator's data (not on the controller's --timeout-us)
+            ctl.wait_until(lambda s: s.cycle >= first.cycle + 50, 120.0, "the simulator's data")
         task = dict(sc.task)
         ctl.configure(**task)
         if sc.presend_motion:
             ctl.set_motion(**sc.presend_motion)
         ctl.arm()
         ctl.start()
-        time.sleep(0.2)   # the controller has the task before the simulator's step 0
-        sim = Proc([plan["sim"], "--can", channel, "--scene", str(_abs(sc.scene)), "--truth",
-                    str(out / "truth.jsonl"), "--cmd-timeout-ms", str(plan.get("sim_cmd_timeout_ms", 500)),
-                    *sc.sim_args], "sim")
+        if sim is None:
+            time.sleep(0.2)   # the controller has the task before the simulator's step 0
+            sim = Proc(sim_cmd, "sim")
         rec["phases"] = run_phases(ctl, sc, sim, watch, rogue=rogue)
         if sc.expect_fault is not None and (ctl.latest is None or ctl.latest.state != "FAULT"):
             raise RuntimeError(f"expected a fault, got {ctl.latest.describe() if ctl.latest else 'no status'}")

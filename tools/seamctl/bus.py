@@ -40,7 +40,7 @@ if TYPE_CHECKING:  # python-can and cantools are imported when first used: the C
     import can
     from cantools.database.can import Database, Message
 
-__all__ = [
+__all__ = ["secured_variants", 
     "SeamctlError", "BusError", "FieldError", "DbcError",
     "dbc_path", "load_dbc", "crc16_ccitt_false", "e2e_crc", "seal", "check_frame",
     "frame_error", "AliveCounters", "Encoder", "resolve_bus", "open_bus", "fd_interface_problem",
@@ -135,6 +135,18 @@ def _check_e2e_layout(msg: Message, path: str) -> None:
         raise DbcError(f"{where}: 'crc' is not a little-endian 16-bit signal in the last two bytes")
     if counter.length != 8 or counter.start % 8 != 0 or counter.byte_order != "little_endian":
         raise DbcError(f"{where}: 'counter' is not a whole byte")
+
+
+def secured_variants(db: Database) -> dict[str, str]:
+    """{variant: base} of the DBC's secured variants (attribute
+    SeamctlSecuredOf): JOINT_STATE_SEC carries JOINT_STATE's signals,
+    authenticated, where the controller has sensor_auth (docs/security.md)."""
+    out = {}
+    for m in db.messages:
+        attr = m.dbc.attributes.get("SeamctlSecuredOf") if m.dbc is not None else None
+        if attr is not None and attr.value:
+            out[m.name] = str(attr.value)
+    return out
 
 
 def choices(db: Database, message: str, signal: str) -> dict[int, str]:

@@ -1,7 +1,9 @@
 """``seamctl keygen DIR``: a fresh key directory for the authenticated bus
 (docs/security.md): ``operator.key`` (operator -> controller, the TASK_*
-frames) and ``drive.key`` (controller -> drives, JOINT_CMD), random AES-128
-keys, mode 0600 in a 0700 directory. Existing keys are kept unless --force.
+frames), ``drive.key`` (controller -> drives, JOINT_CMD) and ``sensor.key``
+(drives and F/T sensor -> controller, JOINT_STATE_SEC and FT_SENSOR_SEC where
+sensor_auth is on), random AES-128 keys, mode 0600 in a 0700 directory.
+Existing keys are kept unless --force.
 """
 from __future__ import annotations
 
@@ -16,8 +18,9 @@ examples:
   seamctl keygen ~/.config/seamctl/keys
   export SEAMCTL_KEYS=~/.config/seamctl/keys   # the controller, the simulator and seamctl run read it
 
-Give the operator key to the task scripts' host only and the drive key to the
-drives only (the controller needs both). Keep the directory out of any
+Give the operator key to the task scripts' host only, the drive key to the
+drives only and the sensor key to the drives and the F/T sensor only (the
+controller needs all three). Keep the directory out of any
 repository. Rotation: make a new directory, restart the drives, the
 controller and the scripts with it (docs/security.md, "Keys").
 

@@ -141,9 +141,12 @@ def load_bus(path: str, db: Any) -> BusData:
     are kept in ``bad`` and skipped)."""
     data = BusData(path)
     data.states = busmod.choices(db, "CTRL_STATUS", "state")
-    ids = {db.get_message_by_name(n).frame_id: n for n in _WANT}
+    # a secured variant (JOINT_STATE_SEC where the sensor streams are authenticated) is its base's series
+    base = {v: b for v, b in busmod.secured_variants(db).items() if b in _WANT}
+    ids = {db.get_message_by_name(n).frame_id: n for n in [*_WANT, *base]}
     target = {"CTRL_STATUS": data.status, "CTRL_MODEL": data.model, "JOINT_STATE": data.joint_state,
               "JOINT_CMD": data.joint_cmd}
+    target.update({v: target[b] for v, b in base.items()})
     first = None
     for fr in decmod.decode_log(path, db, select=set(ids), stats=data.stats):
         if first is None:
@@ -151,7 +154,7 @@ def load_bus(path: str, db: Any) -> BusData:
         if isinstance(fr, decmod.BadFrame):
             data.bad.append(fr)
             continue
-        target[fr.name].add(fr.timestamp - (first or 0.0), fr.signals, _WANT[fr.name])
+        target[fr.name].add(fr.timestamp - (first or 0.0), fr.signals, _WANT[base.get(fr.name, fr.name)])
     data.t0 = first or 0.0
     return data
 

@@ -37,7 +37,7 @@ __all__ = ["KEY_FILES", "KEY_LEN", "TAG_LEN", "KeyFileError", "key_dir", "load_k
            "tag", "Signer", "Verifier"]
 
 #: key name -> file name in a key directory
-KEY_FILES = {"operator": "operator.key", "drive": "drive.key"}
+KEY_FILES = {"operator": "operator.key", "drive": "drive.key", "sensor": "sensor.key"}
 KEY_LEN = 16
 TAG_LEN = 8
 #: the environment variable naming the key directory (the C programs read it too)
@@ -57,7 +57,7 @@ def key_dir(given: str | os.PathLike[str] | None = None) -> Path:
 
 
 def load_key(directory: str | os.PathLike[str], name: str) -> bytes:
-    """The 16-byte key `name` ("operator" or "drive") of `directory`: a regular file
+    """The 16-byte key `name` ("operator", "drive" or "sensor") of `directory`: a regular file
     of the user's with no permission for group or others, 32 hex digits and a newline."""
     path = Path(directory) / KEY_FILES[name]
     try:

@@ -151,7 +151,7 @@ def resolve(args: argparse.Namespace) -> Plan:
         # a development checkout's launcher: without --keys or SEAMCTL_KEYS, the checkout's build/keys
         keys = secoc.key_dir(args.keys) if args.keys or os.environ.get(secoc.ENV) else \
             secoc.dev_keys(procs.REPO / "build")
-        for k in secoc.KEY_FILES:
+        for k in ("operator", "drive"):   # sensor.key only where the sensor streams are authenticated
             secoc.load_key(keys, k)
     except secoc.KeyFileError as exc:
         raise UpError(str(exc), cliargs.EXIT_USAGE) from None
