@@ -72,7 +72,8 @@ def test_every_frame_on_its_topic_with_its_values(db, known_log, tmp_path):
     counts = Counter(t for t, _, _ in msgs)
     want = Counter(f"/seamctl/{name}" for name, _, _ in frames)
     assert {t: n for t, n in counts.items() if t in want} == want
-    assert counts["/tf"] == want["/seamctl/JOINT_STATE"]            # one flange pose per JOINT_STATE
+    # one flange pose per JOINT_STATE (and per JOINT_STATE_SEC, its authenticated variant)
+    assert counts["/tf"] == want["/seamctl/JOINT_STATE"] + want["/seamctl/JOINT_STATE_SEC"]
     assert counts["/seamctl/scene"] == want["/seamctl/CTRL_MODEL"]  # one scene per CTRL_MODEL
     signal_msgs = [(t, lt, json.loads(d)) for t, lt, d in msgs if t in want]
     assert len(signal_msgs) == len(frames)
@@ -102,7 +103,7 @@ def test_flange_transforms_are_the_cores_forward_kinematics(db, known_log, tmp_p
     assert cli.main(["export", str(log), "-o", str(out)]) == 0
     _, msgs = read(out)
     tfs = [FrameTransform.FromString(d) for t, _, d in msgs if t == "/tf"]
-    states = [v for name, v, _ in frames if name == "JOINT_STATE"]
+    states = [v for name, v, _ in frames if name in ("JOINT_STATE", "JOINT_STATE_SEC")]
     assert len(tfs) == len(states)
     for tf, v in zip(tfs, states):
         assert (tf.parent_frame_id, tf.child_frame_id) == ("base", "flange")

@@ -355,10 +355,10 @@ def export(log: str, out: str | Path, db: Any, truth_path: str | None = None, *,
         raise NothingToExport(f"{log}: no valid frames to export{why}")
     decimals = {m.name: {s.name: busmod.signal_decimals(s) for s in m.signals} for m in db.messages}
     names = {m.name: m for m in db.messages}
-    states = {"JOINT_STATE"} | {v for v, b in busmod.secured_variants(db).items() if b == "JOINT_STATE"}
+    js_names = {"JOINT_STATE"} | {v for v, b in busmod.secured_variants(db).items() if b == "JOINT_STATE"}
     track = align.StepTrack.from_frames(
         ([f.timestamp for f in good if f.name == "JOINT_CMD"], [f.signals["step"] for f in good if f.name == "JOINT_CMD"]),
-        ([f.timestamp for f in good if f.name in states], [f.signals["step"] for f in good if f.name in states]),
+        ([f.timestamp for f in good if f.name in js_names], [f.signals["step"] for f in good if f.name in js_names]),
         (min(truth.steps), max(truth.steps)) if truth is not None and truth.steps else None)
     try:
         _core.load_library()
@@ -396,7 +396,7 @@ def export(log: str, out: str | Path, db: Any, truth_path: str | None = None, *,
                         w.transform(tt, "tcp", p, (r[0:3], r[3:6], r[6:9]))
                     ti += 1
                 w.signals(names[f.name], f.timestamp, _signal_json(names[f.name], f.signals, decimals[f.name]))
-                if f.name in states and kin:
+                if f.name in js_names and kin:
                     q = [f.signals[f"q{i}"] for i in range(1, 7)]
                     res = _core.ur5e_fk_jacobian(q)
                     if res.status == "SC_OK":
