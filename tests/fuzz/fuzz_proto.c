@@ -104,7 +104,9 @@ static sc_status decode_as(unsigned k, const sc_can_frame *f, sc_proto_msg *m, s
     switch (k) {
     case SC_PROTO_JOINT_CMD: st = sc_proto_decode_joint_cmd(f, &m->u.joint_cmd, &m->counter); *n = sizeof m->u.joint_cmd; break;
     case SC_PROTO_JOINT_STATE: st = sc_proto_decode_joint_state(f, &m->u.joint_state, &m->counter); *n = sizeof m->u.joint_state; break;
+    case SC_PROTO_JOINT_STATE_SEC: st = sc_proto_decode_joint_state_sec(f, &m->u.joint_state, &m->counter); *n = sizeof m->u.joint_state; break;
     case SC_PROTO_FT_SENSOR: st = sc_proto_decode_ft_sensor(f, &m->u.ft_sensor, &m->counter); *n = sizeof m->u.ft_sensor; break;
+    case SC_PROTO_FT_SENSOR_SEC: st = sc_proto_decode_ft_sensor_sec(f, &m->u.ft_sensor, &m->counter); *n = sizeof m->u.ft_sensor; break;
     case SC_PROTO_DRIVE_STATUS: st = sc_proto_decode_drive_status(f, &m->u.drive_status, &m->counter); *n = sizeof m->u.drive_status; break;
     case SC_PROTO_CTRL_STATUS: st = sc_proto_decode_ctrl_status(f, &m->u.ctrl_status, &m->counter); *n = sizeof m->u.ctrl_status; break;
     case SC_PROTO_CTRL_MODEL: st = sc_proto_decode_ctrl_model(f, &m->u.ctrl_model, &m->counter); *n = sizeof m->u.ctrl_model; break;
