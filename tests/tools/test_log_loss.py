@@ -209,3 +209,19 @@ def _send_many(channel: str, n: int) -> None:
     with can.Bus(interface="virtual", channel=channel, protocol=can.CanProtocol.CAN_FD) as tx:
         for i in range(n):
             tx.send(_frame(i))
+
+
+@pytest.mark.parametrize("channel, want", [("seamctl-test-53ce242924", 0), ("vcan1", 1), ("vcan0", 0)])
+def test_blf_takes_any_channel_name(tmp_path, channel, want):
+    """python-can's BLF channel field is 16 bits and it reads a name's trailing
+    digits as the number: a name ending in 242924 gets the writer's own
+    channel instead of a struct.error; vcan1 keeps its number."""
+    out = tmp_path / "x.blf"
+    w = logmod.open_writer(out)
+    m = can.Message(arbitration_id=0x100, data=bytes(48), is_fd=True, bitrate_switch=True, is_extended_id=False,
+                    channel=channel, timestamp=1.0)
+    w.on_message_received(m)
+    w.stop()
+    got = list(can.BLFReader(str(out)))
+    assert len(got) == 1 and got[0].channel == want and bytes(got[0].data) == bytes(48)
+    assert m.channel == channel   # the received message is not changed

@@ -29,6 +29,7 @@ python-can's CSV writer drops the FD flags, so ``.csv`` is refused here
 from __future__ import annotations
 
 import argparse
+import copy
 import errno
 import select
 import signal
@@ -202,6 +203,29 @@ def kernel_receiver(bus: Any, channel: str) -> KernelReceiver | None:
     return None
 
 
+def _blf_writer_class() -> Any:
+    import can
+
+    class BLFWriter(can.BLFWriter):  # type: ignore[misc,valid-type]
+        """python-can's BLF writer, whose channel field is 16 bits: it reads a
+        channel name's trailing digits as the channel number, so a name like
+        ``seamctl-test-53ce242924`` (242924) would raise struct.error. Such a
+        name gets the writer's own channel (1) instead; vcan0, can1 ... keep theirs."""
+
+        def on_message_received(self, msg: Any) -> None:
+            n = can.util.channel2int(msg.channel)
+            if n is not None and not 0 <= n < 0xFFFF:
+                msg = copy.copy(msg)
+                msg.channel = None
+            super().on_message_received(msg)
+
+    return BLFWriter
+
+
+def _BLFWriter(path: str) -> Any:  # noqa: N802 (a class, made on first use: python-can is imported lazily)
+    return _blf_writer_class()(path)
+
+
 def open_writer(path: str | Path, channel: str = "vcan0") -> Any:
     """The python-can writer for `path`'s suffix (see :data:`FORMATS`);
     LogFormatError names the file otherwise."""
@@ -217,7 +241,7 @@ def open_writer(path: str | Path, channel: str = "vcan0") -> Any:
         if suffix == ".log":
             return can.CanutilsLogWriter(str(p), channel=channel)
         if suffix == ".blf":
-            return can.BLFWriter(str(p))
+            return _BLFWriter(str(p))
         return can.ASCWriter(str(p))
     except OSError as exc:
         raise LogFormatError(f"{p}: cannot write: {exc.strerror or exc}") from exc
