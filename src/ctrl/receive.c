@@ -241,6 +241,24 @@ static sc_status decode_consumed(sc_proto_kind kind, const sc_can_frame *f, sc_p
     return st;
 }
 
+/* The SecOC check of a secured frame (a TASK_* frame, or a sensor variant
+ * with sensor_auth), before anything else of it is looked at: SC_OK authentic
+ * and fresh; SC_ERR_MAC or SC_ERR_FRESHNESS rejected and counted here; any
+ * other status (a CRC or length error) is left to the decode, which rejects
+ * the frame with that reason. */
+static sc_status verify_secured(sc_ctrl *c, sc_secoc_rx *rx, const sc_can_frame *f)
+{
+    sc_status st = sc_e2e_verify(f);
+    if (st != SC_OK) {
+        return st;
+    }
+    st = sc_secoc_verify(rx, f);
+    if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
+        ctrl_reject(c, f->id, (st == SC_ERR_MAC) ? (uint8_t)SC_REJECT_MAC : (uint8_t)SC_REJECT_FRESHNESS);
+    }
+    return st;
+}
+
 void sc_ctrl_bus_error(sc_ctrl *c, sc_status status)
 {
     if (c == NULL || !c->initialised) {
@@ -287,12 +305,11 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
         if (!c->params.sensor_auth) {
             return SC_OK; /* the plain streams are in use */
         }
-        if (sc_e2e_verify(f) == SC_OK) {
-            st = sc_secoc_verify(&c->sec_sensor, f);
-            if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
-                ctrl_reject(c, f->id, (st == SC_ERR_MAC) ? (uint8_t)SC_REJECT_MAC : (uint8_t)SC_REJECT_FRESHNESS);
-                return st;
-            }
+        st = verify_secured(c, &c->sec_sensor, f);
+        if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
+            return st;
+        }
+        if (st == SC_OK) {
             c->sensor_link_up = 1;
         }
         break;
@@ -306,12 +323,9 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
         /* authentic and fresh before anything else is looked at (a forged
          * frame must not reach the range checks or the alive counters);
          * a CRC or length error is left to the decode below */
-        if (sc_e2e_verify(f) == SC_OK) {
-            st = sc_secoc_verify(&c->sec_rx, f);
-            if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
-                ctrl_reject(c, f->id, (st == SC_ERR_MAC) ? (uint8_t)SC_REJECT_MAC : (uint8_t)SC_REJECT_FRESHNESS);
-                return st;
-            }
+        st = verify_secured(c, &c->sec_rx, f);
+        if (st == SC_ERR_MAC || st == SC_ERR_FRESHNESS) {
+            return st;
         }
         break;
     default:
