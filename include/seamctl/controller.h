@@ -171,15 +171,21 @@ typedef struct {
     sc_real gravity_mps2;              /**< gravity along base -z, for the tool's weight [m/s^2] */
     int ft_sign;                       /**< 1: FT_SENSOR is the wrench the tool exerts on the sensor (DBC); -1: the opposite convention */
     /* force loop and contact detection */
-    sc_real force_gain_mps_per_n;      /**< force-loop gain k_f: normal speed per newton of force error; k_f x tool mass / period < 0.5 (checked at init) [m/s/N] */
+    sc_real force_bandwidth_radps;     /**< closed-loop bandwidth w_c of each contact's force loop: its gain is w_c over the contact's estimated stiffness (0: the fixed force_gain_mps_per_n); limited at init to the bound of phase margin 45 deg with force_filter_hz and force_delay_cycles (docs/controller.md 4.7) [rad/s] */
+    uint32_t force_delay_cycles;       /**< delay of the force loop beyond its own period (drives, bus, sensor filter): the stability bound of force_bandwidth_radps and the approach's speed limit use it [cycles] */
+    sc_real force_gain_mps_per_n;      /**< fixed force-loop gain k_f (with force_bandwidth_radps = 0): normal speed per newton of force error; k_f x tool mass / period < 0.5 (checked at init) [m/s/N] */
     sc_real force_speed_max_mps;       /**< clamp of each contact's force-loop speed [m/s] */
     sc_real force_setpoint_n;          /**< pressing force of every slot until TASK_FORCE; <= force_max_n [N] */
     sc_real force_filter_hz;           /**< corner of the first-order low-pass on the contact forces the loops use (0: none) [Hz] */
     sc_real contact_on_n;              /**< a slot is made when its force exceeds this ... [N] */
     sc_real contact_off_n;             /**< ... and lost when below this for contact_lost_cycles; < contact_on_n [N] */
     uint32_t contact_lost_cycles;      /**< cycles below contact_off_n before a slot counts as lost [cycles] */
-    uint32_t contact_on_cycles;        /**< cycles above contact_on_n before a slot counts as made [cycles] */
+    uint32_t contact_on_cycles;        /**< cycles above contact_on_n before a slot counts as made again in CONTACT (in APPROACH the first cycle above it makes the slot) [cycles] */
     sc_real reapproach_travel_m;       /**< a lost contact must be regained within this travel along -normal [m] */
+    sc_real contact_stiffness_n_m;     /**< expected contact stiffness: the start of each contact's on-line estimate and of the approach's speed limit (0: not known, stiffness_max_n_m); clamped to the estimate's bounds [N/m] */
+    sc_real stiffness_min_n_m;         /**< lower bound of the on-line contact stiffness estimate ... [N/m] */
+    sc_real stiffness_max_n_m;         /**< ... and its upper bound [N/m] */
+    sc_real impact_force_ratio;        /**< the guarded approach (and a re-approach) is slowed so that the force at first contact stays below this x the set-point on the estimated stiffness */
     /* normal tracking: de/dt = -k_v (e.u) u + k_n (e_F - e), renormalised */
     sc_real normal_gain_vel_per_s;     /**< k_v, the velocity-based normal gain; gain x period <= 1 [1/s] */
     sc_real normal_gain_force_per_s;   /**< k_n, the force-based gain with one made contact; gain x period <= 1 [1/s] */
@@ -187,7 +193,6 @@ typedef struct {
     sc_real normal_speed_min_mps;      /**< velocity-based update only above this contact-point speed ... [m/s] */
     sc_real normal_force_rate_max_nps; /**< ... and only while the contact force is steady: |d lambda/dt| (filtered, 20 ms) <= this ... [N/s] */
     sc_real normal_speed_ratio_max;    /**< ... and only while the force loop's normal speed is at most this fraction of the contact-point speed */
-    sc_real contact_stiffness_n_m;     /**< expected contact stiffness: the velocity-based estimate adds back the pressing-in speed (d lambda/dt)/k (0: not known, no correction) [N/m] */
     sc_real normal_deviation_max_rad;  /**< a tracked normal farther than this from its TASK_NORMAL is a GEOMETRY fault [rad] */
     /* friction-aware force identification (docs/controller.md, 4.6) */
     sc_real friction_coefficient;      /**< Coulomb friction coefficient mu of the contacts for the force identification (0: frictionless); the default is the simulator's */
@@ -259,6 +264,9 @@ typedef struct {
     uint8_t mode;                        /**< ::sc_joint_mode of the last JOINT_CMD */
     uint16_t step;                       /**< step number of the last JOINT_CMD */
     sc_real travel_m;                    /**< approach travel (m) */
+    sc_real stiffness_n_m[SC_CTRL_SLOTS]; /**< on-line contact stiffness estimate per slot (N/m) */
+    sc_real force_gain_mps_per_n[SC_CTRL_SLOTS]; /**< force-loop gain per slot (m/s/N): force_bandwidth_radps over the estimate, capped */
+    sc_real approach_speed_mps;          /**< approach speed in use (m/s): the task's, limited by the impact bound */
     sc_real sigma_rad, d1_m, d2_m;       /**< seam diagnostics (two/three-point) */
     uint32_t cycle;                      /**< steps since init */
     uint32_t crc_errors;                 /**< CRC and bad-length frames of consumed IDs since init/CLEAR_DIAG (RESET keeps it) */
@@ -347,6 +355,17 @@ typedef struct {
     sc_real lambda_prev_n[SC_CTRL_SLOTS]; /**< contact force of the previous cycle (N) */
     sc_real lambda_rate_nps[SC_CTRL_SLOTS]; /**< its filtered rate (N/s) */
     sc_real normal_speed_cmd_mps[SC_CTRL_SLOTS]; /**< force-loop (or re-approach) speed along +normal commanded last cycle (m/s) */
+    sc_real stiffness_n_m[SC_CTRL_SLOTS]; /**< on-line contact stiffness estimate per slot (N/m), within [stiffness_min_n_m, stiffness_max_n_m] */
+    sc_real stiff_sxy[SC_CTRL_SLOTS];    /**< its regression sums, low-passed: force rate x penetration rate (N/s^2) ... */
+    sc_real stiff_sxx[SC_CTRL_SLOTS];    /**< ... and penetration rate squared (m^2/s^2) */
+    sc_real lambda_raw_prev_n[SC_CTRL_SLOTS]; /**< unfiltered contact force of the previous cycle (N) */
+    sc_real force_gain_mps_per_n[SC_CTRL_SLOTS]; /**< force-loop gain per slot this cycle (m/s/N) */
+    sc_real force_gain_max;              /**< the tool-inertia cap of a scheduled gain (m/s/N; set at init) */
+    sc_real stiffness0_n_m;              /**< start of every estimate: contact_stiffness_n_m, or stiffness_max_n_m when that is 0 (set at init) */
+    sc_real force_gain0_mps_per_n;       /**< the gain on that stiffness (set at init) */
+    sc_real force_bandwidth_radps;       /**< force_bandwidth_radps, limited to sc_ctrl_force_bandwidth_max() (set at init) */
+    sc_real approach_lim_mps;            /**< approach and re-approach speed this cycle: the task's, limited by the impact bound (m/s) */
+    sc_real approach_r_rad_per_m;        /**< the approach's largest joint speed per tool-point speed, last measured (rad/m; 0: not yet) */
     sc_real lost_ref_base[SC_CTRL_SLOTS][3]; /**< vertex centre when the slot was lost, base frame (m) */
     sc_real start_point_base[3];         /**< tool point at the start of the approach, base frame (m) */
     sc_real retract_dir_base[3];         /**< unit retract direction, base frame */
@@ -421,6 +440,17 @@ void sc_ctrl_params_default(sc_ctrl_params *p);
  * Cost: O(1).
  */
 sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field);
+
+/**
+ * The largest force-loop bandwidth the stability condition admits for
+ * these parameters (rad/s; docs/controller.md, 4.7): phase margin >= 45
+ * degrees with the contact-force low-pass at w_f = 2 pi force_filter_hz and
+ * the loop delay (1 + force_delay_cycles) period,
+ * w_c (1 / w_f + (1 + d) T) <= pi / 4 (sufficient, since atan(x) <= x).
+ * sc_ctrl_init() limits force_bandwidth_radps to it. `p` must have passed
+ * sc_ctrl_params_check() (period > 0). Cost: O(1), two divisions.
+ */
+sc_real sc_ctrl_force_bandwidth_max(const sc_ctrl_params *p);
 
 /**
  * Check a tool: 1..8 finite vertices, radius >= 0, mass >= 0, finite centre

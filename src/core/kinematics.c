@@ -4,14 +4,6 @@
 #include "seamctl/linalg.h"
 #include "internal.h"
 
-#if SC_REAL_IS_FLOAT
-#define SC_SIN(x) sinf(x)
-#define SC_COS(x) cosf(x)
-#else
-#define SC_SIN(x) sin(x)
-#define SC_COS(x) cos(x)
-#endif
-
 
 void sc_arm_ur5e(sc_arm *arm)
 {
@@ -85,7 +77,10 @@ static void dh_step_cs(sc_frame *f, sc_real ct, sc_real st, sc_real d, sc_real a
 /* f <- f * DH(theta, d, a, alpha) */
 static void dh_step(sc_frame *f, sc_real theta, sc_real d, sc_real a, sc_real alpha)
 {
-    dh_step_cs(f, SC_COS(theta), SC_SIN(theta), d, a, SC_COS(alpha), SC_SIN(alpha));
+    sc_real ct, st, ca, sa;
+    sc_sincos(theta, &st, &ct);
+    sc_sincos(alpha, &sa, &ca);
+    dh_step_cs(f, ct, st, d, a, ca, sa);
 }
 
 static const sc_frame identity_frame = {
@@ -177,8 +172,7 @@ sc_status sc_kin_prepare(const sc_arm *arm, sc_kin_arm *out)
         out->a_m[i] = arm->a_m[i];
         out->d_m[i] = arm->d_m[i];
         out->offset_rad[i] = arm->offset_rad[i];
-        out->cos_alpha[i] = SC_COS(arm->alpha_rad[i]);
-        out->sin_alpha[i] = SC_SIN(arm->alpha_rad[i]);
+        sc_sincos(arm->alpha_rad[i], &out->sin_alpha[i], &out->cos_alpha[i]);
         out->qd_max_rad_s[i] = arm->qd_max_rad_s[i];
     }
     return SC_OK;

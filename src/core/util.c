@@ -127,8 +127,11 @@ void sc_fill_rates(sc_real cov[][6], unsigned n, const sc_basis *basis, sc_dista
 #define SC_PIO2_2 4.8375129699707031e-04f
 #define SC_PIO2_3 7.5497901264043321e-08f
 #define SC_TWO_OVER_PI 0.63661977236758134f
-/* beyond this |x| the reduction hands over to libm (never in the kinematics:
- * joint angles are within +-2 pi plus the offset) */
+/* beyond this |x| the angle is first brought into one turn, coarsely (never
+ * in the kinematics: joint angles are within +-2 pi plus the offset; a float
+ * that large has an ulp of 1e-4 rad or more, so no precise answer exists):
+ * libm's sinf/cosf, whose exact reduction of huge arguments alone is 2.4 kB
+ * of the firmware's flash, are not linked */
 #define SC_SINCOS_REDUCE_MAX 1024.0f
 
 void sc_sincos(sc_real x, sc_real *s, sc_real *c)
@@ -136,9 +139,15 @@ void sc_sincos(sc_real x, sc_real *s, sc_real *c)
     float k, r, r2, sr, cr;
     int q;
     if (!(fabsf(x) <= SC_SINCOS_REDUCE_MAX)) {
-        *s = sinf(x); /* NaN, infinities, huge angles */
-        *c = cosf(x);
-        return;
+        if (!(x - x == 0.0f)) {
+            *s = x - x; /* NaN, infinities: NaN */
+            *c = *s;
+            return;
+        }
+        x -= 6.28318548f * floorf(x * 0.159154937f);
+        if (!(fabsf(x) <= SC_SINCOS_REDUCE_MAX)) {
+            x = 0.0f; /* beyond 2^24 turns no bit of the phase is left */
+        }
     }
     q = (int)(x * SC_TWO_OVER_PI + ((x >= 0.0f) ? 0.5f : -0.5f));
     k = (float)q;

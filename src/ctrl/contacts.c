@@ -8,6 +8,15 @@
 
 /* Time constant of the filtered contact-force rate (s). */
 #define LAMBDA_RATE_TAU_S ((sc_real)0.02)
+/* Time constant of the stiffness regression's sums (s), and the RMS
+ * penetration rate (m/s) below which the sums do not change the estimate. */
+#define STIFF_TAU_S ((sc_real)0.1)
+#define STIFF_SPEED_MIN_MPS ((sc_real)2e-4)
+/* A sample enters the stiffness regression only when its penetration rate
+ * is at least this (m/s): at rest the sums would fill with sensor noise. */
+#define STIFF_SAMPLE_MIN_MPS ((sc_real)5e-4)
+/* The approach's joint-speed ratio is measured only above this tool speed (m/s). */
+#define APPROACH_SPEED_MIN_MPS ((sc_real)1e-4)
 
 /* Friction-aware force directions (docs/controller.md, "Friction"): with
  * Coulomb friction of coefficient mu, contact k pushes the tool with
@@ -86,14 +95,32 @@ CTRL_STAGE int ctrl_identify(sc_ctrl *c, const ctrl_sense *s, sc_real lambda_n[S
     return 1;
 }
 
-/* Hysteresis of the made flags; slot losses in CONTACT; the filtered force rate. */
-static void update_made(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[SC_CTRL_SLOTS])
+/* Slot k touches in APPROACH: made at once, its low-pass starting from the
+ * unfiltered force `raw`. */
+static CTRL_COLD void touch(sc_ctrl *c, unsigned k, sc_real raw)
+{
+    c->slot_flags[k] = (uint8_t)(c->slot_flags[k] | SC_CTRL_SLOT_MADE);
+    c->above[k] = c->params.contact_on_cycles;
+    c->below[k] = 0;
+    c->lambda_f_n[k] = raw;
+    c->lambda_prev_n[k] = raw;
+}
+
+/* Hysteresis of the made flags; slot losses in CONTACT; the filtered force
+ * rate. In APPROACH a slot is made in the first cycle its unfiltered force
+ * `raw` passes contact_on_n (the impact cannot wait for a debounce); its
+ * low-pass then starts from that force, not from zero. */
+static void update_made(sc_ctrl *c, const ctrl_sense *s, sc_real lambda[SC_CTRL_SLOTS], const sc_real raw[SC_CTRL_SLOTS])
 {
     const sc_real alpha = cm_min(CM_ONE, c->period_s / LAMBDA_RATE_TAU_S);
+    const int approach = c->state == SC_CTRL_STATE_APPROACH;
     unsigned k;
     for (k = 0; k < c->n_slots; ++k) {
         uint8_t *fl = &c->slot_flags[k];
-        if (lambda[k] > c->params.contact_on_n) {
+        if (approach && !(*fl & SC_CTRL_SLOT_MADE) && raw[k] > c->params.contact_on_n) {
+            touch(c, k, raw[k]);
+            lambda[k] = raw[k];
+        } else if (lambda[k] > c->params.contact_on_n) {
             c->below[k] = 0;
             if (c->above[k] < UINT32_MAX) {
                 ++c->above[k];
@@ -122,8 +149,54 @@ static void update_made(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[SC
     }
 }
 
-/* On-line normal tracking of the made slots (docs/controller.md, "Normals"). */
-static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[SC_CTRL_SLOTS], unsigned n_made)
+/* On-line stiffness of slot k (docs/controller.md, 4.7): the unfiltered
+ * force rate y regressed on the penetration rate x = -e . vc (vc: the
+ * measured velocity of the vertex centre), both sums low-passed with time
+ * constant STIFF_TAU_S; a sample counts only while the slot presses
+ * (lambda > contact_off_n), moves along its normal (|x| >= STIFF_SAMPLE_MIN_MPS)
+ * and mostly so (|x| >= |vc| / 2: sliding along a slightly wrong normal is
+ * not pressing in). The estimate
+ * S_xy / S_xx is taken, within its bounds, once S_xx holds more than
+ * STIFF_SPEED_MIN_MPS^2 of motion; the ratio of two sums filtered alike is
+ * right from the first samples of an impact. Then the slot's gain: the
+ * bandwidth over the estimate, capped for the tool's inertia. ~25 flops. */
+/* One sample (x: penetration rate, y: force rate) into slot k's regression;
+ * the estimate and the gain when the sums hold enough motion. Out of line:
+ * a contact at rest (the steady cycle) takes no samples. */
+static CTRL_COLD void stiffness_sample(sc_ctrl *c, unsigned k, sc_real x, sc_real y)
+{
+    const sc_real beta = c->period_s * (CM_ONE / STIFF_TAU_S);
+    c->stiff_sxy[k] += beta * (x * y - c->stiff_sxy[k]);
+    c->stiff_sxx[k] += beta * (x * x - c->stiff_sxx[k]);
+    if (c->stiff_sxx[k] > STIFF_SPEED_MIN_MPS * STIFF_SPEED_MIN_MPS) {
+        c->stiffness_n_m[k] =
+            cm_clamp(c->stiff_sxy[k] / c->stiff_sxx[k], c->params.stiffness_min_n_m, c->params.stiffness_max_n_m);
+        if (c->force_bandwidth_radps > CM_ZERO) {
+            c->force_gain_mps_per_n[k] = cm_min(c->force_bandwidth_radps / c->stiffness_n_m[k], c->force_gain_max);
+        }
+        c->diag.stiffness_n_m[k] = c->stiffness_n_m[k];
+        c->diag.force_gain_mps_per_n[k] = c->force_gain_mps_per_n[k];
+    }
+}
+
+static void estimate_stiffness(sc_ctrl *c, unsigned k, const sc_real vc[3], sc_real raw)
+{
+    const sc_real prev = c->lambda_raw_prev_n[k];
+    sc_real x;
+    c->lambda_raw_prev_n[k] = raw; /* made slots only: a new contact's first, partial sample is left out */
+    if (!(raw > c->params.contact_off_n && prev > c->params.contact_off_n)) {
+        return;
+    }
+    x = -sc_v3_dot(c->normal_base[k], vc);
+    if (CM_FABS(x) >= STIFF_SAMPLE_MIN_MPS && (sc_real)4 * x * x >= sc_v3_dot(vc, vc)) {
+        stiffness_sample(c, k, x, (raw - prev) * (CM_ONE / c->period_s));
+    }
+}
+
+/* On-line normal tracking of the made slots (docs/controller.md, "Normals"),
+ * with their stiffness estimates (`raw`: the unfiltered contact forces). */
+static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[SC_CTRL_SLOTS],
+                          const sc_real raw[SC_CTRL_SLOTS], unsigned n_made)
 {
     unsigned k, j;
     for (k = 0; k < c->n_slots; ++k) {
@@ -143,9 +216,8 @@ static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[
         /* a compliant contact presses in at d lambda/dt / k: that part of the
          * velocity is along the normal, not tangent; add it back */
         sc_v3_axpy(vc, CM_ONE, s->twist_meas + 3, vc);
-        if (c->params.contact_stiffness_n_m > CM_ZERO) {
-            sc_v3_axpy(vc, c->lambda_rate_nps[k] / c->params.contact_stiffness_n_m, e, vc);
-        }
+        estimate_stiffness(c, k, vc, raw[k]);
+        sc_v3_axpy(vc, c->lambda_rate_nps[k] / c->stiffness_n_m[k], e, vc);
         speed = sc_v3_norm(vc);
         sliding = speed > c->params.normal_speed_min_mps && speed > CM_ZERO;
         if (sliding && CM_FABS(c->lambda_rate_nps[k]) <= c->params.normal_force_rate_max_nps &&
@@ -185,9 +257,48 @@ static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[
     }
 }
 
+/* The approach (and re-approach) speed (docs/controller.md, 4.7): the
+ * task's, limited so that the force at first contact stays below
+ * impact_force_ratio x the set-point on each unmade slot's estimated
+ * stiffness k. The force passes contact_on_n at most one period before the
+ * cycle that sees it, the new command acts force_delay_cycles later, and
+ * the acceleration limit then stops the tool within v^2 / (2 a): the
+ * vertex presses in by at most b v + r v^2 / (2 A) with b = (1 + delay) T,
+ * A = joint_accel_max_radps2 and r = max |qd_i| / |v| (rad/m, the
+ * approach's largest joint speed per tool speed: the limit blends whole
+ * commands, so the tool stops at A / r). So v <= the positive root of
+ * (r / 2A) v^2 + b v - F / k = 0, F = ratio max(sp, on) - on. ~40 flops
+ * and one square root per unmade slot; only while a slot is unmade. */
+static CTRL_COLD void approach_limit(sc_ctrl *c, const ctrl_sense *s)
+{
+    const sc_real on = c->params.contact_on_n;
+    const sc_real b = c->period_s * (sc_real)(1u + c->params.force_delay_cycles);
+    sc_real v = c->approach_speed_mps, vt[3], sp2, qmax = CM_ZERO, a2;
+    unsigned k;
+    sc_v3_cross(s->twist_meas, s->tool_point, vt);
+    sc_v3_axpy(vt, CM_ONE, s->twist_meas + 3, vt);
+    sp2 = sc_v3_dot(vt, vt);
+    for (k = 0; k < SC_ARM_JOINTS; ++k) {
+        qmax = cm_max(qmax, CM_FABS(c->js.qd_radps[k]));
+    }
+    if (sp2 > APPROACH_SPEED_MIN_MPS * APPROACH_SPEED_MIN_MPS) {
+        c->approach_r_rad_per_m = qmax / CM_SQRT(sp2);
+    }
+    a2 = c->approach_r_rad_per_m / ((sc_real)2 * c->params.joint_accel_max_radps2);
+    for (k = 0; k < c->n_slots; ++k) {
+        if (!(c->slot_flags[k] & SC_CTRL_SLOT_MADE)) {
+            const sc_real f = (c->params.impact_force_ratio * cm_max(c->force_sp_n[k], on) - on) / c->stiffness_n_m[k];
+            /* the positive root, in the form without cancellation */
+            v = cm_min(v, (sc_real)2 * f / (b + CM_SQRT(b * b + (sc_real)4 * a2 * f)));
+        }
+    }
+    c->approach_lim_mps = v;
+    c->diag.approach_speed_mps = v;
+}
+
 CTRL_STAGE int ctrl_contacts_update(sc_ctrl *c, const ctrl_sense *s, sc_real lambda_n[SC_CTRL_SLOTS])
 {
-    sc_real d[3];
+    sc_real d[3], raw[SC_CTRL_SLOTS];
     unsigned k, n_made = 0;
     /* the loops use the contact forces low-passed at force_filter_hz:
      * the sensor also feels the tool's inertia, and through the
@@ -195,13 +306,17 @@ CTRL_STAGE int ctrl_contacts_update(sc_ctrl *c, const ctrl_sense *s, sc_real lam
      * like a large force difference; the filter keeps that feedback
      * well below one at the period's frequency */
     for (k = 0; k < c->n_slots; ++k) {
+        raw[k] = lambda_n[k];
         c->lambda_f_n[k] += c->force_alpha * (lambda_n[k] - c->lambda_f_n[k]);
         lambda_n[k] = c->lambda_f_n[k];
-        c->diag.force_n[k] = lambda_n[k];
     }
-    update_made(c, s, lambda_n);
+    update_made(c, s, lambda_n, raw);
     for (k = 0; k < c->n_slots; ++k) {
+        c->diag.force_n[k] = lambda_n[k];
         n_made += (c->slot_flags[k] & SC_CTRL_SLOT_MADE) ? 1u : 0u;
+    }
+    if (n_made < c->n_slots) {
+        approach_limit(c, s);
     }
     if (c->state == SC_CTRL_STATE_APPROACH) {
         sc_v3_sub(s->tool_point, c->start_point_base, d);
@@ -224,7 +339,7 @@ CTRL_STAGE int ctrl_contacts_update(sc_ctrl *c, const ctrl_sense *s, sc_real lam
             }
         }
     }
-    track_normals(c, s, lambda_n, n_made);
+    track_normals(c, s, lambda_n, raw, n_made);
     for (k = 0; k < c->n_slots; ++k) {
         if (!(sc_v3_dot(c->normal_base[k], c->normal0_base[k]) >= c->cos_deviation)) {
             ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, SC_ERR_RANGE);

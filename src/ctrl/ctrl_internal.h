@@ -49,8 +49,9 @@
 #define CTRL_STAGE
 #endif
 
-/* CTRL_COLD: a function on the fault paths only (GCC, clang): the
- * compiler lays the cycle out for the case without a fault. */
+/* CTRL_COLD: a function on the fault paths, or outside the steady contact
+ * cycle the budget measures (the approach's speed limit) (GCC, clang): the
+ * compiler lays the cycle out for the steady case and keeps these small. */
 #if defined(__GNUC__)
 #define CTRL_COLD __attribute__((cold))
 #else

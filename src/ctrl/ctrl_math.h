@@ -81,6 +81,12 @@ static inline sc_real cm_min(sc_real a, sc_real b)
     return (a < b) ? a : b;
 }
 
+/* The larger of a and b (b when either is NaN and a is not larger). */
+static inline sc_real cm_max(sc_real a, sc_real b)
+{
+    return (a > b) ? a : b;
+}
+
 static inline sc_real cm_clamp(sc_real x, sc_real lo, sc_real hi)
 {
     if (!(x >= lo)) {

@@ -146,6 +146,25 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
         const sc_real wt = (sc_real)2 * SC_PI * params->force_filter_hz * c->period_s;
         c->force_alpha = (params->force_filter_hz > CM_ZERO) ? wt / (CM_ONE + wt) : CM_ONE;
     }
+    /* the force loop's gain (docs/controller.md, 4.7): the fixed key, or the
+     * bandwidth over the stiffness estimate, which starts from the expected
+     * stiffness; a scheduled gain is capped where the tool-inertia loop
+     * through the low-pass (coefficient a) keeps half its margin,
+     * k_f m / T <= (2 - a) / (4 a) */
+    c->stiffness0_n_m = (params->contact_stiffness_n_m > CM_ZERO)
+                            ? cm_clamp(params->contact_stiffness_n_m, params->stiffness_min_n_m, params->stiffness_max_n_m)
+                            : params->stiffness_max_n_m;
+    c->force_gain_max = (tool->mass_kg > CM_ZERO)
+                            ? ((sc_real)2 - c->force_alpha) / ((sc_real)4 * c->force_alpha) * c->period_s / tool->mass_kg
+                            : params->force_speed_max_mps;
+    c->force_bandwidth_radps = cm_min(params->force_bandwidth_radps, sc_ctrl_force_bandwidth_max(params));
+    c->force_gain0_mps_per_n = (c->force_bandwidth_radps > CM_ZERO)
+                                   ? cm_min(c->force_bandwidth_radps / c->stiffness0_n_m, c->force_gain_max)
+                                   : params->force_gain_mps_per_n;
+    for (i = 0; i < SC_CTRL_SLOTS; ++i) {
+        c->stiffness_n_m[i] = c->stiffness0_n_m;
+        c->force_gain_mps_per_n[i] = c->force_gain0_mps_per_n;
+    }
     sc_v3_copy(params->tool_point_override ? params->tool_point_flange : tool->tcp_flange.origin, c->tool_point_flange);
     ctrl_state_init(c);
     /* u32 is enough: task_timeout_ms <= 600 000 and period_us <= 100 000

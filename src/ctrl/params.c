@@ -80,6 +80,13 @@ static int param_row_ok(const sc_ctrl_params *p, const param_row *r)
     }
 }
 
+sc_real sc_ctrl_force_bandwidth_max(const sc_ctrl_params *p)
+{
+    const sc_real lag = ((p->force_filter_hz > CM_ZERO) ? CM_ONE / ((sc_real)2 * SC_PI * p->force_filter_hz) : CM_ZERO) +
+                        (sc_real)(1u + p->force_delay_cycles) * (sc_real)p->period_us * (sc_real)1e-6;
+    return (sc_real)0.25 * SC_PI / lag;
+}
+
 sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
 {
     sc_real t;
@@ -103,5 +110,6 @@ sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
     CTRL_REQUIRE(p->distance_gain_per_s * t <= CM_ONE, "distance_gain_per_s");
     CTRL_REQUIRE(p->force_setpoint_n <= p->force_max_n, "force_setpoint_n");
     CTRL_REQUIRE(p->retract_speed_mps <= p->speed_max_mps, "retract_speed_mps");
+
     return SC_OK;
 }

@@ -122,7 +122,7 @@ static int motion_twist(sc_ctrl *c, const ctrl_sense *s, const ctrl_models *m, s
     cm_zero(rates, 6u);
     if (c->state == SC_CTRL_STATE_APPROACH) {
         for (k = 0; k < 3u; ++k) {
-            tm[3u + k] = c->approach_speed_mps * c->approach_dir_base[k];
+            tm[3u + k] = c->approach_lim_mps * c->approach_dir_base[k];
         }
         st = sc_motion_project(m->basis, &s->metric, tm, tp, rates);
         if (st != SC_OK) {
@@ -168,7 +168,7 @@ CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real
     if (c->state == SC_CTRL_STATE_APPROACH) {
         sc_real v_tp[6];
         sc_twist_at_point(tp, s->tool_point, v_tp);
-        c->approach_stalled = m.n_made > 0u && sc_v3_norm(v_tp + 3) < (sc_real)0.25 * c->approach_speed_mps;
+        c->approach_stalled = m.n_made > 0u && sc_v3_norm(v_tp + 3) < (sc_real)0.25 * c->approach_lim_mps;
     }
     /* force loop along the wrench space, re-approach of lost contacts */
     cm_zero(c->normal_speed_cmd_mps, SC_CTRL_SLOTS);
@@ -176,10 +176,10 @@ CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real
         const unsigned sl = m.force_slot[j];
         sc_real coef;
         if (c->slot_flags[sl] & SC_CTRL_SLOT_MADE) {
-            coef = cm_clamp(c->params.force_gain_mps_per_n * (lambda_n[sl] - c->force_sp_n[sl]),
+            coef = cm_clamp(c->force_gain_mps_per_n[sl] * (lambda_n[sl] - c->force_sp_n[sl]),
                             -c->params.force_speed_max_mps, c->params.force_speed_max_mps);
         } else {
-            coef = -c->approach_speed_mps;
+            coef = -c->approach_lim_mps;
         }
         c->normal_speed_cmd_mps[sl] = coef;
         for (k = 0; k < 6u; ++k) {

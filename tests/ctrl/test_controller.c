@@ -408,7 +408,8 @@ static void check_compatible(const harness *h, unsigned n_slots)
     diag_twist(d->twist_cmd_base, tc);
     for (k = 0; k < n_slots; ++k) {
         double p[3], e[3], expect;
-        const double kf = (double)h->params.force_gain_mps_per_n;
+        /* the slot's gain this cycle: force_bandwidth_radps over its stiffness estimate */
+        const double kf = (double)d->force_gain_mps_per_n[k];
         const double lim = (double)h->params.force_speed_max_mps;
         diag_vec3(d->contact_base[k], p);
         diag_vec3(d->normal_base[k], e);
@@ -437,8 +438,14 @@ static void test_vgroove_two_point_force(void **state)
     assert_true(fabs(H.lambda_true[0] - 8.0) < 0.1);
     assert_true(fabs(H.lambda_true[1] - 8.0) < 0.1);
     assert_true(fabs((double)d->force_n[0] - 8.0) < 0.1);
-    assert_true(fabs((double)d->sigma_rad - 1.5707963) < 1e-3);
-    assert_true(fabs((double)H.model.sigma_rad - 1.5707963) < 1e-3);
+    /* the normals were sent exact; while both loops press in, each vertex
+     * also moves along the other flank's normal (tangent to its own), and
+     * the lagging force-rate correction of the velocity-based tracking
+     * tilts them by a few mrad (3 mrad measured) */
+    assert_true(fabs((double)d->sigma_rad - 1.5707963) < 5e-3);
+    assert_true(fabs((double)H.model.sigma_rad - 1.5707963) < 5e-3);
+    /* the stiffness estimate found the plant's */
+    assert_true(fabs((double)d->stiffness_n_m[0] - SCENE_STIFFNESS) < 0.05 * SCENE_STIFFNESS);
     assert_true((double)d->residual_n < 0.05);
     /* unequal set-points */
     h_send_force(&H, 4.0, 10.0, 0.0);

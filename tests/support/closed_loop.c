@@ -18,7 +18,7 @@ static sc_status fail(cl_loop *l, sc_status st, const char *fmt, ...)
     return st == SC_OK ? SC_ERR_BAD_CONFIG : st;
 }
 
-static sc_status load_ctrl(cl_loop *l, const char *config, int sensor_auth)
+static sc_status load_ctrl(cl_loop *l, const char *config, int sensor_auth, double expected_n_m)
 {
     static sc_kv kv, tkv;
     static char tool_path[SC_CTRL_PATH_MAX];
@@ -32,6 +32,9 @@ static sc_status load_ctrl(cl_loop *l, const char *config, int sensor_auth)
         return fail(l, st, "%s", sc_kv_message(&kv));
     }
     l->params.sensor_auth = sensor_auth ? 1 : l->params.sensor_auth;
+    if (expected_n_m >= 0.0) {
+        l->params.contact_stiffness_n_m = (sc_real)expected_n_m;
+    }
     st = sc_kv_load(&tkv, tool_path);
     if (st == SC_OK) {
         st = sc_ctrl_tool_from_kv(&tkv, &tool);
@@ -51,6 +54,12 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
 
 sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts)
 {
+    return cl_setup_stiffness(l, scene_path, config_path, opts, 0.0, -1.0);
+}
+
+sc_status cl_setup_stiffness(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts,
+                             double stiffness_n_m, double expected_n_m)
+{
     const int sensor_auth = (opts & CL_SENSOR_AUTH) != 0u;
     char msg[1024];
     sim_bus_config bc;
@@ -58,6 +67,12 @@ sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_p
     memset(l, 0, sizeof *l);
     if (sim_scene_load(&l->scene, scene_path, msg, sizeof msg) != SC_OK) {
         return fail(l, SC_ERR_BAD_CONFIG, "%s: %s", scene_path, msg);
+    }
+    if (stiffness_n_m > 0.0) {
+        unsigned i;
+        for (i = 0; i < l->scene.surface_count; ++i) {
+            l->scene.surface[i].stiffness_n_m = stiffness_n_m;
+        }
     }
     if (sim_world_create(&l->scene, &l->world, msg, sizeof msg) != SC_OK) {
         return fail(l, SC_ERR_BAD_CONFIG, "%s: %s", scene_path, msg);
@@ -78,7 +93,7 @@ sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_p
     }
     sim_bus_init(&l->bus, l->world, &l->pa, &bc, NULL);
     l->heartbeat_cycles = 200u; /* a live script, well inside task_timeout_ms */
-    st = load_ctrl(l, config_path, sensor_auth);
+    st = load_ctrl(l, config_path, sensor_auth, expected_n_m);
     if (st != SC_OK) {
         return st;
     }

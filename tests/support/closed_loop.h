@@ -52,6 +52,11 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path);
 #define CL_SENSOR_AUTH 1u
 /** cl_setup with options (CL_*). */
 sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts);
+/** cl_setup_opts with every surface of the scene at `stiffness_n_m` (N/m; 0:
+ *  the scene's own; the damping stays the scene's), and the controller told to expect `expected_n_m` (its key
+ *  contact_stiffness_n_m; < 0: the configuration's). */
+sc_status cl_setup_stiffness(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts,
+                             double stiffness_n_m, double expected_n_m);
 /** Destroy the world (idempotent). */
 void cl_destroy(cl_loop *l);
 
