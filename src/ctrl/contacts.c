@@ -97,7 +97,7 @@ CTRL_STAGE int ctrl_identify(sc_ctrl *c, const ctrl_sense *s, sc_real lambda_n[S
 
 /* Slot k touches in APPROACH: made at once, its low-pass starting from the
  * unfiltered force `raw`. */
-static CTRL_COLD void touch(sc_ctrl *c, unsigned k, sc_real raw)
+static void touch(sc_ctrl *c, unsigned k, sc_real raw)
 {
     c->slot_flags[k] = (uint8_t)(c->slot_flags[k] | SC_CTRL_SLOT_MADE);
     c->above[k] = c->params.contact_on_cycles;
@@ -153,8 +153,9 @@ static void update_made(sc_ctrl *c, const ctrl_sense *s, sc_real lambda[SC_CTRL_
  * force rate y regressed on the penetration rate x = -e . vc (vc: the
  * measured velocity of the vertex centre), both sums low-passed with time
  * constant STIFF_TAU_S; a sample counts only while the slot presses
- * (lambda > contact_off_n), moves along its normal (|x| >= STIFF_SAMPLE_MIN_MPS)
- * and mostly so (|x| >= |vc| / 2: sliding along a slightly wrong normal is
+ * (lambda > contact_off_n), the force loop (or the approach) moved it along
+ * its normal last cycle and it did move so (both at least
+ * STIFF_SAMPLE_MIN_MPS), and mostly so (|x| >= |vc| / 2: sliding along a slightly wrong normal is
  * not pressing in). The estimate
  * S_xy / S_xx is taken, within its bounds, once S_xx holds more than
  * STIFF_SPEED_MIN_MPS^2 of motion; the ratio of two sums filtered alike is
@@ -184,8 +185,9 @@ static void estimate_stiffness(sc_ctrl *c, unsigned k, const sc_real vc[3], sc_r
     const sc_real prev = c->lambda_raw_prev_n[k];
     sc_real x;
     c->lambda_raw_prev_n[k] = raw; /* made slots only: a new contact's first, partial sample is left out */
-    if (!(raw > c->params.contact_off_n && prev > c->params.contact_off_n)) {
-        return;
+    if (!(CM_FABS(c->normal_speed_cmd_mps[k]) >= STIFF_SAMPLE_MIN_MPS) || !(raw > c->params.contact_off_n) ||
+        !(prev > c->params.contact_off_n)) {
+        return; /* a contact held at rest (the steady cycle) carries no stiffness information */
     }
     x = -sc_v3_dot(c->normal_base[k], vc);
     if (CM_FABS(x) >= STIFF_SAMPLE_MIN_MPS && (sc_real)4 * x * x >= sc_v3_dot(vc, vc)) {

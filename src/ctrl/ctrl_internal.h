@@ -352,6 +352,10 @@ CTRL_STAGE void ctrl_joint_cmd(sc_ctrl *c, sc_ctrl_out *out);
 
 /* ---- report.c -------------------------------------------------------------- */
 
+/** Clear the model diagnostics (sigma, d1, d2, basis, rates, twists, contact
+ *  points): they are those of the current cycle only. ~40 stores. */
+CTRL_STAGE void ctrl_clear_model_diag(sc_ctrl *c);
+
 /** Copy the step's state into c->diag. */
 CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c);
 

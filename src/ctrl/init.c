@@ -85,6 +85,22 @@ sc_status sc_ctrl_tool_check(const sc_ctrl_tool *tool, const char **field)
     return SC_OK;
 }
 
+/* cos(x) for 0 <= x <= pi (normal_deviation_max_rad's range): 1 - 2 sin^2(x/2),
+ * the sine by its Taylor series to y^13 (y = x/2 <= pi/2: the first omitted
+ * term is below 1e-9). No libm: cosf's reduction of huge arguments alone is
+ * 2.4 kB of the firmware. */
+static sc_real cos_upto_pi(sc_real x)
+{
+    const sc_real y = (sc_real)0.5 * x, y2 = y * y;
+    const sc_real sy =
+        y * (CM_ONE +
+             y2 * ((sc_real)-1 / 6 +
+                   y2 * ((sc_real)1 / 120 +
+                         y2 * ((sc_real)-1 / 5040 +
+                               y2 * ((sc_real)1 / 362880 + y2 * ((sc_real)-1 / 39916800 + y2 * (sc_real)1 / 6227020800))))));
+    return CM_ONE - (sc_real)2 * sy * sy;
+}
+
 sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, const sc_ctrl_params *params)
 {
     const char *field = NULL;
@@ -140,7 +156,7 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
             c->dls_joint_scale = r;
         }
     }
-    c->cos_deviation = CM_COS(params->normal_deviation_max_rad);
+    c->cos_deviation = cos_upto_pi(params->normal_deviation_max_rad);
     {
         /* first-order low-pass, bilinear-free form: alpha = w T / (1 + w T) */
         const sc_real wt = (sc_real)2 * SC_PI * params->force_filter_hz * c->period_s;
@@ -174,6 +190,7 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     c->task_timeout_cycles = (params->task_timeout_ms * 1000u + params->period_us - 1u) / params->period_us;
     for (i = 0; i < SC_CTRL_SLOTS; ++i) {
         c->force_sp_n[i] = params->force_setpoint_n;
+        c->diag.force_setpoint_n[i] = params->force_setpoint_n;
     }
     c->initialised = 1;
     c->diag.state = SC_CTRL_STATE_IDLE;

@@ -195,6 +195,7 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         }
         for (k = 0; k < SC_CTRL_SLOTS; ++k) {
             c->force_sp_n[k] = m->u.task_force.force_n[k];
+            c->diag.force_setpoint_n[k] = c->force_sp_n[k];
         }
         break;
     case SC_PROTO_TASK_MOTION: {

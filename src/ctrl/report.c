@@ -13,6 +13,35 @@ static sc_real clampw(sc_real x, sc_real hi)
     return cm_clamp(x, -hi, hi);
 }
 
+/* Six zeros written as six stores: a loop of six (or the memset call the
+ * compiler makes of it) costs about twice the instructions in the cycle. */
+static inline void zero6(sc_real a[6])
+{
+    a[0] = CM_ZERO;
+    a[1] = CM_ZERO;
+    a[2] = CM_ZERO;
+    a[3] = CM_ZERO;
+    a[4] = CM_ZERO;
+    a[5] = CM_ZERO;
+}
+
+CTRL_STAGE void ctrl_clear_model_diag(sc_ctrl *c)
+{
+    unsigned k;
+    c->diag.sigma_rad = CM_ZERO;
+    c->diag.d1_m = CM_ZERO;
+    c->diag.d2_m = CM_ZERO;
+    c->diag.basis_n = 0u;
+    zero6(c->diag.rate);
+    zero6(c->diag.twist_cmd_base);
+    zero6(c->diag.twist_motion_base);
+    for (k = 0; k < SC_CTRL_SLOTS; ++k) {
+        c->diag.contact_base[k][0] = CM_ZERO;
+        c->diag.contact_base[k][1] = CM_ZERO;
+        c->diag.contact_base[k][2] = CM_ZERO;
+    }
+}
+
 CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c)
 {
     sc_ctrl_diag *d = &c->diag;
@@ -25,8 +54,6 @@ CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c)
     d->model = 0;
     for (k = 0; k < SC_CTRL_SLOTS; ++k) {
         d->slot_flags[k] = (k < c->n_slots) ? c->slot_flags[k] : (uint8_t)0;
-        d->slot_vertex[k] = c->slot_vertex[k];
-        d->force_setpoint_n[k] = c->force_sp_n[k];
         sc_v3_copy(c->normal_base[k], d->normal_base[k]);
         if (d->slot_flags[k] & SC_CTRL_SLOT_MADE) {
             d->contacts = (uint8_t)(d->contacts | (1u << k));
@@ -41,7 +68,7 @@ CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c)
     d->late_total = c->late_total;
     d->exec_ns = c->exec_ns;
     d->rx_dropped = c->rx_dropped;
-    cm_copy6(c->bias_sensor, d->bias_sensor);
+    /* bias_sensor, slot_vertex and force_setpoint_n are written where they change */
 }
 static uint16_t sat16(uint32_t x)
 {

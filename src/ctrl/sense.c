@@ -77,6 +77,7 @@ CTRL_STAGE int ctrl_tare(sc_ctrl *c, ctrl_sense *s)
     }
     for (i = 0; i < 6u; ++i) {
         c->bias_sensor[i] = c->tare_sum_sensor[i] / (sc_real)c->tare_count;
+        c->diag.bias_sensor[i] = c->bias_sensor[i]; /* here, not in every cycle's ctrl_fill_diag */
     }
     ctrl_fire(c, CTRL_EV_TARED, SC_CTRL_FAULT_NONE, SC_OK);
     st = ctrl_sense_read(c, s); /* with the new bias */

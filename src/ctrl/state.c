@@ -296,6 +296,7 @@ CTRL_STAGE void ctrl_fire(sc_ctrl *c, ctrl_event ev, uint8_t fault, sc_status st
 
 CTRL_STAGE void ctrl_fault(sc_ctrl *c, uint8_t fault, sc_status st)
 {
+    ctrl_clear_model_diag(c); /* a cycle that faults leaves no model of its own */
     ctrl_fire(c, CTRL_EV_FAULT, fault, st);
 }
 
@@ -332,6 +333,7 @@ CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
         c->approach_stalled = 0;
         c->approach_lim_mps = c->approach_speed_mps;
         c->approach_r_rad_per_m = CM_ZERO;
+        ctrl_clear_model_diag(c); /* the contact points of slots the task does not have */
     } else if (c->state == SC_CTRL_STATE_RETRACT) {
         sc_real d[3] = {CM_ZERO, CM_ZERO, CM_ZERO};
         unsigned n = 0;

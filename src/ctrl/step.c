@@ -6,19 +6,6 @@
 #include <string.h>
 #include "ctrl_internal.h"
 
-/* Clear the model diagnostics: they are those of this cycle only. */
-static void clear_model_diag(sc_ctrl *c)
-{
-    c->diag.sigma_rad = CM_ZERO;
-    c->diag.d1_m = CM_ZERO;
-    c->diag.d2_m = CM_ZERO;
-    c->diag.basis_n = 0u;
-    cm_zero(c->diag.rate, 6u);
-    cm_zero(c->diag.twist_cmd_base, 6u);
-    cm_zero(c->diag.twist_motion_base, 6u);
-    cm_zero(&c->diag.contact_base[0][0], 3u * SC_CTRL_SLOTS);
-}
-
 /* The twist of RETRACT: straight back along the retract direction, until
  * retract_distance_m is covered (then IDLE). */
 static void retract_twist(sc_ctrl *c, const ctrl_sense *s, sc_real speed_lim_mps, sc_real twist[6])
@@ -74,7 +61,16 @@ static void run_cycle(sc_ctrl *c)
     sc_status st;
     const int armed_task = (c->state != SC_CTRL_STATE_IDLE || c->taring) && c->state != SC_CTRL_STATE_FAULT;
 
-    clear_model_diag(c);
+    if (c->state == SC_CTRL_STATE_APPROACH || c->state == SC_CTRL_STATE_CONTACT) {
+        /* a cycle of these states either faults (ctrl_fault clears the
+         * model diagnostics) or writes basis, rates, twists and the slots'
+         * contact points itself; the seam values exist for some models only */
+        c->diag.sigma_rad = CM_ZERO;
+        c->diag.d1_m = CM_ZERO;
+        c->diag.d2_m = CM_ZERO;
+    } else {
+        ctrl_clear_model_diag(c);
+    }
     st = ctrl_sense_read(c, &s);
     if (st != SC_OK) {
         c->causes = 1u << SC_CTRL_FAULT_GEOMETRY;

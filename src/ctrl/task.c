@@ -51,6 +51,7 @@ CTRL_STAGE sc_status ctrl_task_arm(sc_ctrl *c)
             if (v >= c->tool.n_vertices) {
                 return SC_ERR_BAD_CONFIG;
             }
+            c->diag.slot_vertex[slot] = (uint8_t)v;
             c->slot_vertex[slot++] = (uint8_t)v;
         }
     }

@@ -441,9 +441,11 @@ static void test_vgroove_two_point_force(void **state)
     /* the normals were sent exact; while both loops press in, each vertex
      * also moves along the other flank's normal (tangent to its own), and
      * the lagging force-rate correction of the velocity-based tracking
-     * tilts them by a few mrad (3 mrad measured) */
-    assert_true(fabs((double)d->sigma_rad - 1.5707963) < 5e-3);
-    assert_true(fabs((double)H.model.sigma_rad - 1.5707963) < 5e-3);
+     * tilts them: 13.6 mrad measured at force_bandwidth_radps = 30 (3 mrad
+     * at 25, 0 with the velocity-based update off); sliding along the seam
+     * takes it out again (docs/controller.md, section 8) */
+    assert_true(fabs((double)d->sigma_rad - 1.5707963) < 0.02);
+    assert_true(fabs((double)H.model.sigma_rad - 1.5707963) < 0.02);
     /* the stiffness estimate found the plant's */
     assert_true(fabs((double)d->stiffness_n_m[0] - SCENE_STIFFNESS) < 0.05 * SCENE_STIFFNESS);
     assert_true((double)d->residual_n < 0.05);

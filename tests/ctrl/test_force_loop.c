@@ -47,18 +47,6 @@ static void expect_state(const cl_loop *l, unsigned state)
     }
 }
 
-/* sum of the true contact forces of the expected vertices (N) */
-static double true_force(const cl_loop *l)
-{
-    const sim_state *st = sim_world_state(l->world);
-    double f = 0.0;
-    unsigned k;
-    for (k = 0; k < l->scene.expect_count; ++k) {
-        f += st->vertex[l->scene.expect[k].vertex].force_n;
-    }
-    return f;
-}
-
 static double true_force_of(const cl_loop *l, unsigned slot)
 {
     return sim_world_state(l->world)->vertex[l->scene.expect[slot].vertex].force_n;
@@ -69,10 +57,10 @@ typedef struct {
     unsigned contact_at;  /* cycles from START to CONTACT */
 } approach_result;
 
-static void setup(const char *scene, const char *config, double stiffness, double expected)
+static void setup(const char *scene, const char *config, const cl_env *env)
 {
     memset(&L, 0, sizeof L);
-    check(&L, cl_setup_stiffness(&L, scene, config, 0u, stiffness, expected));
+    check(&L, cl_setup_env(&L, scene, config, 0u, env));
 }
 
 static int trace_on;
@@ -86,12 +74,12 @@ static void trace(const cl_loop *l)
     }
 }
 
-/* TASK_* from the scene, ARM, START; runs until CONTACT plus 500 cycles and
- * records the peak true force of any one slot */
+/* TASK_* from the scene (force_n on every slot), ARM, START; runs until
+ * CONTACT plus 500 cycles and records the peak true force of any one slot */
 static approach_result engage(cl_loop *l, double force_n)
 {
     approach_result r = {0.0, 0u};
-    unsigned i, k, n;
+    unsigned i, k, n = 0;
     sc_status st;
     (void)cl_run(l, 20u, -1, &st);
     check(l, st);
@@ -101,13 +89,10 @@ static approach_result engage(cl_loop *l, double force_n)
     check(l, st);
     expect_state(l, SC_CTRL_STATE_ARMED);
     check(l, cl_send_cmd(l, SC_TASK_COMMAND_START));
-    n = 0;
-    for (i = 0; i < 30000u; ++i) {
+    for (i = 0; i < 60000u; ++i) {
         check(l, cl_cycle(l));
-        if (r.contact_at == 0u || n < 20u || n % 50u == 0u) {
-            if (i % (r.contact_at == 0u ? 500u : 1u) == 0u || r.contact_at > 0u) {
-                trace(l);
-            }
+        if (i % 500u == 0u || (r.contact_at > 0u && n < 30u)) {
+            trace(l);
         }
         for (k = 0; k < l->scene.expect_count; ++k) {
             const double f = true_force_of(l, k);
@@ -135,35 +120,9 @@ static void send_force(cl_loop *l, double f)
 typedef struct {
     double overshoot;   /* (peak - target) / (target - start) */
     double settle_s;    /* last time outside +-2 % of the target, from the step */
-    double rms_n;       /* RMS error over the last 0.5 s */
+    double rms_n;       /* RMS about the final value over the last 0.5 s */
+    double error_n;     /* final value - set-point (the identification's bias) */
 } step_result;
-
-/* a force step from the current set-point to `to_n` on every slot; the
- * response is the true force of slot `slot` over `n` cycles */
-static step_result force_step(cl_loop *l, unsigned slot, double from_n, double to_n, unsigned n)
-{
-    step_result r = {0.0, 0.0, 0.0};
-    double peak = from_n, sq = 0.0;
-    unsigned i, last_out = 0, tail = 0;
-    send_force(l, to_n);
-    for (i = 1; i <= n; ++i) {
-        double f;
-        check(l, cl_cycle(l));
-        f = true_force_of(l, slot);
-        peak = (to_n > from_n) ? (f > peak ? f : peak) : (f < peak ? f : peak);
-        if (fabs(f - to_n) > 0.02 * fabs(to_n - from_n)) {
-            last_out = i;
-        }
-        if (i > n - 500u) {
-            sq += (f - to_n) * (f - to_n);
-            ++tail;
-        }
-    }
-    r.overshoot = (peak - to_n) / (to_n - from_n);
-    r.settle_s = (double)last_out * 1e-3;
-    r.rms_n = sqrt(sq / (double)tail);
-    return r;
-}
 
 static int table_on(void)
 {
@@ -171,49 +130,235 @@ static int table_on(void)
     return e != NULL && e[0] == '1';
 }
 
-static void run_stiffness(const char *scene, const char *config, double k)
-{
+#define SETPOINT_N 5.0
+#define STEP_TO_N 15.0
+#define STEP_CYCLES 1500u
+
+typedef struct {
     approach_result a;
-    step_result s;
-    unsigned slot;
-    setup(scene, config, k, k);
-    a = engage(&L, 5.0);
-    (void)true_force;
-    for (slot = 0; slot < 1u; ++slot) {
-        s = force_step(&L, slot, 5.0, 15.0, 1500u);
-    }
-    if (table_on()) {
-        printf("| %s | %.0e | %.2f | %.3f | %.1f %% | %.0f ms | %.3f | %.3g |\n", scene, k, (double)a.contact_at * 1e-3,
-               a.peak_n, 100.0 * s.overshoot, 1e3 * s.settle_s, s.rms_n, (double)diag(&L)->stiffness_n_m[0]);
+    step_result s[2]; /* per slot (the scene's expected contacts, at most 2 here) */
+} case_result;
+
+/* one closed-loop case: the approach at `approach_mps` onto the scene at
+ * stiffness `env->stiffness_n_m`, then a force step SETPOINT_N -> STEP_TO_N
+ * on every slot; a table row (SEAMCTL_FORCE_TABLE=1) */
+static case_result run_case(const char *scene, const char *config, const cl_env *env, double approach_mps)
+{
+    case_result r;
+    unsigned k, n;
+    memset(&r, 0, sizeof r);
+    setup(scene, config, env);
+    L.approach_speed_mps = approach_mps;
+    r.a = engage(&L, SETPOINT_N);
+    n = L.scene.expect_count < 2u ? L.scene.expect_count : 2u;
+    {
+        /* every slot's true force over the step, in one run; settling and
+         * overshoot relative to the final value (the mean of the last 0.5 s),
+         * the steady error against the set-point separately */
+        static double f[2][STEP_CYCLES];
+        unsigned i;
+        send_force(&L, STEP_TO_N);
+        for (i = 0; i < STEP_CYCLES; ++i) {
+            check(&L, cl_cycle(&L));
+            for (k = 0; k < n; ++k) {
+                f[k][i] = true_force_of(&L, k);
+            }
+            if (trace_on && i % 50u == 0u) {
+                fprintf(stderr, "step %4u est %.3f %.3f true %.3f %.3f\n", i, (double)diag(&L)->force_n[0],
+                        (double)diag(&L)->force_n[1], f[0][i], n > 1u ? f[1][i] : 0.0);
+            }
+        }
+        for (k = 0; k < n; ++k) {
+            double fin = 0.0, peak = SETPOINT_N, sq = 0.0;
+            unsigned last_out = 0;
+            for (i = STEP_CYCLES - 500u; i < STEP_CYCLES; ++i) {
+                fin += f[k][i] / 500.0;
+            }
+            for (i = 0; i < STEP_CYCLES; ++i) {
+                peak = f[k][i] > peak ? f[k][i] : peak;
+                if (fabs(f[k][i] - fin) > 0.02 * (fin - SETPOINT_N)) {
+                    last_out = i + 1u;
+                }
+                if (i >= STEP_CYCLES - 500u) {
+                    sq += (f[k][i] - fin) * (f[k][i] - fin);
+                }
+            }
+            r.s[k].overshoot = (peak - fin) / (fin - SETPOINT_N);
+            r.s[k].settle_s = (double)last_out * 1e-3;
+            r.s[k].rms_n = sqrt(sq / 500.0);
+            r.s[k].error_n = fin - STEP_TO_N;
+        }
     }
     expect_state(&L, SC_CTRL_STATE_CONTACT);
+    if (table_on()) {
+        for (k = 0; k < n; ++k) {
+            printf("| %s | %u | %.0e | %.0e | %.1f | %.2f | %.2f | %.1f %% | %.0f | %+.2f | %.3f | %.3g |\n",
+                   L.scene.name, k, env->stiffness_n_m, (double)L.params.contact_stiffness_n_m, 1e3 * approach_mps,
+                   r.a.peak_n, (double)r.a.contact_at * 1e-3, 100.0 * r.s[k].overshoot, 1e3 * r.s[k].settle_s,
+                   r.s[k].error_n, r.s[k].rms_n, (double)diag(&L)->stiffness_n_m[k]);
+        }
+    }
+    return r;
+}
+
+/* the acceptance of issue 14 items 2 and 4: at first contact at most twice
+ * the set-point, no fault; the step overshoots at most 10 % and settles to
+ * 2 % within 150 ms on every slot */
+static void expect_impact_and_step(const case_result *r, unsigned n)
+{
+    unsigned k;
+    assert_true(r->a.peak_n <= 2.0 * SETPOINT_N);
+    for (k = 0; k < n; ++k) {
+        assert_true(r->s[k].overshoot <= 0.10);
+        assert_true(r->s[k].settle_s <= 0.150);
+        assert_true(r->s[k].rms_n <= 0.02 * STEP_TO_N);
+        assert_true(fabs(r->s[k].error_n) <= 0.3); /* item 5's bound on the identified force */
+    }
+}
+
+/* the task states the stiffness (contact_stiffness_n_m): the approach at
+ * 10 mm/s slows down where it must */
+static void stated(const char *scene, const char *config, double k, unsigned n)
+{
+    const cl_env env = {k, k, -1.0};
+    const case_result r = run_case(scene, config, &env, 0.01);
+    expect_impact_and_step(&r, n);
+    /* the estimate stays within 25 % of the environment's stiffness */
+    assert_true(fabs((double)diag(&L)->stiffness_n_m[0] - k) <= 0.25 * k);
 }
 
 static void test_plane_2e4(void **state)
 {
     (void)state;
-    run_stiffness("sim/scenes/plane.scene", "config/plane.conf", 2e4);
+    stated("sim/scenes/plane.scene", "config/plane.conf", 2e4, 1u);
 }
 
 static void test_plane_2e5(void **state)
 {
     (void)state;
-    run_stiffness("sim/scenes/plane.scene", "config/plane.conf", 2e5);
+    stated("sim/scenes/plane.scene", "config/plane.conf", 2e5, 1u);
 }
 
 static void test_plane_2e6(void **state)
 {
     (void)state;
-    run_stiffness("sim/scenes/plane.scene", "config/plane.conf", 2e6);
+    stated("sim/scenes/plane.scene", "config/plane.conf", 2e6, 1u);
+}
+
+static void test_vgroove_2e4(void **state)
+{
+    (void)state;
+    stated("sim/scenes/vgroove.scene", "config/vgroove.conf", 2e4, 2u);
+}
+
+static void test_vgroove_2e5(void **state)
+{
+    (void)state;
+    stated("sim/scenes/vgroove.scene", "config/vgroove.conf", 2e5, 2u);
+}
+
+static void test_vgroove_2e6(void **state)
+{
+    (void)state;
+    stated("sim/scenes/vgroove.scene", "config/vgroove.conf", 2e6, 2u);
+}
+
+/* The configuration left as shipped (contact_stiffness_n_m = 2e4) on a
+ * steel-stiff and on a soft environment, the task approaching at 1 mm/s:
+ * unstated, the stiffness is learnt at the impact (what keeps a 10 mm/s
+ * approach at twice the set-point is stating it, above), so the first
+ * cycles run with the expected stiffness's gain; no fault, and then the
+ * loop has its bandwidth. */
+static void test_unknown_stiff(void **state)
+{
+    const cl_env env = {2e6, -1.0, -1.0};
+    case_result r;
+    unsigned k;
+    (void)state;
+    r = run_case("sim/scenes/plane.scene", "config/plane.conf", &env, 0.001);
+    assert_true(r.a.peak_n <= 20.0); /* 17.1 N measured; the task's force limit is 40 N */
+    for (k = 0; k < 1u; ++k) {
+        assert_true(r.s[k].overshoot <= 0.10);
+        assert_true(r.s[k].settle_s <= 0.150);
+        assert_true(fabs(r.s[k].error_n) <= 0.3);
+    }
+    assert_true(fabs((double)diag(&L)->stiffness_n_m[0] - 2e6) <= 0.25 * 2e6);
+}
+
+/* On a soft contact the scene's damping c (Kelvin-Voigt, lambda = k p + c
+ * p') dominates at the loop's frequencies: the loop v = k_f e then has the
+ * step response 1 - A exp(-p t) with A = 1 / (1 + k_f c) and the pole
+ * p = k_f k / (1 + k_f c), whatever the gain (k / c bounds it): the 2 %
+ * settling is ln(A / 0.02) / p. The estimate lies between k and the
+ * contact's impedance at the bandwidth, |k + j w c|. */
+static void test_unknown_soft(void **state)
+{
+    const cl_env env = {2e3, -1.0, -1.0};
+    const sc_ctrl_diag *d;
+    double kf, c, a, p, w, kest;
+    case_result r;
+    (void)state;
+    r = run_case("sim/scenes/plane.scene", "config/plane.conf", &env, 0.001);
+    d = diag(&L);
+    kest = (double)d->stiffness_n_m[0];
+    kf = (double)d->force_gain_mps_per_n[0];
+    c = L.scene.surface[0].damping_n_s_m;
+    w = (double)L.params.force_bandwidth_radps;
+    assert_true(r.a.peak_n <= 2.0 * SETPOINT_N);
+    assert_true(kest >= 0.75 * 2e3 && kest <= sqrt(2e3 * 2e3 + w * w * c * c));
+    /* the gain is the bandwidth over the estimate, or the inertia cap */
+    assert_true(kf * kest <= w * 1.0001);
+    a = 1.0 / (1.0 + kf * c);
+    p = kf * 2e3 / (1.0 + kf * c);
+    assert_true(r.s[0].overshoot <= 0.10);
+    assert_true(fabs(r.s[0].error_n) <= 0.3);
+    assert_true(r.s[0].settle_s <= log(a / 0.02) / p + 0.05);
+    if (table_on()) {
+        printf("soft: k_f %.3g, c %.0f, A %.2f, pole %.2f rad/s, settling %.0f ms (model %.0f ms)\n", kf, c, a, p,
+               1e3 * r.s[0].settle_s, 1e3 * log(a / 0.02) / p);
+    }
+}
+
+/* the stability condition (docs/controller.md, 4.7): at the bound the loop
+ * is stable and still damped; a bandwidth beyond it is limited to it */
+static void test_margin_at_bound(void **state)
+{
+    sc_ctrl_params p;
+    cl_env env = {2e5, 2e5, 0.0};
+    case_result r;
+    double bound, bw;
+    (void)state;
+    sc_ctrl_params_default(&p);
+    bound = (double)sc_ctrl_force_bandwidth_max(&p);
+    env.bandwidth_radps = bound;
+    r = run_case("sim/scenes/plane.scene", "config/plane.conf", &env, 0.01);
+    assert_true(r.a.peak_n <= 2.0 * SETPOINT_N);
+    assert_true(r.s[0].overshoot <= 0.30);
+    assert_true(r.s[0].settle_s <= 0.5);
+    assert_true(r.s[0].rms_n <= 0.02 * STEP_TO_N);
+    cl_destroy(&L);
+    /* three times the bound: run with the bound's gain */
+    env.bandwidth_radps = 3.0 * bound;
+    setup("sim/scenes/plane.scene", "config/plane.conf", &env);
+    (void)engage(&L, SETPOINT_N);
+    bw = (double)diag(&L)->force_gain_mps_per_n[0] * (double)diag(&L)->stiffness_n_m[0];
+    assert_true(fabs(bw - bound) <= 1e-3 * bound);
+    if (table_on()) {
+        printf("bound %.2f rad/s (defaults), overshoot there %.1f %%, settling %.0f ms\n", bound,
+               100.0 * r.s[0].overshoot, 1e3 * r.s[0].settle_s);
+    }
 }
 
 int main(void)
 {
-    trace_on = getenv("CTRL_TRACE") != NULL;
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_teardown(test_plane_2e4, teardown),
-        cmocka_unit_test_teardown(test_plane_2e5, teardown),
-        cmocka_unit_test_teardown(test_plane_2e6, teardown),
+        cmocka_unit_test_teardown(test_unknown_stiff, teardown),
+        cmocka_unit_test_teardown(test_unknown_soft, teardown),
+        cmocka_unit_test_teardown(test_margin_at_bound, teardown),
+        cmocka_unit_test_teardown(test_plane_2e4, teardown),   cmocka_unit_test_teardown(test_plane_2e5, teardown),
+        cmocka_unit_test_teardown(test_plane_2e6, teardown),   cmocka_unit_test_teardown(test_vgroove_2e4, teardown),
+        cmocka_unit_test_teardown(test_vgroove_2e5, teardown), cmocka_unit_test_teardown(test_vgroove_2e6, teardown),
     };
+    trace_on = getenv("CTRL_TRACE") != NULL;
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -18,7 +18,7 @@ static sc_status fail(cl_loop *l, sc_status st, const char *fmt, ...)
     return st == SC_OK ? SC_ERR_BAD_CONFIG : st;
 }
 
-static sc_status load_ctrl(cl_loop *l, const char *config, int sensor_auth, double expected_n_m)
+static sc_status load_ctrl(cl_loop *l, const char *config, int sensor_auth, const cl_env *env)
 {
     static sc_kv kv, tkv;
     static char tool_path[SC_CTRL_PATH_MAX];
@@ -32,8 +32,11 @@ static sc_status load_ctrl(cl_loop *l, const char *config, int sensor_auth, doub
         return fail(l, st, "%s", sc_kv_message(&kv));
     }
     l->params.sensor_auth = sensor_auth ? 1 : l->params.sensor_auth;
-    if (expected_n_m >= 0.0) {
-        l->params.contact_stiffness_n_m = (sc_real)expected_n_m;
+    if (env->expected_n_m >= 0.0) {
+        l->params.contact_stiffness_n_m = (sc_real)env->expected_n_m;
+    }
+    if (env->bandwidth_radps >= 0.0) {
+        l->params.force_bandwidth_radps = (sc_real)env->bandwidth_radps;
     }
     st = sc_kv_load(&tkv, tool_path);
     if (st == SC_OK) {
@@ -54,11 +57,11 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
 
 sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts)
 {
-    return cl_setup_stiffness(l, scene_path, config_path, opts, 0.0, -1.0);
+    const cl_env keep = {-1.0, -1.0, -1.0};
+    return cl_setup_env(l, scene_path, config_path, opts, &keep);
 }
 
-sc_status cl_setup_stiffness(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts,
-                             double stiffness_n_m, double expected_n_m)
+sc_status cl_setup_env(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts, const cl_env *env)
 {
     const int sensor_auth = (opts & CL_SENSOR_AUTH) != 0u;
     char msg[1024];
@@ -68,10 +71,10 @@ sc_status cl_setup_stiffness(cl_loop *l, const char *scene_path, const char *con
     if (sim_scene_load(&l->scene, scene_path, msg, sizeof msg) != SC_OK) {
         return fail(l, SC_ERR_BAD_CONFIG, "%s: %s", scene_path, msg);
     }
-    if (stiffness_n_m > 0.0) {
+    if (env->stiffness_n_m >= 0.0) {
         unsigned i;
         for (i = 0; i < l->scene.surface_count; ++i) {
-            l->scene.surface[i].stiffness_n_m = stiffness_n_m;
+            l->scene.surface[i].stiffness_n_m = env->stiffness_n_m;
         }
     }
     if (sim_world_create(&l->scene, &l->world, msg, sizeof msg) != SC_OK) {
@@ -93,7 +96,8 @@ sc_status cl_setup_stiffness(cl_loop *l, const char *scene_path, const char *con
     }
     sim_bus_init(&l->bus, l->world, &l->pa, &bc, NULL);
     l->heartbeat_cycles = 200u; /* a live script, well inside task_timeout_ms */
-    st = load_ctrl(l, config_path, sensor_auth, expected_n_m);
+    l->approach_speed_mps = 0.01;
+    st = load_ctrl(l, config_path, sensor_auth, env);
     if (st != SC_OK) {
         return st;
     }
@@ -217,8 +221,8 @@ sc_status cl_send_task_from_scene(cl_loop *l, double force_n, double tilt_rad)
     for (k = 0; k < sc->expect_count; ++k) {
         v |= 1u << sc->expect[k].vertex;
     }
-    task_msg_config(&m, (uint8_t)sc->expect_count, (uint8_t)v, 0u, SC_MOTION_MODE_BASIS_RATES, sc->approach, 0.01,
-                    0.05, 40.0, 0.05);
+    task_msg_config(&m, (uint8_t)sc->expect_count, (uint8_t)v, 0u, SC_MOTION_MODE_BASIS_RATES, sc->approach,
+                    l->approach_speed_mps, 0.05, 40.0, 0.05);
     st = cl_task(l, &m);
     for (k = 0; st == SC_OK && k < sc->expect_count; ++k) {
         /* the expected surface's normal where the vertex will touch: ask the

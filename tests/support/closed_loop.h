@@ -40,6 +40,7 @@ typedef struct {
     sc_secoc_tx op_tx;       /* the operator's signer of the TASK_* frames */
     unsigned cycles;         /* cycles run */
     unsigned heartbeat_cycles; /* the script's TASK_CMD NONE every this many cycles (0: never; cl_setup: 200) */
+    double approach_speed_mps; /* TASK_CONFIG.approach_speed of cl_send_task_from_scene (cl_setup: 0.01) */
     cl_hooks hooks;
     void *user;
     char error[1024];
@@ -52,11 +53,15 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path);
 #define CL_SENSOR_AUTH 1u
 /** cl_setup with options (CL_*). */
 sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts);
-/** cl_setup_opts with every surface of the scene at `stiffness_n_m` (N/m; 0:
- *  the scene's own; the damping stays the scene's), and the controller told to expect `expected_n_m` (its key
- *  contact_stiffness_n_m; < 0: the configuration's). */
-sc_status cl_setup_stiffness(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts,
-                             double stiffness_n_m, double expected_n_m);
+/** The environment and force-loop settings of cl_setup_env(); a negative
+ *  value keeps the scene's or the configuration's. */
+typedef struct {
+    double stiffness_n_m;    /**< every surface of the scene (N/m); the damping stays the scene's */
+    double expected_n_m;     /**< the controller's contact_stiffness_n_m (N/m) */
+    double bandwidth_radps;  /**< the controller's force_bandwidth_radps (rad/s) */
+} cl_env;
+/** cl_setup_opts in the environment `env`. */
+sc_status cl_setup_env(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts, const cl_env *env);
 /** Destroy the world (idempotent). */
 void cl_destroy(cl_loop *l);
 
