@@ -149,6 +149,37 @@ static void update_made(sc_ctrl *c, const ctrl_sense *s, sc_real lambda[SC_CTRL_
     }
 }
 
+CTRL_STAGE void ctrl_reset_stiffness(sc_ctrl *c, unsigned k)
+{
+    c->stiffness_n_m[k] = c->stiffness0_n_m;
+    c->force_gain_mps_per_n[k] = c->force_gain0_mps_per_n;
+    c->diag.stiffness_n_m[k] = c->stiffness0_n_m;
+    c->diag.force_gain_mps_per_n[k] = c->force_gain0_mps_per_n;
+}
+
+CTRL_STAGE void ctrl_set_stiffness(sc_ctrl *c, unsigned k, sc_real stiffness_n_m)
+{
+    c->stiffness_n_m[k] = cm_clamp(stiffness_n_m, c->params.stiffness_min_n_m, c->params.stiffness_max_n_m);
+    c->force_gain_mps_per_n[k] = (c->force_bandwidth_radps > CM_ZERO)
+                                     ? cm_min(c->force_bandwidth_radps / c->stiffness_n_m[k], c->force_gain_max)
+                                     : c->params.force_gain_mps_per_n;
+    c->diag.stiffness_n_m[k] = c->stiffness_n_m[k];
+    c->diag.force_gain_mps_per_n[k] = c->force_gain_mps_per_n[k];
+}
+
+/* One sample (x: penetration rate, y: force rate) into slot k's regression;
+ * the estimate and the gain when the sums hold enough motion. Out of line:
+ * a contact at rest (the steady cycle) takes no samples. */
+static CTRL_COLD void stiffness_sample(sc_ctrl *c, unsigned k, sc_real x, sc_real y)
+{
+    const sc_real beta = c->period_s * (CM_ONE / STIFF_TAU_S);
+    c->stiff_sxy[k] += beta * (x * y - c->stiff_sxy[k]);
+    c->stiff_sxx[k] += beta * (x * x - c->stiff_sxx[k]);
+    if (c->stiff_sxx[k] > STIFF_SPEED_MIN_MPS * STIFF_SPEED_MIN_MPS) {
+        ctrl_set_stiffness(c, k, c->stiff_sxy[k] / c->stiff_sxx[k]);
+    }
+}
+
 /* On-line stiffness of slot k (docs/controller.md, 4.7): the unfiltered
  * force rate y regressed on the penetration rate x = -e . vc (vc: the
  * measured velocity of the vertex centre), both sums low-passed with time
@@ -161,25 +192,6 @@ static void update_made(sc_ctrl *c, const ctrl_sense *s, sc_real lambda[SC_CTRL_
  * STIFF_SPEED_MIN_MPS^2 of motion; the ratio of two sums filtered alike is
  * right from the first samples of an impact. Then the slot's gain: the
  * bandwidth over the estimate, capped for the tool's inertia. ~25 flops. */
-/* One sample (x: penetration rate, y: force rate) into slot k's regression;
- * the estimate and the gain when the sums hold enough motion. Out of line:
- * a contact at rest (the steady cycle) takes no samples. */
-static CTRL_COLD void stiffness_sample(sc_ctrl *c, unsigned k, sc_real x, sc_real y)
-{
-    const sc_real beta = c->period_s * (CM_ONE / STIFF_TAU_S);
-    c->stiff_sxy[k] += beta * (x * y - c->stiff_sxy[k]);
-    c->stiff_sxx[k] += beta * (x * x - c->stiff_sxx[k]);
-    if (c->stiff_sxx[k] > STIFF_SPEED_MIN_MPS * STIFF_SPEED_MIN_MPS) {
-        c->stiffness_n_m[k] =
-            cm_clamp(c->stiff_sxy[k] / c->stiff_sxx[k], c->params.stiffness_min_n_m, c->params.stiffness_max_n_m);
-        if (c->force_bandwidth_radps > CM_ZERO) {
-            c->force_gain_mps_per_n[k] = cm_min(c->force_bandwidth_radps / c->stiffness_n_m[k], c->force_gain_max);
-        }
-        c->diag.stiffness_n_m[k] = c->stiffness_n_m[k];
-        c->diag.force_gain_mps_per_n[k] = c->force_gain_mps_per_n[k];
-    }
-}
-
 static void estimate_stiffness(sc_ctrl *c, unsigned k, const sc_real vc[3], sc_real raw)
 {
     const sc_real prev = c->lambda_raw_prev_n[k];

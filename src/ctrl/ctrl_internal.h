@@ -289,6 +289,21 @@ CTRL_STAGE int ctrl_identify(sc_ctrl *c, const ctrl_sense *s, sc_real lambda_n[S
  */
 CTRL_STAGE int ctrl_contacts_update(sc_ctrl *c, const ctrl_sense *s, sc_real lambda_n[SC_CTRL_SLOTS]);
 
+/**
+ * Slot k's contact stiffness (N/m, clamped to stiffness_min_n_m ..
+ * stiffness_max_n_m) and the force gain that follows from it
+ * (docs/controller.md, 4.7): force_bandwidth_radps / k capped at
+ * force_gain_max, or the fixed force_gain_mps_per_n with no bandwidth;
+ * both into the diagnostics. c->params, c->force_bandwidth_radps and
+ * c->force_gain_max must be set. ~5 flops, one division.
+ */
+CTRL_STAGE void ctrl_set_stiffness(sc_ctrl *c, unsigned k, sc_real stiffness_n_m);
+
+/** Slot k's stiffness and gain back to their start (stiffness0_n_m,
+ * force_gain0_mps_per_n, set at init from ::ctrl_set_stiffness), with the
+ * diagnostics: a new task's estimate. No flops. */
+CTRL_STAGE void ctrl_reset_stiffness(sc_ctrl *c, unsigned k);
+
 /* ---- model.c --------------------------------------------------------------- */
 
 /** Which model a cycle runs (::ctrl_models::kind). */

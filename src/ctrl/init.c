@@ -9,6 +9,8 @@
 #define WIRE_SIGMA_MAX ((sc_real)6.5534)
 #define WIRE_DIST_MAX ((sc_real)0.32766)
 #define WIRE_RATE_MAX ((sc_real)3.2766)
+/* the gain cap of a massless tool: no inertia loop to keep stable */
+#define GAIN_UNCAPPED ((sc_real)1e30)
 
 static const char *const state_names[] = {"IDLE", "ARMED", "APPROACH", "CONTACT", "RETRACT", "FAULT"};
 static const char *const fault_names[] = {"NONE",         "STATE_STALE", "FT_STALE",    "COUNTER",     "CRC",
@@ -131,8 +133,10 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     /* the sensor also feels the tool's inertia: a force-loop speed change
      * dv in one period is an extra force m dv / T, fed back with gain
      * k_f; the loop v_k = -g (v_k-1 - v_k-2) is stable only for
-     * g = k_f m / T < 0.5 */
-    if (st == SC_OK &&
+     * g = k_f m / T < 0.5 (without the force low-pass). Only the fixed
+     * gain (no bandwidth) is checked: a scheduled gain is capped by the
+     * bound that includes the low-pass (force_gain_max, below) */
+    if (st == SC_OK && !(params->force_bandwidth_radps > CM_ZERO) &&
         !(params->force_gain_mps_per_n * tool->mass_kg < (sc_real)0.5 * (sc_real)params->period_us * (sc_real)1e-6)) {
         field = "force_gain_mps_per_n";
         st = SC_ERR_BAD_CONFIG;
@@ -167,19 +171,16 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
      * stiffness; a scheduled gain is capped where the tool-inertia loop
      * through the low-pass (coefficient a) keeps half its margin,
      * k_f m / T <= (2 - a) / (4 a) */
-    c->stiffness0_n_m = (params->contact_stiffness_n_m > CM_ZERO)
-                            ? cm_clamp(params->contact_stiffness_n_m, params->stiffness_min_n_m, params->stiffness_max_n_m)
-                            : params->stiffness_max_n_m;
     c->force_gain_max = (tool->mass_kg > CM_ZERO)
                             ? ((sc_real)2 - c->force_alpha) / ((sc_real)4 * c->force_alpha) * c->period_s / tool->mass_kg
-                            : params->force_speed_max_mps;
+                            : GAIN_UNCAPPED;
     c->force_bandwidth_radps = cm_min(params->force_bandwidth_radps, sc_ctrl_force_bandwidth_max(params));
-    c->force_gain0_mps_per_n = (c->force_bandwidth_radps > CM_ZERO)
-                                   ? cm_min(c->force_bandwidth_radps / c->stiffness0_n_m, c->force_gain_max)
-                                   : params->force_gain_mps_per_n;
-    for (i = 0; i < SC_CTRL_SLOTS; ++i) {
-        c->stiffness_n_m[i] = c->stiffness0_n_m;
-        c->force_gain_mps_per_n[i] = c->force_gain0_mps_per_n;
+    ctrl_set_stiffness(c, 0u, (params->contact_stiffness_n_m > CM_ZERO) ? params->contact_stiffness_n_m
+                                                                        : params->stiffness_max_n_m);
+    c->stiffness0_n_m = c->stiffness_n_m[0];
+    c->force_gain0_mps_per_n = c->force_gain_mps_per_n[0];
+    for (i = 1; i < SC_CTRL_SLOTS; ++i) {
+        ctrl_reset_stiffness(c, i);
     }
     sc_v3_copy(params->tool_point_override ? params->tool_point_flange : tool->tcp_flange.origin, c->tool_point_flange);
     ctrl_state_init(c);

@@ -321,17 +321,13 @@ CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
             c->lambda_rate_nps[k] = CM_ZERO;
             c->lambda_f_n[k] = CM_ZERO;
             c->lambda_raw_prev_n[k] = CM_ZERO;
-            c->stiffness_n_m[k] = c->stiffness0_n_m;
             c->stiff_sxy[k] = CM_ZERO;
             c->stiff_sxx[k] = CM_ZERO;
-            c->force_gain_mps_per_n[k] = c->force_gain0_mps_per_n;
-            c->diag.stiffness_n_m[k] = c->stiffness0_n_m;
-            c->diag.force_gain_mps_per_n[k] = c->force_gain0_mps_per_n;
+            ctrl_reset_stiffness(c, k);
             sc_v3_copy(c->normal0_base[k], c->normal_base[k]);
         }
         c->seam_ref_valid = 0;
         c->approach_stalled = 0;
-        c->approach_lim_mps = c->approach_speed_mps;
         c->approach_r_rad_per_m = CM_ZERO;
         ctrl_clear_model_diag(c); /* the contact points of slots the task does not have */
     } else if (c->state == SC_CTRL_STATE_RETRACT) {

@@ -114,6 +114,66 @@ static void test_init_refuses_bad_tool(void **state)
     assert_null(sc_ctrl_init_error(&c));
 }
 
+/* The force gain at init, from first principles (docs/controller.md, 4.7):
+ * scheduled, it is the bandwidth over the expected stiffness, capped where
+ * the tool-inertia loop through the force low-pass (coefficient a) keeps
+ * half its Jury margin, k_f m / T <= (2 - a) / (4 a); the fixed gain's
+ * k_f m / T < 0.5 check applies only when no bandwidth is set, so a heavy
+ * tool is not refused for a key the scheduled loop does not use; a
+ * massless tool has no inertia loop and no cap. */
+static void test_force_gain_limits(void **state)
+{
+    sc_ctrl_tool tool;
+    sc_ctrl_params p;
+    sc_arm arm;
+    static sc_ctrl c;
+    double T, wt, a, cap, bw;
+    unsigned k;
+    (void)state;
+    sc_arm_ur5e(&arm);
+    h_load_tool("sim/tools/fork2.tool", &tool);
+    h_params(&p);
+    T = (double)p.period_us * 1e-6;
+    wt = 2.0 * (double)SC_PI * (double)p.force_filter_hz * T;
+    a = wt / (1.0 + wt);
+    /* a 20 kg tool with the default (fixed) key, which its loop would not
+     * survive (k_f m / T >= 0.5), is accepted with scheduling... */
+    tool.mass_kg = (sc_real)20;
+    p.contact_stiffness_n_m = (sc_real)1e3;
+    assert_true((double)p.force_gain_mps_per_n * 20.0 / T >= 0.5);
+    assert_true(p.force_bandwidth_radps > 0);
+    assert_int_equal(sc_ctrl_init(&c, &arm, &tool, &p), SC_OK);
+    cap = (2.0 - a) / (4.0 * a) * T / 20.0;
+    bw = fmin((double)p.force_bandwidth_radps, (double)sc_ctrl_force_bandwidth_max(&p));
+    /* ...and its gain is the cap, not 30 / 1e3 */
+    assert_true(bw / 1e3 > cap);
+    for (k = 0; k < SC_CTRL_SLOTS; ++k) {
+        const double g = (double)sc_ctrl_diagnostics(&c)->force_gain_mps_per_n[k];
+        assert_true(fabs(g - cap) <= 1e-5 * cap);
+        assert_true(fabs((double)sc_ctrl_diagnostics(&c)->stiffness_n_m[k] - 1e3) < 1e-3);
+    }
+    /* on steel the gain is bandwidth / stiffness, under the cap */
+    p.contact_stiffness_n_m = (sc_real)2e6;
+    assert_int_equal(sc_ctrl_init(&c, &arm, &tool, &p), SC_OK);
+    assert_true(fabs((double)sc_ctrl_diagnostics(&c)->force_gain_mps_per_n[0] - bw / 2e6) <= 1e-5 * bw / 2e6);
+    /* the fixed gain is checked when it is the one used */
+    p.force_bandwidth_radps = (sc_real)0;
+    assert_int_equal(sc_ctrl_init(&c, &arm, &tool, &p), SC_ERR_BAD_CONFIG);
+    assert_string_equal(sc_ctrl_init_error(&c), "force_gain_mps_per_n");
+    tool.mass_kg = (sc_real)0.5;
+    assert_int_equal(sc_ctrl_init(&c, &arm, &tool, &p), SC_OK);
+    assert_true(fabs((double)sc_ctrl_diagnostics(&c)->force_gain_mps_per_n[0] - (double)p.force_gain_mps_per_n) <
+                1e-12);
+    /* a massless tool: no cap, the gain is bandwidth / stiffness even on
+     * the softest stiffness */
+    h_params(&p);
+    tool.mass_kg = (sc_real)0;
+    p.contact_stiffness_n_m = p.stiffness_min_n_m;
+    assert_int_equal(sc_ctrl_init(&c, &arm, &tool, &p), SC_OK);
+    assert_true(fabs((double)sc_ctrl_diagnostics(&c)->force_gain_mps_per_n[0] - bw / (double)p.stiffness_min_n_m) <=
+                1e-5 * bw / (double)p.stiffness_min_n_m);
+}
+
 /* ---- idle, reports --------------------------------------------------------- */
 
 static void test_idle_reports(void **state)
@@ -704,6 +764,7 @@ int main(void)
         cmocka_unit_test(test_params_default_valid),
         cmocka_unit_test(test_params_refused_by_name),
         cmocka_unit_test(test_init_refuses_bad_tool),
+        cmocka_unit_test(test_force_gain_limits),
         cmocka_unit_test(test_idle_reports),
         cmocka_unit_test(test_event_in_flight),
         cmocka_unit_test(test_ready_lockstep),

@@ -204,16 +204,21 @@ static case_result run_case(const char *scene, const char *config, const cl_env 
 /* the acceptance of issue 14 items 2 and 4: at first contact at most twice
  * the set-point, no fault; the step overshoots at most 10 % and settles to
  * 2 % within 150 ms on every slot */
-static void expect_impact_and_step(const case_result *r, unsigned n)
+static void expect_step(const case_result *r, unsigned n)
 {
     unsigned k;
-    assert_true(r->a.peak_n <= 2.0 * SETPOINT_N);
     for (k = 0; k < n; ++k) {
         assert_true(r->s[k].overshoot <= 0.10);
         assert_true(r->s[k].settle_s <= 0.150);
         assert_true(r->s[k].rms_n <= 0.02 * STEP_TO_N);
         assert_true(fabs(r->s[k].error_n) <= 0.3); /* item 5's bound on the identified force */
     }
+}
+
+static void expect_impact_and_step(const case_result *r, unsigned n)
+{
+    assert_true(r->a.peak_n <= 2.0 * SETPOINT_N);
+    expect_step(r, n);
 }
 
 /* the task states the stiffness (contact_stiffness_n_m): the approach at
@@ -273,15 +278,10 @@ static void test_unknown_stiff(void **state)
 {
     const cl_env env = {2e6, -1.0, -1.0};
     case_result r;
-    unsigned k;
     (void)state;
     r = run_case("sim/scenes/plane.scene", "config/plane.conf", &env, 0.001);
     assert_true(r.a.peak_n <= 20.0); /* 17.1 N measured; the task's force limit is 40 N */
-    for (k = 0; k < 1u; ++k) {
-        assert_true(r.s[k].overshoot <= 0.10);
-        assert_true(r.s[k].settle_s <= 0.150);
-        assert_true(fabs(r.s[k].error_n) <= 0.3);
-    }
+    expect_step(&r, 1u);
     assert_true(fabs((double)diag(&L)->stiffness_n_m[0] - 2e6) <= 0.25 * 2e6);
 }
 
