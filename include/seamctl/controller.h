@@ -298,6 +298,7 @@ typedef struct {
     sc_real cos_deviation;               /**< cos(params.normal_deviation_max_rad) */
     sc_kin_arm kin;                      /**< the arm prepared once at init (checked, cos/sin of the DH alphas) */
     sc_real dls_joint_scale;             /**< min over joints of params.joint_speed_max_radps / arm.qd_max_rad_s (<= 1) */
+    sc_real qd_cap_radps[SC_ARM_JOINTS]; /**< each joint's speed cap of the solves: dls_joint_scale x its limit (rad/s) */
     const char *bad_field;               /**< name of the invalid key after a failed init, else NULL */
     int initialised;                     /**< 1 after a successful init */
 
@@ -355,6 +356,7 @@ typedef struct {
     sc_real lambda_prev_n[SC_CTRL_SLOTS]; /**< contact force of the previous cycle (N) */
     sc_real lambda_rate_nps[SC_CTRL_SLOTS]; /**< its filtered rate (N/s) */
     sc_real normal_speed_cmd_mps[SC_CTRL_SLOTS]; /**< force-loop (or re-approach) speed along +normal commanded last cycle (m/s) */
+    sc_real normal_ff_mps[SC_CTRL_SLOTS]; /**< the motion's own speed along +normal at each made contact, observed (low-passed) and fed forward (m/s) */
     sc_real stiffness_n_m[SC_CTRL_SLOTS]; /**< on-line contact stiffness estimate per slot (N/m), within [stiffness_min_n_m, stiffness_max_n_m] */
     sc_real stiff_sxy[SC_CTRL_SLOTS];    /**< its regression sums, low-passed: force rate x penetration rate (N/s^2) ... */
     sc_real stiff_sxx[SC_CTRL_SLOTS];    /**< ... and penetration rate squared (m^2/s^2) */
@@ -374,6 +376,7 @@ typedef struct {
     int seam_ref_valid;                  /**< seam_ref set for the current two-point phase */
     int approach_stalled;                /**< the projected approach is too slow: missing contacts pushed along -normal */
     sc_real qd_hold_radps[6];            /**< last command (held for a cycle without fresh joint state) (rad/s) */
+    sc_real twist_hold_base[6];          /**< the twist of that command (base frame; zero with it): where the acceleration limit blends from */
     sc_real qd_residual_radps[6];        /**< rounding error of the wire's SC_PROTO_JOINT_CMD_QD_RES steps, fed back (rad/s) */
     sc_e2e_tx tx_cmd, tx_status, tx_model; /**< alive counters of the frames sent */
     /* the report pipeline (docs/controller.md, "Report schedule") */
@@ -385,10 +388,7 @@ typedef struct {
     unsigned rep_model_next;             /**< CTRL_MODEL pipeline: 0 empty, 1 snapshot and stage 0 due, k = 2..SC_PROTO_CTRL_MODEL_STAGES stage k - 1 due, then the seal */
     int rep_model_live;                  /**< the CTRL_MODEL frame is in the pipeline (0: failed stage, or none) */
     uint32_t cycle;                      /**< steps since init */
-    uint32_t crc_errors, counter_errors, range_errors; /**< error totals since init/CLEAR_DIAG (RESET keeps them) */
-    uint32_t stale_total, late_total;    /**< saturating totals since init/CLEAR_DIAG */
-    uint32_t exec_ns;                    /**< last reported execution time */
-    uint32_t rx_dropped;                 /**< last reported kernel receive drops (cumulative; survives RESET) */
+    /* the error totals (crc_errors .. rx_dropped) live in diag alone, written where they change */
     sc_ctrl_diag diag;                   /**< diagnostics of the last step */
 
     /* scratch of one step (kept here, not on the step's stack) */

@@ -11,90 +11,138 @@
 #define QD_RES ((sc_real)SC_PROTO_JOINT_CMD_QD_RES)
 #define QD_SAFE_MAX ((sc_real)SC_PROTO_JOINT_CMD_QD_SAFE_MAX)
 
-/* Damped least squares of the commanded twist with one refinement step,
- * on one factorisation of the damped normal matrix (c->work_dls). Cost: one
- * sc_kin_dls_factor() and two sc_kin_dls_solve(). */
-static sc_status run_dls(sc_ctrl *c, const ctrl_sense *s, const sc_real twist[6], sc_real speed_lim, sc_real qd[6])
+/* One refinement step of the damped least squares qd of `twist`. The
+ * damping leaves the residual twist lambda^2 (Js Js^T + lambda^2)^-1 t,
+ * i.e. lambda^2 / (sigma^2 + lambda^2) of the target along each singular
+ * direction of the arm: far from a singularity a small, steady error that
+ * integrates into a drift (a rotation while sliding with roll, pitch and
+ * yaw held). Solving again for what `from` misses leaves only its square
+ * (qd = from + that; from may be qd);
+ * near a singularity the second solve is damped like the first. It
+ * reuses the cycle's factorisation (same Jacobian, metric and damping).
+ * step_max: the largest joint step from the last command (for the
+ * acceleration limit). Cost: one sc_kin_dls_solve(), 36 multiply-adds. */
+static sc_status dls_refine(sc_ctrl *c, const ctrl_sense *s, const sc_ik_limits *lim, const sc_real twist[6],
+                            const sc_real *from, sc_real qd[6], sc_real *step_max)
 {
-    sc_ik_limits lim;
-    const sc_real scale = c->dls_joint_scale;
-    sc_real applied = CM_ONE, jscale = CM_ONE, cap, res[6], dq[6];
+    sc_real jscale = CM_ONE, res[6], dq[6], step = CM_ZERO;
     sc_status st;
     unsigned i, k;
-    lim.damping = c->params.dls_damping;
-    lim.speed_max_m_s = speed_lim;
-    lim.rate_max_rad_s = c->params.rate_max_radps;
-    lim.joint_speed_scale = scale;
-    st = sc_kin_dls_factor(s->jac, &s->metric, lim.damping, &c->work_dls);
-    if (st == SC_OK) {
-        st = sc_kin_dls_solve(&c->work_dls, c->kin.qd_max_rad_s, &lim, twist, qd, &applied);
-    }
-    if (st != SC_OK || !(c->params.dls_damping > CM_ZERO)) {
-        return st;
-    }
-    /* One refinement step. The damping leaves the residual twist
-     * lambda^2 (Js Js^T + lambda^2)^-1 t, i.e. lambda^2 / (sigma^2 + lambda^2)
-     * of the target along each singular direction of the arm: far from a
-     * singularity a small, steady error that integrates into a drift (a
-     * rotation while sliding with roll, pitch and yaw held). Solving again
-     * for what the first solution misses leaves only its square; near a
-     * singularity the second solve is damped like the first. It reuses the
-     * first solve's factorisation (same Jacobian, metric and damping). */
     for (k = 0; k < 6u; ++k) {
-        res[k] = applied * twist[k];
+        res[k] = twist[k];
         for (i = 0; i < SC_ARM_JOINTS; ++i) {
-            res[k] -= s->jac->col[i][k] * qd[i];
+            res[k] -= s->jac->col[i][k] * from[i];
         }
     }
-    st = sc_kin_dls_solve(&c->work_dls, c->kin.qd_max_rad_s, &lim, res, dq, NULL);
+    st = sc_kin_dls_solve(&c->work_dls, c->kin.qd_max_rad_s, lim, res, dq, NULL);
     if (st != SC_OK) {
         return st;
     }
     for (i = 0; i < SC_ARM_JOINTS; ++i) {
-        qd[i] += dq[i];
-        cap = scale * c->kin.qd_max_rad_s[i]; /* the first solve's joint cap */
-        if (CM_FABS(qd[i]) * jscale > cap) {
-            jscale = cap / CM_FABS(qd[i]);
+        const sc_real cap = c->qd_cap_radps[i]; /* the first solve's joint cap */
+        qd[i] = from[i] + dq[i];
+        if (CM_FABS(qd[i]) > cap) {
+            jscale = cm_min(jscale, cap / CM_FABS(qd[i]));
+        }
+        step = cm_max(step, CM_FABS(qd[i] - c->qd_hold_radps[i]));
+    }
+    if (jscale < CM_ONE) {
+        step = CM_ZERO;
+        for (i = 0; i < SC_ARM_JOINTS; ++i) {
+            qd[i] *= jscale;
+            step = cm_max(step, CM_FABS(qd[i] - c->qd_hold_radps[i]));
         }
     }
-    for (i = 0; i < SC_ARM_JOINTS; ++i) {
-        qd[i] *= jscale;
-    }
+    *step_max = step;
     return SC_OK;
+}
+
+/* The largest common fraction of the step from the last command to qd
+ * that keeps every joint within dmax of it (1 when none is over): dmax
+ * over the largest joint step. */
+static sc_real accel_fraction(const sc_ctrl *c, sc_real dmax, const sc_real qd[6])
+{
+    sc_real dq = CM_ZERO;
+    unsigned i;
+    for (i = 0; i < SC_ARM_JOINTS; ++i) {
+        dq = cm_max(dq, CM_FABS(qd[i] - c->qd_hold_radps[i]));
+    }
+    return (dq > dmax) ? dmax / dq : CM_ONE;
+}
+
+static void blend(const sc_real from[6], sc_real frac, sc_real to[6])
+{
+    unsigned i;
+    for (i = 0; i < 6u; ++i) {
+        to[i] = from[i] + frac * (to[i] - from[i]);
+    }
+}
+
+CTRL_STAGE void ctrl_hold_clear(sc_ctrl *c)
+{
+    cm_zero(c->qd_hold_radps, 6u);
+    cm_zero(c->twist_hold_base, 6u);
 }
 
 CTRL_STAGE int ctrl_command(sc_ctrl *c, const ctrl_sense *s, const sc_real twist[6], sc_real speed_lim_mps)
 {
-    sc_real qd[6] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO};
+    sc_real qd[6] = {CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO, CM_ZERO}, applied = CM_ONE, frac;
+    const sc_real dmax = c->params.joint_accel_max_radps2 * c->period_s;
+    sc_ik_limits lim;
     sc_status st;
-    if (!cm_finite(twist, 6u)) {
-        ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, SC_ERR_NONFINITE_RESULT);
-        return 0;
+    unsigned k;
+    /* a non-finite twist: sc_kin_dls_solve() refuses it (NONFINITE_INPUT),
+     * a GEOMETRY fault below */
+    cm_copy6(twist, c->diag.twist_cmd_base);
+    lim.damping = c->params.dls_damping;
+    lim.speed_max_m_s = speed_lim_mps;
+    lim.rate_max_rad_s = c->params.rate_max_radps;
+    lim.joint_speed_scale = c->dls_joint_scale;
+    st = sc_kin_dls_factor(s->jac, &s->metric, lim.damping, &c->work_dls);
+    if (st == SC_OK) {
+        st = sc_kin_dls_solve(&c->work_dls, c->kin.qd_max_rad_s, &lim, twist, qd, &applied);
     }
-    st = run_dls(c, s, twist, speed_lim_mps, qd);
     if (st != SC_OK) {
         ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
         return 0;
     }
-    cm_copy6(twist, c->diag.twist_cmd_base);
-    /* acceleration limit: move from the last command towards the new one
-     * by the largest common fraction that keeps every joint within
-     * joint_accel_max_radps2 (a blend of two commands keeps the
-     * direction of both; the tool's inertial force stays small). Stops
-     * (mode STOP) are never limited. */
-    {
-        const sc_real dmax = c->params.joint_accel_max_radps2 * c->period_s;
-        sc_real frac = CM_ONE;
-        unsigned i;
-        for (i = 0; i < SC_ARM_JOINTS; ++i) {
-            const sc_real dq = CM_FABS(qd[i] - c->qd_hold_radps[i]);
-            if (dq * frac > dmax) {
-                frac = dmax / dq;
-            }
+    /* Acceleration limit (docs/controller.md, 4.5): every joint within
+     * joint_accel_max_radps2 of the last command. The step towards the new
+     * solution is cut to the largest common fraction that allows, and the
+     * twist it stands for is blended alike from the last command's twist
+     * (c->twist_hold_base, base frame); the refinement then solves for
+     * the step from the last command to that blended twist on this
+     * cycle's Jacobian (damped, a small step keeps a small error; with no
+     * damping the joint velocities are blended alike). Blending joint
+     * velocities alone would hold a twist that drifts as the arm turns:
+     * during a fast rotation (Rot_i, the screws of the three-point slides,
+     * a roll) the contacts would be pushed along their normals for as
+     * long as the blend lasts. Stops (mode STOP) are never limited. */
+    frac = accel_fraction(c, dmax, qd);
+    if (!(frac < CM_ONE)) { /* the twist solved for (applied: the Cartesian limits' scale) */
+        for (k = 0; k < 6u; ++k) {
+            c->twist_hold_base[k] = applied * twist[k];
         }
-        for (i = 0; i < SC_ARM_JOINTS; ++i) {
-            qd[i] = c->qd_hold_radps[i] + frac * (qd[i] - c->qd_hold_radps[i]);
+    } else {
+        for (k = 0; k < 6u; ++k) { /* ... blended */
+            c->twist_hold_base[k] += frac * (applied * twist[k] - c->twist_hold_base[k]);
         }
+        if (!(lim.damping > CM_ZERO)) {
+            blend(c->qd_hold_radps, frac, qd);
+        }
+    }
+    if (lim.damping > CM_ZERO) {
+        /* from the solution, or where the limit binds, the step from the
+         * last command */
+        sc_real step = CM_ZERO;
+        st = dls_refine(c, s, &lim, c->twist_hold_base, (frac < CM_ONE) ? c->qd_hold_radps : qd, qd, &step);
+        if (step > dmax) { /* the refinement's own step, where it would pass the limit */
+            blend(c->qd_hold_radps, dmax / step, qd);
+        }
+    }
+    if (st != SC_OK) {
+        ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
+        return 0;
     }
     cm_copy6(qd, c->qd_hold_radps);
     return 1;

@@ -8,6 +8,7 @@
 
 /* Time constant of the filtered contact-force rate (s). */
 #define LAMBDA_RATE_TAU_S ((sc_real)0.02)
+#define FF_TAU_S ((sc_real)0.1)
 /* Time constant of the stiffness regression's sums (s), and the RMS
  * penetration rate (m/s) below which the sums do not change the estimate. */
 #define STIFF_TAU_S ((sc_real)0.1)
@@ -212,6 +213,7 @@ static void estimate_stiffness(sc_ctrl *c, unsigned k, const sc_real vc[3], sc_r
 static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[SC_CTRL_SLOTS],
                           const sc_real raw[SC_CTRL_SLOTS], unsigned n_made)
 {
+    const sc_real ff_beta = c->period_s * (CM_ONE / FF_TAU_S);
     unsigned k, j;
     for (k = 0; k < c->n_slots; ++k) {
         sc_real *e = c->normal_base[k];
@@ -236,8 +238,11 @@ static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[
         sliding = speed > c->params.normal_speed_min_mps && speed > CM_ZERO;
         if (sliding && CM_FABS(c->lambda_rate_nps[k]) <= c->params.normal_force_rate_max_nps &&
             CM_FABS(c->normal_speed_cmd_mps[k]) <= c->params.normal_speed_ratio_max * speed) {
-            const sc_real eu = sc_v3_dot(e, vc) / speed;
-            sc_v3_axpy(de, -c->params.normal_gain_vel_per_s * eu / speed, vc, de);
+            const sc_real en = sc_v3_dot(e, vc);
+            sc_v3_axpy(de, -c->params.normal_gain_vel_per_s * en / (speed * speed), vc, de);
+            c->normal_ff_mps[k] += ff_beta * (en - c->normal_ff_mps[k]);
+        } else if (!sliding) {
+            c->normal_ff_mps[k] -= ff_beta * c->normal_ff_mps[k];
         }
         /* force-based: the direction of this contact's force, without its
          * component along the sliding direction (Coulomb friction) */

@@ -357,6 +357,10 @@ CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real
  */
 CTRL_STAGE int ctrl_command(sc_ctrl *c, const ctrl_sense *s, const sc_real twist[6], sc_real speed_lim_mps);
 
+/** No motion held: the last command and its twist zeroed (the next
+ * command accelerates from rest). */
+CTRL_STAGE void ctrl_hold_clear(sc_ctrl *c);
+
 /**
  * The step's JOINT_CMD into out->frame[0] (and out->cmd): the held command,
  * checked against the caps and rounded to the wire's steps with error

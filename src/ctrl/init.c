@@ -160,6 +160,9 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
             c->dls_joint_scale = r;
         }
     }
+    for (i = 0; i < SC_ARM_JOINTS; ++i) {
+        c->qd_cap_radps[i] = c->dls_joint_scale * c->kin.qd_max_rad_s[i];
+    }
     c->cos_deviation = cos_upto_pi(params->normal_deviation_max_rad);
     {
         /* first-order low-pass, bilinear-free form: alpha = w T / (1 + w T) */
@@ -248,9 +251,9 @@ void sc_ctrl_report_exec(sc_ctrl *c, uint32_t exec_ns)
     if (c == NULL || !c->initialised) {
         return;
     }
-    c->exec_ns = exec_ns;
-    if ((uint64_t)exec_ns > (uint64_t)c->params.late_us * 1000u && c->late_total < UINT32_MAX) {
-        ++c->late_total;
+    c->diag.exec_ns = exec_ns;
+    if ((uint64_t)exec_ns > (uint64_t)c->params.late_us * 1000u && c->diag.late_total < UINT32_MAX) {
+        ++c->diag.late_total;
     }
 }
 
@@ -259,5 +262,5 @@ void sc_ctrl_report_rx_dropped(sc_ctrl *c, uint32_t dropped)
     if (c == NULL || !c->initialised) {
         return;
     }
-    c->rx_dropped = dropped;
+    c->diag.rx_dropped = dropped;
 }

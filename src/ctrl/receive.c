@@ -32,15 +32,15 @@ CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
     }
     switch (reason) {
     case SC_REJECT_LENGTH:
-        c->crc_errors = inc_sat(c->crc_errors);
+        c->diag.crc_errors = inc_sat(c->diag.crc_errors);
         st = SC_ERR_BAD_FRAME;
         break;
     case SC_REJECT_RANGE:
-        c->range_errors = inc_sat(c->range_errors);
+        c->diag.range_errors = inc_sat(c->diag.range_errors);
         st = SC_ERR_RANGE;
         break;
     case SC_REJECT_COUNTER:
-        c->counter_errors = inc_sat(c->counter_errors);
+        c->diag.counter_errors = inc_sat(c->diag.counter_errors);
         st = SC_ERR_COUNTER;
         fault = SC_CTRL_FAULT_COUNTER;
         break;
@@ -51,7 +51,7 @@ CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
         st = SC_ERR_BAD_FRAME;
         break;
     default:
-        c->crc_errors = inc_sat(c->crc_errors);
+        c->diag.crc_errors = inc_sat(c->diag.crc_errors);
         break;
     }
     c->diag.rejects = inc_sat(c->diag.rejects);
@@ -70,11 +70,11 @@ CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
 
 CTRL_STAGE void ctrl_clear_diag(sc_ctrl *c)
 {
-    c->crc_errors = 0;
-    c->counter_errors = 0;
-    c->range_errors = 0;
-    c->stale_total = 0;
-    c->late_total = 0;
+    c->diag.crc_errors = 0;
+    c->diag.counter_errors = 0;
+    c->diag.range_errors = 0;
+    c->diag.stale_total = 0;
+    c->diag.late_total = 0;
     c->diag.rejects = 0;
     c->diag.reject_id = 0;
     c->diag.reject_reason = SC_REJECT_NONE;
@@ -346,7 +346,7 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
         } else {
             /* an authenticated task frame with a field
              * out of range is an invalid command: latch at once */
-            c->range_errors = inc_sat(c->range_errors);
+            c->diag.range_errors = inc_sat(c->diag.range_errors);
             ctrl_fault(c, SC_CTRL_FAULT_COMMAND, st);
         }
         return st;
@@ -363,7 +363,7 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
         if (stream || c->params.task_counter_strict) {
             ctrl_reject(c, f->id, SC_REJECT_COUNTER); /* frames were lost; this one is fresh and kept */
         } else {
-            c->counter_errors = inc_sat(c->counter_errors); /* a restarted script: counted only */
+            c->diag.counter_errors = inc_sat(c->diag.counter_errors); /* a restarted script: counted only */
         }
     }
     if (!stream) {
@@ -396,8 +396,8 @@ CTRL_STAGE int ctrl_take_fresh(sc_ctrl *c)
     }
     c->js_stale = js_fresh ? 0u : (c->js_stale < UINT32_MAX ? c->js_stale + 1u : c->js_stale);
     c->ft_stale = ft_fresh ? 0u : (c->ft_stale < UINT32_MAX ? c->ft_stale + 1u : c->ft_stale);
-    if ((!js_fresh || !ft_fresh) && c->stale_total < UINT32_MAX) {
-        ++c->stale_total;
+    if ((!js_fresh || !ft_fresh) && c->diag.stale_total < UINT32_MAX) {
+        ++c->diag.stale_total;
     }
     if (c->state != SC_CTRL_STATE_FAULT) {
         const int watching = c->state != SC_CTRL_STATE_IDLE || c->taring;

@@ -61,14 +61,8 @@ CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c)
         }
     }
     d->cycle = c->cycle;
-    d->crc_errors = c->crc_errors;
-    d->counter_errors = c->counter_errors;
-    d->range_errors = c->range_errors;
-    d->stale_total = c->stale_total;
-    d->late_total = c->late_total;
-    d->exec_ns = c->exec_ns;
-    d->rx_dropped = c->rx_dropped;
-    /* bias_sensor, slot_vertex and force_setpoint_n are written where they change */
+    /* bias_sensor, slot_vertex, force_setpoint_n and the error totals are
+     * written where they change */
 }
 static uint16_t sat16(uint32_t x)
 {
@@ -79,7 +73,7 @@ static uint16_t sat16(uint32_t x)
 static void status_snapshot(sc_ctrl *c, sc_proto_ctrl_status *m)
 {
     sc_ctrl_diag *d = &c->diag;
-    const uint64_t rx = (uint64_t)c->crc_errors + c->counter_errors + c->range_errors;
+    const uint64_t rx = (uint64_t)c->diag.crc_errors + c->diag.counter_errors + c->diag.range_errors;
     unsigned k;
     memset(m, 0, sizeof *m);
     d->reject_window = (c->reject_n > 0u) ? (uint8_t)ctrl_reject_window(c) : (uint8_t)0;
@@ -93,11 +87,11 @@ static void status_snapshot(sc_ctrl *c, sc_proto_ctrl_status *m)
     m->residual_n = cm_clamp(d->residual_n, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_RESIDUAL_SAFE_MAX);
     m->cycle = c->cycle;
     m->rx_errors = sat16(rx > UINT32_MAX ? UINT32_MAX : (uint32_t)rx);
-    m->stale = sat16(c->stale_total);
-    m->late = sat16(c->late_total);
-    m->exec_us = cm_clamp((sc_real)c->exec_ns * (sc_real)1e-3, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_EXEC_US_SAFE_MAX);
+    m->stale = sat16(c->diag.stale_total);
+    m->late = sat16(c->diag.late_total);
+    m->exec_us = cm_clamp((sc_real)c->diag.exec_ns * (sc_real)1e-3, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_EXEC_US_SAFE_MAX);
     m->travel_m = cm_clamp(d->travel_m, CM_ZERO, (sc_real)SC_PROTO_CTRL_STATUS_TRAVEL_SAFE_MAX);
-    m->rx_dropped = sat16(c->rx_dropped);
+    m->rx_dropped = sat16(c->diag.rx_dropped);
     m->rejects = sat16(d->rejects);
     m->reject_id = (uint16_t)((d->reject_id <= 2047u) ? d->reject_id : 2047u);
     m->reject_reason = d->reject_reason;

@@ -163,7 +163,7 @@ static void stop_all(sc_ctrl *c)
     c->start_pending = 0;
     c->enter_pending = 0;
     c->timeout_retract = 0;
-    cm_zero(c->qd_hold_radps, 6u);
+    ctrl_hold_clear(c);
 }
 
 CTRL_STAGE int ctrl_fault_cause_held(const sc_ctrl *c)
@@ -321,6 +321,7 @@ CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
             c->lambda_rate_nps[k] = CM_ZERO;
             c->lambda_f_n[k] = CM_ZERO;
             c->lambda_raw_prev_n[k] = CM_ZERO;
+            c->normal_ff_mps[k] = CM_ZERO;
             c->stiff_sxy[k] = CM_ZERO;
             c->stiff_sxx[k] = CM_ZERO;
             ctrl_reset_stiffness(c, k);

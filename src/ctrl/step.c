@@ -75,7 +75,7 @@ static void run_cycle(sc_ctrl *c)
     if (st != SC_OK) {
         c->causes = 1u << SC_CTRL_FAULT_GEOMETRY;
         ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);
-        cm_zero(c->qd_hold_radps, 6u);
+        ctrl_hold_clear(c);
         return;
     }
     speed_lim = armed_task ? c->speed_max_mps : c->params.speed_max_mps;
@@ -120,7 +120,7 @@ static void run_cycle(sc_ctrl *c)
     if (ctrl_moving(c->state)) {
         (void)ctrl_command(c, &s, twist, speed_lim);
     } else {
-        cm_zero(c->qd_hold_radps, 6u);
+        ctrl_hold_clear(c);
     }
 }
 

@@ -15,42 +15,7 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "closed_loop.h"
-
-static cl_loop L;
-
-static int teardown(void **state)
-{
-    (void)state;
-    cl_destroy(&L);
-    return 0;
-}
-
-static void check(cl_loop *l, sc_status st)
-{
-    if (st != SC_OK) {
-        fail_msg("%s", l->error);
-    }
-}
-
-static const sc_ctrl_diag *diag(const cl_loop *l)
-{
-    return sc_ctrl_diagnostics(&l->ctrl);
-}
-
-static void expect_state(const cl_loop *l, unsigned state)
-{
-    const sc_ctrl_diag *d = diag(l);
-    if (d->state != state) {
-        fail_msg("cycle %u: state %s, fault %s (%s), expected %s", l->cycles, sc_ctrl_state_name(d->state),
-                 sc_ctrl_fault_name(d->fault), sc_status_name(d->fault_status), sc_ctrl_state_name(state));
-    }
-}
-
-static double true_force_of(const cl_loop *l, unsigned slot)
-{
-    return sim_world_state(l->world)->vertex[l->scene.expect[slot].vertex].force_n;
-}
+#include "cl_test.h"
 
 typedef struct {
     double peak_n;        /* largest true force of one slot from START until 0.5 s after CONTACT */
@@ -123,12 +88,6 @@ typedef struct {
     double rms_n;       /* RMS about the final value over the last 0.5 s */
     double error_n;     /* final value - set-point (the identification's bias) */
 } step_result;
-
-static int table_on(void)
-{
-    const char *e = getenv("SEAMCTL_FORCE_TABLE");
-    return e != NULL && e[0] == '1';
-}
 
 #define SETPOINT_N 5.0
 #define STEP_TO_N 15.0

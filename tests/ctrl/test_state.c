@@ -199,7 +199,7 @@ static void test_actions(void **state)
     /* a later ABORT does not replace the first cause */
     ctrl_fire(&C, CTRL_EV_ABORT, SC_CTRL_FAULT_NONE, SC_OK);
     assert_int_equal(C.fault, SC_CTRL_FAULT_FORCE_LIMIT);
-    C.crc_errors = 7;
+    C.diag.crc_errors = 7;
     /* RESET is refused while the cause may hold: no fresh sensors ... */
     ctrl_fire(&C, CTRL_EV_RESET, SC_CTRL_FAULT_NONE, SC_OK);
     assert_true(C.state == SC_CTRL_STATE_FAULT && C.fault == SC_CTRL_FAULT_FORCE_LIMIT);
@@ -216,7 +216,7 @@ static void test_actions(void **state)
     assert_int_equal(C.state, SC_CTRL_STATE_IDLE);
     assert_int_equal(C.fault, SC_CTRL_FAULT_NONE);
     assert_int_equal(C.diag.reset_refused, SC_CTRL_FAULT_NONE);
-    assert_int_equal(C.crc_errors, 7);
+    assert_int_equal(C.diag.crc_errors, 7);
     /* an event fault (ABORTED) is reset at once */
     in_state(SC_CTRL_STATE_CONTACT);
     ctrl_fire(&C, CTRL_EV_ABORT, SC_CTRL_FAULT_NONE, SC_OK);
@@ -293,7 +293,7 @@ static void test_reject_hook(void **state)
     assert_int_equal(C.diag.rejects, 2u);
     assert_int_equal(C.diag.reject_id, 0x340u);
     assert_int_equal(C.diag.reject_reason, SC_REJECT_MAC);
-    assert_int_equal(C.crc_errors, 0u); /* not a CRC error */
+    assert_int_equal(C.diag.crc_errors, 0u); /* not a CRC error */
     C.cycle = 30u;
     ctrl_reject(&C, 0x310u, SC_REJECT_FRESHNESS);
     assert_true(C.state == SC_CTRL_STATE_FAULT && C.fault == SC_CTRL_FAULT_CRC);
@@ -309,9 +309,9 @@ static void test_reject_hook(void **state)
     /* an unknown reason counts as CRC; CLEAR_DIAG clears the totals, not the window */
     ctrl_reject(&C, 0x100u, 200u);
     assert_int_equal(C.diag.reject_reason, SC_REJECT_CRC);
-    assert_int_equal(C.crc_errors, 1u);
+    assert_int_equal(C.diag.crc_errors, 1u);
     ctrl_clear_diag(&C);
-    assert_true(C.diag.rejects == 0u && C.crc_errors == 0u && C.diag.reject_reason == SC_REJECT_NONE);
+    assert_true(C.diag.rejects == 0u && C.diag.crc_errors == 0u && C.diag.reject_reason == SC_REJECT_NONE);
     assert_int_equal(ctrl_reject_window(&C), 3u);
     assert_int_equal(C.state, SC_CTRL_STATE_FAULT); /* that fourth one filled the window again */
 }
