@@ -124,9 +124,11 @@ static const motion CORNER[] = {
 #define LOOP_RMS_MAX 0.03
 #define TRUE_RMS_MAX 0.05
 
+/* stiffness_n_m: the scene's and the expected stiffness (< 0: the
+ * scene's; 0: the scene's, and the RMS is not bounded) */
 static void expect_moving(const char *scene, const char *config, double stiffness_n_m, const motion *m, unsigned n)
 {
-    const cl_env env = {stiffness_n_m, stiffness_n_m, -1.0};
+    const cl_env env = {stiffness_n_m > 0.0 ? stiffness_n_m : -1.0, stiffness_n_m > 0.0 ? stiffness_n_m : -1.0, -1.0};
     const moving_result r = run_motions(scene, config, &env, m, n);
     if (stiffness_n_m < 0.0) {
         assert_true(r.loop_rms <= LOOP_RMS_MAX);
@@ -138,6 +140,18 @@ static void test_pipe_plate(void **state)
 {
     (void)state;
     expect_moving("sim/scenes/pipe_plate.scene", "config/pipe_plate.conf", -1.0, PIPE, 3u);
+}
+
+/* the pipe of radius 25 mm (1.6 times the curvature): every contact held
+ * without a fault; the force RMS is tabulated, not bounded: rolling back
+ * down, v0's tracked normal drifts by up to 6 degrees while the force
+ * loop retracts (the velocity update's pressing-in correction, through a
+ * damped contact; docs/controller.md section 8), and the identified
+ * force follows the wrong normal (19 % RMS) */
+static void test_pipe_thin(void **state)
+{
+    (void)state;
+    expect_moving("sim/scenes/pipe_thin.scene", "config/pipe_plate.conf", 0.0, PIPE, 3u);
 }
 
 static void test_pulley(void **state)
@@ -173,6 +187,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_teardown(test_pipe_plate, teardown),
+        cmocka_unit_test_teardown(test_pipe_thin, teardown),
         cmocka_unit_test_teardown(test_pulley, teardown),
         cmocka_unit_test_teardown(test_corner, teardown),
         cmocka_unit_test_teardown(test_pipe_plate_stiff, teardown),
