@@ -356,7 +356,6 @@ typedef struct {
     sc_real lambda_prev_n[SC_CTRL_SLOTS]; /**< contact force of the previous cycle (N) */
     sc_real lambda_rate_nps[SC_CTRL_SLOTS]; /**< its filtered rate (N/s) */
     sc_real normal_speed_cmd_mps[SC_CTRL_SLOTS]; /**< force-loop (or re-approach) speed along +normal commanded last cycle (m/s) */
-    sc_real normal_ff_mps[SC_CTRL_SLOTS]; /**< the motion's own speed along +normal at each made contact, observed (low-passed) and fed forward (m/s) */
     sc_real stiffness_n_m[SC_CTRL_SLOTS]; /**< on-line contact stiffness estimate per slot (N/m), within [stiffness_min_n_m, stiffness_max_n_m] */
     sc_real stiff_sxy[SC_CTRL_SLOTS];    /**< its regression sums, low-passed: force rate x penetration rate (N/s^2) ... */
     sc_real stiff_sxx[SC_CTRL_SLOTS];    /**< ... and penetration rate squared (m^2/s^2) */

@@ -8,7 +8,6 @@
 
 /* Time constant of the filtered contact-force rate (s). */
 #define LAMBDA_RATE_TAU_S ((sc_real)0.02)
-#define FF_TAU_S ((sc_real)0.1)
 /* Time constant of the stiffness regression's sums (s), and the RMS
  * penetration rate (m/s) below which the sums do not change the estimate. */
 #define STIFF_TAU_S ((sc_real)0.1)
@@ -68,6 +67,7 @@ CTRL_STAGE int ctrl_identify(sc_ctrl *c, const ctrl_sense *s, sc_real lambda_n[S
         if (c->state == SC_CTRL_STATE_ARMED) {
             for (k = 0; k < c->n_slots; ++k) {
                 sc_v3_copy(c->normal0_base[k], c->normal_base[k]);
+                sc_v3_copy(c->normal0_base[k], c->diag.normal_base[k]);
             }
         }
         ctrl_build_contacts(c, s, cs);
@@ -208,17 +208,46 @@ static void estimate_stiffness(sc_ctrl *c, unsigned k, const sc_real vc[3], sc_r
     }
 }
 
+/* The force-based normal update of slot k into de (docs/controller.md,
+ * 4.3): towards the direction of this contact's force (with several made
+ * contacts, what is left after the others' identified forces), without
+ * its component along the sliding velocity vc (Coulomb friction acts
+ * along it; `speed` its norm, 0: not sliding). */
+static void force_normal_rate(const sc_ctrl *c, const ctrl_sense *s, unsigned k, const sc_real lambda[SC_CTRL_SLOTS],
+                              const sc_real vc[3], sc_real speed, sc_real gain_f, sc_real de[3])
+{
+    const sc_real *e = c->normal_base[k];
+    sc_real fk[3], fn;
+    unsigned j;
+    sc_v3_copy(s->wrench_env, fk);
+    if (c->n_slots > 1u) {
+        for (j = 0; j < c->n_slots; ++j) {
+            if (j != k && (c->slot_flags[j] & SC_CTRL_SLOT_MADE)) {
+                sc_v3_axpy(fk, -lambda[j], c->normal_base[j], fk);
+            }
+        }
+    }
+    if (speed > CM_ZERO) {
+        const sc_real fu = sc_v3_dot(fk, vc) / speed;
+        sc_v3_axpy(fk, -fu / speed, vc, fk);
+    }
+    fn = sc_v3_norm(fk);
+    if (fn > c->params.contact_on_n) {
+        for (j = 0; j < 3u; ++j) {
+            de[j] += gain_f * (fk[j] / fn - e[j]);
+        }
+    }
+}
+
 /* On-line normal tracking of the made slots (docs/controller.md, "Normals"),
  * with their stiffness estimates (`raw`: the unfiltered contact forces). */
 static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[SC_CTRL_SLOTS],
                           const sc_real raw[SC_CTRL_SLOTS], unsigned n_made)
 {
-    const sc_real ff_beta = c->period_s * (CM_ONE / FF_TAU_S);
-    unsigned k, j;
+    unsigned k;
     for (k = 0; k < c->n_slots; ++k) {
         sc_real *e = c->normal_base[k];
-        sc_real vc[3], de[3] = {CM_ZERO, CM_ZERO, CM_ZERO}, speed, gain_f = CM_ZERO;
-        sc_real fk[3];
+        sc_real vc[3], de[3] = {CM_ZERO, CM_ZERO, CM_ZERO}, speed, gain_f;
         int sliding;
         if (!(c->slot_flags[k] & SC_CTRL_SLOT_MADE)) {
             continue;
@@ -238,41 +267,19 @@ static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[
         sliding = speed > c->params.normal_speed_min_mps && speed > CM_ZERO;
         if (sliding && CM_FABS(c->lambda_rate_nps[k]) <= c->params.normal_force_rate_max_nps &&
             CM_FABS(c->normal_speed_cmd_mps[k]) <= c->params.normal_speed_ratio_max * speed) {
-            const sc_real en = sc_v3_dot(e, vc);
-            sc_v3_axpy(de, -c->params.normal_gain_vel_per_s * en / (speed * speed), vc, de);
-            c->normal_ff_mps[k] += ff_beta * (en - c->normal_ff_mps[k]);
-        } else if (!sliding) {
-            c->normal_ff_mps[k] -= ff_beta * c->normal_ff_mps[k];
+            const sc_real inv = CM_ONE / speed;
+            const sc_real eu = sc_v3_dot(e, vc) * inv;
+            sc_v3_axpy(de, -c->params.normal_gain_vel_per_s * eu * inv, vc, de);
         }
-        /* force-based: the direction of this contact's force, without its
-         * component along the sliding direction (Coulomb friction) */
-        sc_v3_copy(s->wrench_env, fk);
-        if (n_made == 1u) {
-            gain_f = c->params.normal_gain_force_per_s;
-        } else if (c->params.normal_gain_multi_per_s > CM_ZERO) {
-            gain_f = c->params.normal_gain_multi_per_s;
-            for (j = 0; j < c->n_slots; ++j) {
-                if (j != k) {
-                    sc_v3_axpy(fk, -lambda[j], c->normal_base[j], fk);
-                }
-            }
-        }
-        if (gain_f > CM_ZERO && sliding) {
-            const sc_real fu = sc_v3_dot(fk, vc) / speed;
-            sc_v3_axpy(fk, -fu / speed, vc, fk);
-        }
+        gain_f = (n_made == 1u) ? c->params.normal_gain_force_per_s : c->params.normal_gain_multi_per_s;
         if (gain_f > CM_ZERO) {
-            const sc_real fn = sc_v3_norm(fk);
-            if (fn > c->params.contact_on_n) {
-                for (j = 0; j < 3u; ++j) {
-                    de[j] += gain_f * (fk[j] / fn - e[j]);
-                }
-            }
+            force_normal_rate(c, s, k, lambda, vc, sliding ? speed : CM_ZERO, gain_f, de);
         }
         sc_v3_axpy(e, c->period_s, de, e);
         if (!(cm_normalise3(e) > (sc_real)0.5)) {
             sc_v3_copy(c->normal0_base[k], e); /* cannot happen with gain * T <= 1; keep a unit vector */
         }
+        sc_v3_copy(e, c->diag.normal_base[k]);
     }
 }
 

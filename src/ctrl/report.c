@@ -54,15 +54,14 @@ CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c)
     d->model = 0;
     for (k = 0; k < SC_CTRL_SLOTS; ++k) {
         d->slot_flags[k] = (k < c->n_slots) ? c->slot_flags[k] : (uint8_t)0;
-        sc_v3_copy(c->normal_base[k], d->normal_base[k]);
         if (d->slot_flags[k] & SC_CTRL_SLOT_MADE) {
             d->contacts = (uint8_t)(d->contacts | (1u << k));
             ++d->model;
         }
     }
     d->cycle = c->cycle;
-    /* bias_sensor, slot_vertex, force_setpoint_n and the error totals are
-     * written where they change */
+    /* bias_sensor, slot_vertex, force_setpoint_n, normal_base and the error
+     * totals are written where they change */
 }
 static uint16_t sat16(uint32_t x)
 {

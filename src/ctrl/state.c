@@ -321,11 +321,11 @@ CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
             c->lambda_rate_nps[k] = CM_ZERO;
             c->lambda_f_n[k] = CM_ZERO;
             c->lambda_raw_prev_n[k] = CM_ZERO;
-            c->normal_ff_mps[k] = CM_ZERO;
             c->stiff_sxy[k] = CM_ZERO;
             c->stiff_sxx[k] = CM_ZERO;
             ctrl_reset_stiffness(c, k);
             sc_v3_copy(c->normal0_base[k], c->normal_base[k]);
+            sc_v3_copy(c->normal0_base[k], c->diag.normal_base[k]);
         }
         c->seam_ref_valid = 0;
         c->approach_stalled = 0;

@@ -176,7 +176,7 @@ CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real
         const unsigned sl = m.force_slot[j];
         sc_real coef;
         if (c->slot_flags[sl] & SC_CTRL_SLOT_MADE) {
-            coef = cm_clamp(c->force_gain_mps_per_n[sl] * (lambda_n[sl] - c->force_sp_n[sl]) + c->normal_ff_mps[sl],
+            coef = cm_clamp(c->force_gain_mps_per_n[sl] * (lambda_n[sl] - c->force_sp_n[sl]),
                             -c->params.force_speed_max_mps, c->params.force_speed_max_mps);
         } else {
             coef = -c->approach_lim_mps;

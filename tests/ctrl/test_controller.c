@@ -475,10 +475,8 @@ static void check_compatible(const harness *h, unsigned n_slots)
         diag_vec3(d->normal_base[k], e);
         /* motion part: in the tangent plane */
         assert_true(fabs(h_normal_speed(tm, p, e)) < TIGHT);
-        /* full twist: contact k moves along its normal by the force loop
-         * and the motion's observed normal speed at the contact (fed
-         * forward, docs/controller.md 4.8) alone */
-        expect = kf * ((double)d->force_n[k] - (double)d->force_setpoint_n[k]) + (double)h->ctrl.normal_ff_mps[k];
+        /* full twist: contact k moves along its normal by the force loop alone */
+        expect = kf * ((double)d->force_n[k] - (double)d->force_setpoint_n[k]);
         expect = fmax(-lim, fmin(lim, expect));
         assert_true(fabs(h_normal_speed(tc, p, e) - expect) < TIGHT);
     }

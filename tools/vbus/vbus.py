@@ -143,14 +143,24 @@ def ensure_packages(needs: dict[str, str]) -> None:
                           f"sudo apt-get install {' '.join(missing)}")
     if find_tool("apt-get") is None:
         raise RunnerError(f"missing {', '.join(missing)} and there is no apt-get to install them")
-    log = cache_dir() / "apt.log"
-    say(f"installing {' '.join(missing)} with apt-get (log: {log})")
-    try:
-        mkimage.apt_update(log, say)
-        mkimage.run_logged(as_root(["apt-get", "install", "-y", "-q", "--no-install-recommends",
-                                    *missing]), log)
-    except mkimage.ImageError as e:
-        raise RunnerError(str(e)) from None
+    cache = cache_dir()
+    cache.mkdir(parents=True, exist_ok=True)
+    log = cache / "apt.log"
+    # concurrent vbus runs on a fresh machine (the integration runner starts
+    # two VMs at once) would race for apt's lock: one installs, the others
+    # wait here and then find the tools present
+    with open(cache / ".apt.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        missing = sorted({pkg for tool, pkg in needs.items() if find_tool(tool) is None})
+        if not missing:
+            return
+        say(f"installing {' '.join(missing)} with apt-get (log: {log})")
+        try:
+            mkimage.apt_update(log, say)
+            mkimage.run_logged(as_root(["apt-get", "install", "-y", "-q", "--no-install-recommends",
+                                        *missing]), log)
+        except mkimage.ImageError as e:
+            raise RunnerError(str(e)) from None
     still = sorted(t for t in needs if find_tool(t) is None)
     if still:
         raise RunnerError(f"{', '.join(still)} still missing after installing {' '.join(missing)}")
