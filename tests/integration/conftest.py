@@ -97,3 +97,17 @@ def metrics_of(runs: dict[str, dict[str, Any]], name: str) -> dict[str, Any]:
     if "error" in m:
         pytest.fail(f"{name}: no result: {m['error']}")
     return m
+
+
+def check_moving_force_rms(m: dict[str, Any], phases: tuple[str, ...], limit_pct: float) -> None:
+    """The true force's RMS error over each moving phase (the metrics'
+    force_rms_error_by_phase_N, whole phases with their starts) at most
+    `limit_pct` of each contact's set-point; every phase must be there."""
+    by = m["force_rms_error_by_phase_N"]
+    sp = m["force_setpoint_N"]
+    for ph in phases:
+        assert ph in by, f"phase {ph} missing: {sorted(by)}"
+        pct = [100.0 * r / s for r, s in zip(by[ph], sp)]
+        assert all(p <= limit_pct for p in pct), \
+            f"{ph}: force RMS error {[round(p, 1) for p in pct]} % of the set-point, limit {limit_pct} %"
+

@@ -4,7 +4,7 @@ about the normal."""
 
 from __future__ import annotations
 
-from conftest import metrics_of
+from conftest import check_moving_force_rms, metrics_of
 
 NAME = "plane"
 
@@ -27,3 +27,9 @@ def test_turns_about_the_normal_in_place(runs):
     ph = m["phases"]["turn"]
     assert ph["orientation_drift_deg"] > 5.0, ph      # 0.5 s at 0.3 rad/s: 8.6 deg
     assert ph["tcp_path_m"] < 0.003, ph               # about the contact point: the tcp 4 mm above barely moves
+
+
+def test_force_rms_while_moving_within_2_percent(runs):
+    """the classic task frame, sliding and turning: at most 2 % (0.6 % measured)"""
+    check_moving_force_rms(metrics_of(runs, NAME), ("slide_x", "slide_y", "turn"), 2.0)
+

@@ -9,7 +9,7 @@ orientation within 0.5 degrees of its orientation at the start of the slide.
 
 from __future__ import annotations
 
-from conftest import metrics_of
+from conftest import check_moving_force_rms, metrics_of
 
 NAME = "vgroove"   # the demo task itself (scenarios.demo() under this name)
 
@@ -46,3 +46,9 @@ def test_ran_to_the_end_without_a_fault(runs):
     assert m["run_ok"], m["run_error"]
     assert m["faults"] == []
     assert m["checks"]["last_command_stop"]
+
+
+def test_force_rms_while_sliding_within_2_percent(runs):
+    """issue 14: at most 2 % on straight seams while moving (0.6 % measured)"""
+    check_moving_force_rms(metrics_of(runs, NAME), ("slide",), 2.0)
+
