@@ -41,7 +41,22 @@ typedef struct {
 typedef struct {
     double true_rms;
     double loop_rms;
+    double ident_max_n; /* largest |identified - true| of any slot (N), the truth through the controller's low-pass */
+    double turn_deg;    /* largest rotation of the flange from its pose at the first motion's start (deg) */
 } moving_result;
+
+/* the angle of the rotation from a to b (deg) */
+static double turn_deg(const sc_frame *a, const sc_frame *b)
+{
+    double tr = 0.0;
+    unsigned i, j;
+    for (i = 0; i < 3u; ++i) {
+        for (j = 0; j < 3u; ++j) {
+            tr += (double)a->rot[j][i] * (double)b->rot[j][i];
+        }
+    }
+    return acos(fmax(-1.0, fmin(1.0, 0.5 * (tr - 1.0)))) * 180.0 / (double)SC_PI;
+}
 
 /* the angle between slot k's tracked normal and the true one (deg) */
 static double normal_error_deg(const cl_loop *l, unsigned k)
@@ -61,7 +76,8 @@ static moving_result run_motions(const char *scene, const char *config, const cl
                                  unsigned n_m)
 {
     unsigned i, j, k, n;
-    moving_result worst = {0.0, 0.0};
+    moving_result worst = {0.0, 0.0, 0.0, 0.0};
+    sc_frame pose0;
     sc_status st;
     memset(&L, 0, sizeof L);
     check(&L, cl_setup_env(&L, scene, config, 0u, env));
@@ -79,14 +95,23 @@ static moving_result run_motions(const char *scene, const char *config, const cl
     (void)cl_run(&L, SETTLE_CYCLES, -1, &st);
     check(&L, st);
     n = L.scene.expect_count < MAX_SLOTS ? L.scene.expect_count : MAX_SLOTS;
+    pose0 = sim_world_state(L.world)->flange;
     for (j = 0; j < n_m; ++j) {
         double sq[MAX_SLOTS] = {0.0, 0.0, 0.0}, mean[MAX_SLOTS] = {0.0, 0.0, 0.0}, est[MAX_SLOTS] = {0.0, 0.0, 0.0};
-        double sq_est[MAX_SLOTS] = {0.0, 0.0, 0.0}, nerr[MAX_SLOTS] = {0.0, 0.0, 0.0};
+        double sq_est[MAX_SLOTS] = {0.0, 0.0, 0.0}, nerr[MAX_SLOTS] = {0.0, 0.0, 0.0}, ident[MAX_SLOTS] = {0.0, 0.0, 0.0};
+        double tf[MAX_SLOTS];
+        for (k = 0; k < n; ++k) {
+            tf[k] = true_force_of(&L, k);
+        }
         unsigned cnt = 0;
         check(&L, cl_send_rates(&L, (uint8_t)((1u << m[j].n_rates) - 1u), m[j].rates));
         for (i = 0; i < m[j].cycles; ++i) {
             check(&L, cl_cycle(&L));
             expect_state(&L, SC_CTRL_STATE_CONTACT);
+            for (k = 0; k < n; ++k) { /* the truth through the controller's own force low-pass */
+                tf[k] += (double)L.ctrl.force_alpha * (true_force_of(&L, k) - tf[k]);
+            }
+            worst.turn_deg = fmax(worst.turn_deg, turn_deg(&pose0, &sim_world_state(L.world)->flange));
             if (i >= MOTION_SKIP) {
                 for (k = 0; k < n; ++k) {
                     const double e = true_force_of(&L, k) - SETPOINT_N;
@@ -94,6 +119,7 @@ static moving_result run_motions(const char *scene, const char *config, const cl
                     mean[k] += e;
                     const double el = (double)diag(&L)->force_n[k] - SETPOINT_N;
                     nerr[k] = fmax(nerr[k], normal_error_deg(&L, k));
+                    ident[k] = fmax(ident[k], fabs((double)diag(&L)->force_n[k] - tf[k]));
                     est[k] += el;
                     sq_est[k] += el * el;
                 }
@@ -104,10 +130,11 @@ static moving_result run_motions(const char *scene, const char *config, const cl
             const double rms = sqrt(sq[k] / (double)cnt), rms_est = sqrt(sq_est[k] / (double)cnt);
             worst.true_rms = fmax(worst.true_rms, rms / SETPOINT_N);
             worst.loop_rms = fmax(worst.loop_rms, rms_est / SETPOINT_N);
+            worst.ident_max_n = fmax(worst.ident_max_n, ident[k]);
             if (table_on()) {
-                printf("| %s | %.0e | %s | %u | %.3f N = %.1f %% | %+.3f | %.1f %% | %+.3f | %.2f |\n", L.scene.name,
-                       L.scene.surface[0].stiffness_n_m, m[j].label, k, rms, 100.0 * rms / SETPOINT_N,
-                       mean[k] / (double)cnt, 100.0 * rms_est / SETPOINT_N, est[k] / (double)cnt, nerr[k]);
+                printf("| %s | %.0e | %s | %u | %.3f N = %.1f %% | %+.3f | %.1f %% | %+.3f | %.2f | %.2f |\n",
+                       L.scene.name, L.scene.surface[0].stiffness_n_m, m[j].label, k, rms, 100.0 * rms / SETPOINT_N,
+                       mean[k] / (double)cnt, 100.0 * rms_est / SETPOINT_N, est[k] / (double)cnt, nerr[k], ident[k]);
             }
         }
     }
@@ -166,6 +193,30 @@ static void test_pipe_thin(void **state)
     expect_moving("sim/scenes/pipe_thin.scene", "config/pipe_plate.conf", 0.0, PIPE, 3u);
 }
 
+/* Issue 14 item 5: a reorientation of 30 degrees or more in contact keeps
+ * the identified force within 0.3 N of the truth (the tool's gravity is
+ * re-projected into the sensor frame every cycle, src/ctrl/sense.c; the
+ * bias is tared at ARM): Roll in the V-groove at 0.2 rad/s for 2.7 s
+ * (about 31 degrees) and back. The truth is compared through the
+ * controller's own force low-pass (what the loop holds is filtered). */
+static const motion VROLL[] = {
+    {"roll", {0.2, 0, 0, 0, 0, 0}, 4u, 2700u},
+    {"roll_back", {-0.2, 0, 0, 0, 0, 0}, 4u, 2700u},
+};
+static void test_vgroove_roll_30_degrees(void **state)
+{
+    const cl_env env = {-1.0, -1.0, -1.0};
+    moving_result r;
+    (void)state;
+    r = run_motions("sim/scenes/vgroove.scene", "config/vgroove.conf", &env, VROLL, 2u);
+    assert_true(r.turn_deg >= 30.0);
+    assert_true(r.ident_max_n <= 0.3);
+    assert_true(r.true_rms <= 0.02); /* a straight seam: issue 14's 2 % */
+    if (table_on()) {
+        printf("vgroove roll: turned %.1f deg, identified within %.3f N of the truth\n", r.turn_deg, r.ident_max_n);
+    }
+}
+
 static void test_pulley(void **state)
 {
     (void)state;
@@ -198,6 +249,7 @@ static void test_corner_stiff(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test_teardown(test_vgroove_roll_30_degrees, teardown),
         cmocka_unit_test_teardown(test_pipe_plate, teardown),
         cmocka_unit_test_teardown(test_pipe_thin, teardown),
         cmocka_unit_test_teardown(test_pulley, teardown),
