@@ -380,6 +380,8 @@ static sc_status parse_scene(sim_scene *sc, sc_kv *kv, sc_kv *tool_kv)
     TRY(sc_kv_real_opt(kv, "sensor.noise_torque_nm", &sc->sensor.noise_torque_nm, 0.0, 0.0, 10.0));
     TRY(sc_kv_vec_opt(kv, "sensor.bias_force_n", sc->sensor.bias, 3u, zero3, -1000.0, 1000.0));
     TRY(sc_kv_vec_opt(kv, "sensor.bias_torque_nm", sc->sensor.bias + 3, 3u, zero3, -100.0, 100.0));
+    TRY(sc_kv_vec_opt(kv, "sensor.bias_ramp_force_n_per_s", sc->sensor.bias_ramp, 3u, zero3, -10.0, 10.0));
+    TRY(sc_kv_vec_opt(kv, "sensor.bias_ramp_torque_nm_per_s", sc->sensor.bias_ramp + 3, 3u, zero3, -1.0, 1.0));
     TRY(sc_kv_real_opt(kv, "sensor.filter_hz", &sc->sensor.filter_hz, 0.0, 0.0, 1e5));
     TRY(sc_kv_int_opt(kv, "sensor.seed", &n, 1, 0, 2147483647L));
     sc->sensor.seed = (uint64_t)n;

@@ -15,11 +15,14 @@ void sim_sensor_init(sim_sensor *s, const sim_sensor_config *cfg, double step_s)
         s->y[i] = 0.0;
     }
     s->primed = 0;
+    s->step_s = step_s;
+    s->samples = 0;
 }
 
 uint8_t sim_sensor_sample(sim_sensor *s, const double truth[6], double out[6])
 {
     uint8_t status = 0;
+    const double t = (double)s->samples * s->step_s;
     int i;
     for (i = 0; i < 6; ++i) {
         const double sd = i < 3 ? s->cfg.noise_force_n : s->cfg.noise_torque_nm;
@@ -33,7 +36,7 @@ uint8_t sim_sensor_sample(sim_sensor *s, const double truth[6], double out[6])
         } else {
             s->y[i] += s->alpha * (x - s->y[i]);
         }
-        x = s->y[i] + s->cfg.bias[i];
+        x = s->y[i] + s->cfg.bias[i] + s->cfg.bias_ramp[i] * t;
         if (x > range) {
             x = range;
             status |= 1u;
@@ -44,5 +47,6 @@ uint8_t sim_sensor_sample(sim_sensor *s, const double truth[6], double out[6])
         out[i] = x;
     }
     s->primed = 1;
+    ++s->samples;
     return status;
 }

@@ -3,7 +3,9 @@
  * @brief The wrist force/torque sensor model: Gaussian noise, bias,
  *        first-order low-pass and saturation applied to the true wrench.
  *
- * measured = clamp(lowpass(true + noise) + bias). The low-pass is
+ * measured = clamp(lowpass(true + noise) + bias + bias_ramp t), t the time of
+ * the sample since sim_sensor_init() (a slowly drifting offset, as of a
+ * warming gauge). The low-pass is
  * `y += alpha (x - y)` with `alpha = 1 - exp(-2 pi f_c h)` (the exact
  * discretisation of a first-order lag of corner f_c sampled every h); its
  * state starts at the first sample (no start-up transient). Noise is drawn
@@ -22,6 +24,7 @@ typedef struct {
     double noise_force_n;     /**< standard deviation of each force channel (N), >= 0 */
     double noise_torque_nm;   /**< standard deviation of each moment channel (N m), >= 0 */
     double bias[6];           /**< constant offset [F; M] added after the filter (N, N m) */
+    double bias_ramp[6];      /**< its drift per second [F; M] (N/s, N m/s); 0: constant */
     double filter_hz;         /**< low-pass corner frequency (Hz); 0 = no filter */
     uint64_t seed;            /**< noise PRNG seed */
     double range_force_n;     /**< saturation of each force channel (N), > 0 */
@@ -35,6 +38,8 @@ typedef struct {
     double alpha;          /**< filter coefficient in (0, 1]; 1 = no filter */
     double y[6];           /**< filter state */
     int primed;            /**< 0 until the first sample */
+    double step_s;         /**< sampling period (s) */
+    uint64_t samples;      /**< samples taken: the drift's clock */
 } sim_sensor;
 
 /** Set up `s` for sampling period `step_s`. Cannot fail. */

@@ -184,7 +184,7 @@ static void expect_impact_and_step(const case_result *r, unsigned n)
  * 10 mm/s slows down where it must */
 static void stated(const char *scene, const char *config, double k, unsigned n)
 {
-    const cl_env env = {k, k, -1.0};
+    const cl_env env = {k, k, -1.0, 0.0};
     const case_result r = run_case(scene, config, &env, 0.01);
     expect_impact_and_step(&r, n);
     /* the estimate stays within 25 % of the environment's stiffness */
@@ -235,7 +235,7 @@ static void test_vgroove_2e6(void **state)
  * loop has its bandwidth. */
 static void test_unknown_stiff(void **state)
 {
-    const cl_env env = {2e6, -1.0, -1.0};
+    const cl_env env = {2e6, -1.0, -1.0, 0.0};
     case_result r;
     (void)state;
     r = run_case("sim/scenes/plane.scene", "config/plane.conf", &env, 0.001);
@@ -252,7 +252,7 @@ static void test_unknown_stiff(void **state)
  * contact's impedance at the bandwidth, |k + j w c|. */
 static void test_unknown_soft(void **state)
 {
-    const cl_env env = {2e3, -1.0, -1.0};
+    const cl_env env = {2e3, -1.0, -1.0, 0.0};
     const sc_ctrl_diag *d;
     double kf, c, a, p, w, kest;
     case_result r;
@@ -283,7 +283,7 @@ static void test_unknown_soft(void **state)
 static void test_margin_at_bound(void **state)
 {
     sc_ctrl_params p;
-    cl_env env = {2e5, 2e5, 0.0};
+    cl_env env = {2e5, 2e5, 0.0, 0.0};
     case_result r;
     double bound, bw;
     (void)state;
@@ -308,12 +308,64 @@ static void test_margin_at_bound(void **state)
     }
 }
 
+/* Issue 14 item 5, second half: a sensor bias drifting at 0.05 N/s along
+ * the sensor's z (sensor.bias_ramp_force_n_per_s). The controller does not
+ * estimate it (docs/controller.md, section 3): held 4 s in the V-groove the
+ * identified forces drift from the truth by at least half the ramp's
+ * effect, and the loop holds the wrong forces; a STOP and a new ARM away
+ * from the part tare it again, and the next contact is right. */
+static double ident_error(const cl_loop *l, unsigned n)
+{
+    double e = 0.0;
+    unsigned k;
+    for (k = 0; k < n; ++k) {
+        e = fmax(e, fabs((double)diag(l)->force_n[k] - true_force_of(l, k)));
+    }
+    return e;
+}
+
+static void test_bias_drift_tared_again_at_arm(void **state)
+{
+    const double ramp = 0.05, hold_s = 4.0;
+    const cl_env env = {-1.0, -1.0, -1.0, ramp};
+    double e0, e1, e_mean = 0.0;
+    unsigned i;
+    sc_status st;
+    (void)state;
+    setup("sim/scenes/vgroove.scene", "config/vgroove.conf", &env);
+    (void)engage(&L, SETPOINT_N);
+    e0 = ident_error(&L, 2u);
+    (void)cl_run(&L, (unsigned)(hold_s * 1000.0), -1, &st);
+    check(&L, st);
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    e1 = ident_error(&L, 2u);
+    /* along the groove's bisector a z force splits over both flanks: at
+     * least half of ramp x t / (2 cos 45 deg) per contact */
+    assert_true(e1 - e0 >= 0.5 * ramp * hold_s / (2.0 * cos(SC_PI / 4.0)));
+    check(&L, cl_send_cmd(&L, SC_TASK_COMMAND_STOP));
+    (void)cl_run(&L, 20000u, SC_CTRL_STATE_IDLE, &st);
+    check(&L, st);
+    expect_state(&L, SC_CTRL_STATE_IDLE);
+    (void)engage(&L, SETPOINT_N); /* ARM (a new tare), START, CONTACT + 0.5 s */
+    for (i = 0; i < 100u; ++i) {
+        check(&L, cl_cycle(&L));
+        e_mean += ident_error(&L, 2u) / 100.0;
+    }
+    assert_true(e_mean <= 0.15);
+    if (table_on()) {
+        printf("bias drift %.2f N/s: identified - true %.3f N at contact, %.3f N after %.0f s; "
+               "after a new ARM %.3f N (mean of 0.1 s)\n",
+               ramp, e0, e1, hold_s, e_mean);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_teardown(test_unknown_stiff, teardown),
         cmocka_unit_test_teardown(test_unknown_soft, teardown),
         cmocka_unit_test_teardown(test_margin_at_bound, teardown),
+        cmocka_unit_test_teardown(test_bias_drift_tared_again_at_arm, teardown),
         cmocka_unit_test_teardown(test_plane_2e4, teardown),   cmocka_unit_test_teardown(test_plane_2e5, teardown),
         cmocka_unit_test_teardown(test_plane_2e6, teardown),   cmocka_unit_test_teardown(test_vgroove_2e4, teardown),
         cmocka_unit_test_teardown(test_vgroove_2e5, teardown), cmocka_unit_test_teardown(test_vgroove_2e6, teardown),

@@ -73,6 +73,39 @@ static void test_filter_bias_saturation(void **state)
     }
 }
 
+/* A bias ramp: sample n (from 0) carries bias + ramp n h on top of the
+ * filtered truth, on every channel it is set for. */
+static void test_bias_ramp(void **state)
+{
+    sim_sensor_config cfg;
+    sim_sensor s;
+    const double truth[6] = {1, 2, 3, 0.1, 0.2, 0.3};
+    double out[6];
+    const double h = 0.002;
+    unsigned n, i;
+    (void)state;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.bias[0] = 0.5;
+    cfg.bias_ramp[0] = 0.05;
+    cfg.bias_ramp[2] = -0.2;
+    cfg.bias_ramp[4] = 0.01;
+    cfg.range_force_n = 1000.0;
+    cfg.range_torque_nm = 100.0;
+    sim_sensor_init(&s, &cfg, h);
+    for (n = 0; n < 5000u; ++n) {
+        (void)sim_sensor_sample(&s, truth, out);
+        for (i = 0; i < 6u; ++i) {
+            const double want = truth[i] + cfg.bias[i] + cfg.bias_ramp[i] * (double)n * h;
+            assert_true(fabs(out[i] - want) < 1e-12);
+        }
+    }
+    /* after 10 s: 0.5 N drift on fx, -2 N on fz; a new init restarts the clock */
+    assert_true(fabs(out[2] - (3.0 - 0.2 * 4999.0 * h)) < 1e-12);
+    sim_sensor_init(&s, &cfg, h);
+    (void)sim_sensor_sample(&s, truth, out);
+    assert_true(fabs(out[2] - 3.0) < 1e-12);
+}
+
 /* Noise has the configured standard deviation and the same seed repeats it. */
 static void test_noise(void **state)
 {
@@ -220,6 +253,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_prng_deterministic_and_gaussian),
         cmocka_unit_test(test_filter_bias_saturation),
+        cmocka_unit_test(test_bias_ramp),
         cmocka_unit_test(test_noise),
         cmocka_unit_test(test_fault_injector),
         cmocka_unit_test(test_fault_window_and_ids),

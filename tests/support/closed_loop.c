@@ -57,7 +57,7 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
 
 sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts)
 {
-    const cl_env keep = {-1.0, -1.0, -1.0};
+    const cl_env keep = {-1.0, -1.0, -1.0, 0.0};
     return cl_setup_env(l, scene_path, config_path, opts, &keep);
 }
 
@@ -77,6 +77,7 @@ sc_status cl_setup_env(cl_loop *l, const char *scene_path, const char *config_pa
             l->scene.surface[i].stiffness_n_m = env->stiffness_n_m;
         }
     }
+    l->scene.sensor.bias_ramp[2] += env->bias_ramp_fz_n_per_s;
     if (sim_world_create(&l->scene, &l->world, msg, sizeof msg) != SC_OK) {
         return fail(l, SC_ERR_BAD_CONFIG, "%s: %s", scene_path, msg);
     }
