@@ -210,19 +210,19 @@ static void estimate_stiffness(sc_ctrl *c, unsigned k, const sc_real vc[3], sc_r
 
 /* The force-based normal update of slot k into de (docs/controller.md,
  * 4.3): towards the direction of this contact's force (with several made
- * contacts, what is left after the others' identified forces), without
- * its component along the sliding velocity vc (Coulomb friction acts
- * along it; `speed` its norm, 0: not sliding). */
+ * contacts, what is left after every other slot's identified force),
+ * without its component along the sliding velocity vc (Coulomb friction
+ * acts along it; `speed` its norm, 0: not sliding). */
 static void force_normal_rate(const sc_ctrl *c, const ctrl_sense *s, unsigned k, const sc_real lambda[SC_CTRL_SLOTS],
-                              const sc_real vc[3], sc_real speed, sc_real gain_f, sc_real de[3])
+                              unsigned n_made, const sc_real vc[3], sc_real speed, sc_real gain_f, sc_real de[3])
 {
     const sc_real *e = c->normal_base[k];
     sc_real fk[3], fn;
     unsigned j;
     sc_v3_copy(s->wrench_env, fk);
-    if (c->n_slots > 1u) {
+    if (n_made > 1u) {
         for (j = 0; j < c->n_slots; ++j) {
-            if (j != k && (c->slot_flags[j] & SC_CTRL_SLOT_MADE)) {
+            if (j != k) {
                 sc_v3_axpy(fk, -lambda[j], c->normal_base[j], fk);
             }
         }
@@ -273,7 +273,7 @@ static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[
         }
         gain_f = (n_made == 1u) ? c->params.normal_gain_force_per_s : c->params.normal_gain_multi_per_s;
         if (gain_f > CM_ZERO) {
-            force_normal_rate(c, s, k, lambda, vc, sliding ? speed : CM_ZERO, gain_f, de);
+            force_normal_rate(c, s, k, lambda, n_made, vc, sliding ? speed : CM_ZERO, gain_f, de);
         }
         sc_v3_axpy(e, c->period_s, de, e);
         if (!(cm_normalise3(e) > (sc_real)0.5)) {

@@ -164,13 +164,14 @@ static const motion CORNER[] = {
 #define TRUE_RMS_MAX 0.06
 
 /* stiffness_n_m: the scene's and the expected stiffness (< 0: the
- * scene's; 0: the scene's, and the RMS is not bounded) */
-static void expect_moving(const char *scene, const char *config, double stiffness_n_m, const motion *m, unsigned n)
+ * scene's); `bounded`: the RMS criteria apply (else only every contact
+ * held without a fault, which run_motions checks in every cycle) */
+static void expect_moving(const char *scene, const char *config, double stiffness_n_m, int bounded, const motion *m,
+                          unsigned n)
 {
-    const double k = stiffness_n_m > 0.0 ? stiffness_n_m : -1.0;
-    const cl_env env = {k, k, -1.0, 0.0};
+    const cl_env env = {stiffness_n_m, stiffness_n_m, -1.0, 0.0};
     const moving_result r = run_motions(scene, config, &env, m, n);
-    if (stiffness_n_m < 0.0) {
+    if (bounded) {
         assert_true(r.loop_rms <= LOOP_RMS_MAX);
         assert_true(r.true_rms <= TRUE_RMS_MAX);
     }
@@ -179,7 +180,7 @@ static void expect_moving(const char *scene, const char *config, double stiffnes
 static void test_pipe_plate(void **state)
 {
     (void)state;
-    expect_moving("sim/scenes/pipe_plate.scene", "config/pipe_plate.conf", -1.0, PIPE, 3u);
+    expect_moving("sim/scenes/pipe_plate.scene", "config/pipe_plate.conf", -1.0, 1, PIPE, 3u);
 }
 
 /* the pipe of radius 25 mm (1.6 times the curvature): every contact held
@@ -191,7 +192,7 @@ static void test_pipe_plate(void **state)
 static void test_pipe_thin(void **state)
 {
     (void)state;
-    expect_moving("sim/scenes/pipe_thin.scene", "config/pipe_plate.conf", 0.0, PIPE, 3u);
+    expect_moving("sim/scenes/pipe_thin.scene", "config/pipe_plate.conf", -1.0, 0, PIPE, 3u);
 }
 
 /* Issue 14 item 5: a reorientation of 30 degrees or more in contact keeps
@@ -221,13 +222,13 @@ static void test_vgroove_roll_30_degrees(void **state)
 static void test_pulley(void **state)
 {
     (void)state;
-    expect_moving("sim/scenes/pulley.scene", "config/pulley.conf", -1.0, PULLEY, 1u);
+    expect_moving("sim/scenes/pulley.scene", "config/pulley.conf", -1.0, 1, PULLEY, 1u);
 }
 
 static void test_corner(void **state)
 {
     (void)state;
-    expect_moving("sim/scenes/corner.scene", "config/corner.conf", -1.0, CORNER, 6u);
+    expect_moving("sim/scenes/corner.scene", "config/corner.conf", -1.0, 1, CORNER, 6u);
 }
 
 /* the same motions on a 10 times stiffer part (stated): every contact held
@@ -238,13 +239,13 @@ static void test_corner(void **state)
 static void test_pipe_plate_stiff(void **state)
 {
     (void)state;
-    expect_moving("sim/scenes/pipe_plate.scene", "config/pipe_plate.conf", 2e5, PIPE, 3u);
+    expect_moving("sim/scenes/pipe_plate.scene", "config/pipe_plate.conf", 2e5, 0, PIPE, 3u);
 }
 
 static void test_corner_stiff(void **state)
 {
     (void)state;
-    expect_moving("sim/scenes/corner.scene", "config/corner.conf", 2e5, CORNER, 6u);
+    expect_moving("sim/scenes/corner.scene", "config/corner.conf", 2e5, 0, CORNER, 6u);
 }
 
 int main(void)
