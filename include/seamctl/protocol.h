@@ -183,7 +183,7 @@ typedef enum {
 
 /** TASK_CONFIG.motion_mode and TASK_MOTION.mode. */
 typedef enum {
-    SC_MOTION_MODE_BASIS_RATES = 0, /**< values are coordinates in the model's twist basis (m/s or rad/s per column) */
+    SC_MOTION_MODE_BASIS_RATES = 0, /**< values are coordinates in the model's twist basis (m/s or rad/s per column; two contacts: value 4 is the Slip rate, rad/s) */
     SC_MOTION_MODE_LOCAL = 1,       /**< values are local set-points of one contact slot (m/s, rad/s) */
     SC_MOTION_MODE_DISTANCES = 2    /**< values are position-level distance targets (m) */
 } sc_motion_mode;

@@ -49,6 +49,19 @@ typedef struct {
 sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out);
 
 /**
+ * The coordinates of Slip in J = [Roll Pitch Yaw Slide] (slip = J * coords,
+ * unit angular speed about the line through both contacts, the
+ * sc_two_point::slip_coords of sc_two_point_compute()) from the seam of the
+ * two contacts alone: what a controller needs to command Slip with the
+ * basis of sc_two_point_basis_normal_twists(), which does not compute it.
+ * @retval SC_ERR_NULL_ARG
+ * @retval SC_ERR_RANGE the seam is not one of a successful sc_seam_compute()
+ *         (sin sigma <= SC_TOL_SIN or |p| <= SC_TOL_LENGTH); coords zeroed
+ * Cost: ~15 flops, 1 square root, 2 divisions.
+ */
+sc_status sc_two_point_slip_coords(const sc_seam *seam, sc_real coords[4]);
+
+/**
  * The force-controlled twists of two contacts: column k of `normal_twist`
  * (n = 2, input frame) is the least-norm twist in `metric` that moves
  * contact k alone along +e_k at 1 m/s, the twists of

@@ -8,6 +8,32 @@
 #include "ctrl_internal.h"
 #include "seamctl/screw.h"
 
+/* Basis-rate values beyond the model's n columns (docs/controller.md 4.2):
+ * the two-point model's value 4 is the Slip rate (rad/s), added to t and
+ * to the four rates as v4 slip_coords; any other non-zero one is refused
+ * (SC_ERR_BAD_COUNT). Out of line: most cycles have no such bit. */
+static sc_status beyond_basis(const sc_ctrl *c, const ctrl_models *m, sc_real t[6], sc_real rates[6])
+{
+    const unsigned mask = c->motion_mask[0][0];
+    const sc_real *v = c->motion_value[0][0];
+    unsigned k, j, r;
+    for (k = m->basis->n; k < 6u; ++k) {
+        if (((mask >> k) & 1u) && v[k] != CM_ZERO) {
+            sc_real sc4[4];
+            if (m->kind != CTRL_MODEL_TWO || k != 4u || sc_two_point_slip_coords(&m->two->seam, sc4) != SC_OK) {
+                return SC_ERR_BAD_COUNT;
+            }
+            for (j = 0; j < 4u; ++j) {
+                rates[j] += v[k] * sc4[j];
+                for (r = 0; r < 6u; ++r) {
+                    t[r] += v[k] * sc4[j] * m->basis->col[j][r];
+                }
+            }
+        }
+    }
+    return SC_OK;
+}
+
 /* The motion part of a full model: the twist t (base frame) and its
  * coordinates `rates` in m->basis (m->basis->n entries; the rest zeroed).
  * t is in span(m->basis) by construction (t = basis * rates), so it needs no
@@ -23,11 +49,15 @@ static sc_status motion_part(sc_ctrl *c, const ctrl_sense *s, const ctrl_models 
         /* t = basis * rates: the basis is a model's finite output, the
          * rates are decoded from TASK_MOTION's fixed-point signals (finite,
          * bounded), and the commanded twist is checked before the DLS */
-        for (k = 0; k < m->basis->n; ++k) {
-            rates[k] = (((unsigned)c->motion_mask[0][0] >> k) & 1u) ? c->motion_value[0][0][k] : CM_ZERO;
+        const unsigned mask = c->motion_mask[0][0], n = m->basis->n;
+        for (k = 0; k < n; ++k) {
+            rates[k] = ((mask >> k) & 1u) ? c->motion_value[0][0][k] : CM_ZERO;
             for (j = 0; j < 6u; ++j) {
                 t[j] += rates[k] * m->basis->col[k][j];
             }
+        }
+        if ((mask >> n) != 0u) {
+            st = beyond_basis(c, m, t, rates);
         }
     } else if (mode == SC_MOTION_MODE_LOCAL) {
         sc_local_spec spec;
@@ -131,7 +161,7 @@ static int motion_twist(sc_ctrl *c, const ctrl_sense *s, const ctrl_models *m, s
         }
     } else if (m->full) {
         st = motion_part(c, s, m, tp, rates);
-        if (st == SC_ERR_OVERSPECIFIED || st == SC_ERR_CONTRADICTORY) {
+        if (st == SC_ERR_OVERSPECIFIED || st == SC_ERR_CONTRADICTORY || st == SC_ERR_BAD_COUNT) {
             ctrl_fault(c, SC_CTRL_FAULT_COMMAND, st);
             return 0;
         }

@@ -8,6 +8,7 @@
 #define SEAMCTL_TESTS_CTRL_CL_TEST_H
 
 #include <stdlib.h>
+#include <string.h>
 
 #include "closed_loop.h"
 
@@ -48,6 +49,30 @@ static void expect_state(const cl_loop *l, unsigned state)
 static double true_force_of(const cl_loop *l, unsigned slot)
 {
     return sim_world_state(l->world)->vertex[l->scene.expect[slot].vertex].force_n;
+}
+
+/** Into L: the world of `scene` with `config` in `env` (NULL: cl_setup's),
+ *  TASK_* from the scene at force_n per slot, ARM, START, CONTACT, then
+ *  `settle` cycles; fails the test unless every step is reached. */
+static inline void engage_scene(const char *scene, const char *config, const cl_env *env, double force_n,
+                                unsigned settle)
+{
+    sc_status st;
+    memset(&L, 0, sizeof L);
+    check(&L, env != NULL ? cl_setup_env(&L, scene, config, 0u, env) : cl_setup(&L, scene, config));
+    (void)cl_run(&L, 20u, -1, &st);
+    check(&L, st);
+    check(&L, cl_send_task_from_scene(&L, force_n, 0.0));
+    check(&L, cl_send_cmd(&L, SC_TASK_COMMAND_ARM));
+    (void)cl_run(&L, 1000u, SC_CTRL_STATE_ARMED, &st);
+    check(&L, st);
+    expect_state(&L, SC_CTRL_STATE_ARMED);
+    check(&L, cl_send_cmd(&L, SC_TASK_COMMAND_START));
+    (void)cl_run(&L, 20000u, SC_CTRL_STATE_CONTACT, &st);
+    check(&L, st);
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    (void)cl_run(&L, settle, -1, &st);
+    check(&L, st);
 }
 
 /** SEAMCTL_FORCE_TABLE=1: print the docs' table rows. */

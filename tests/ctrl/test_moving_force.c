@@ -78,22 +78,7 @@ static moving_result run_motions(const char *scene, const char *config, const cl
     unsigned i, j, k, n;
     moving_result worst = {0.0, 0.0, 0.0, 0.0};
     sc_frame pose0;
-    sc_status st;
-    memset(&L, 0, sizeof L);
-    check(&L, cl_setup_env(&L, scene, config, 0u, env));
-    (void)cl_run(&L, 20u, -1, &st);
-    check(&L, st);
-    check(&L, cl_send_task_from_scene(&L, SETPOINT_N, 0.0));
-    check(&L, cl_send_cmd(&L, SC_TASK_COMMAND_ARM));
-    (void)cl_run(&L, 1000u, SC_CTRL_STATE_ARMED, &st);
-    check(&L, st);
-    expect_state(&L, SC_CTRL_STATE_ARMED);
-    check(&L, cl_send_cmd(&L, SC_TASK_COMMAND_START));
-    (void)cl_run(&L, 20000u, SC_CTRL_STATE_CONTACT, &st);
-    check(&L, st);
-    expect_state(&L, SC_CTRL_STATE_CONTACT);
-    (void)cl_run(&L, SETTLE_CYCLES, -1, &st);
-    check(&L, st);
+    engage_scene(scene, config, env, SETPOINT_N, SETTLE_CYCLES);
     n = L.scene.expect_count < MAX_SLOTS ? L.scene.expect_count : MAX_SLOTS;
     pose0 = sim_world_state(L.world)->flange;
     for (j = 0; j < n_m; ++j) {

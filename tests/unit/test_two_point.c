@@ -165,7 +165,28 @@ static void check_model(const sc_contact c[2], const sc_two_point *m)
         coords[2] = (pp[2] - pp[1] * cc / ss) / np;
         coords[3] = (pp[1] / ss) * (pp[2] * ss - pp[1] * cc) / np;
         TU_VEC_NEAR(m->slip_coords, coords, 4u, TU_TOLX(10));
+        /* the same from the seam alone (what a controller has) */
+        TU_STATUS(sc_two_point_slip_coords(&m->seam, coords), SC_OK);
+        TU_VEC_NEAR(coords, m->slip_coords, 4u, TU_TOLX(10));
     }
+}
+
+static void test_two_point_slip_coords_errors(void **state)
+{
+    sc_seam seam;
+    sc_real coords[4] = {1, 1, 1, 1};
+    const sc_real zero[4] = {0, 0, 0, 0};
+    (void)state;
+    memset(&seam, 0, sizeof seam);
+    TU_STATUS(sc_two_point_slip_coords(NULL, coords), SC_ERR_NULL_ARG);
+    TU_STATUS(sc_two_point_slip_coords(&seam, NULL), SC_ERR_NULL_ARG);
+    /* not a computed seam: sin sigma = 0, then p = 0 */
+    TU_STATUS(sc_two_point_slip_coords(&seam, coords), SC_ERR_RANGE);
+    TU_VEC_NEAR(coords, zero, 4u, 0);
+    seam.sin_sigma = TU_R(1);
+    coords[0] = TU_R(1);
+    TU_STATUS(sc_two_point_slip_coords(&seam, coords), SC_ERR_RANGE);
+    TU_VEC_NEAR(coords, zero, 4u, 0);
 }
 
 static void test_two_point_random(void **state)
@@ -533,6 +554,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_two_point_random),
+        cmocka_unit_test(test_two_point_slip_coords_errors),
         cmocka_unit_test(test_two_point_groove),
         cmocka_unit_test(test_two_point_distances),
         cmocka_unit_test(test_two_point_distances_errors),

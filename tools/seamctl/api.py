@@ -626,8 +626,10 @@ class Controller(can.Listener):
 
     def set_motion(self, rates: Sequence[float | None], mask: int | Iterable[int] | None = None) -> can.Message:
         """TASK_MOTION BASIS_RATES: coordinates of the twist in the active
-        model's basis (e.g. [Roll, Pitch, Yaw, Slide] for two contacts; m/s or
-        rad/s by column). A None entry (or a bit clear in `mask`) is a
+        model's basis (e.g. [Roll, Pitch, Yaw, Slide, Slip] for two contacts,
+        Slip being the rotation about the line through both contacts; m/s or
+        rad/s by column; a non-zero value beyond the model's columns is a
+        COMMAND fault). A None entry (or a bit clear in `mask`) is a
         don't-care; by default the mask has a bit for every given value."""
         return self._motion("BASIS_RATES", rates, mask, 0, "set_motion(rates)")
 
