@@ -260,6 +260,7 @@ typedef struct {
     sc_real twist_motion_base[6];        /**< its motion part, projected on the twist space */
     sc_real rate[6];                     /**< coordinates of the motion part in the active basis */
     unsigned basis_n;                    /**< dimension of the active basis */
+    sc_status model_status;              /**< SC_OK, or why the task's named two- or three-point model is degenerate this cycle (e.g. SC_ERR_PARALLEL_PLANES): the general model of its contacts runs instead, with LOCAL motion only */
     sc_real qd_cmd[6];                   /**< commanded joint velocities (rad/s), 0 when mode STOP */
     uint8_t mode;                        /**< ::sc_joint_mode of the last JOINT_CMD */
     uint16_t step;                       /**< step number of the last JOINT_CMD */

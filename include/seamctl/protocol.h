@@ -288,6 +288,7 @@ typedef struct {
     sc_real rate[6];               /**< commanded twist in the model's basis coordinates (m/s or rad/s per column), [-3.2768, 3.2767] */
     sc_real normal_base[SC_PROTO_SLOTS][3]; /**< estimated normal of each slot, base frame, each component in [-3.2768, 3.2767] */
     sc_real force_setpoint_n[SC_PROTO_SLOTS]; /**< force set-point of each slot (N), [-327.68, 327.67] */
+    uint8_t model_status;          /**< 0 (SC_OK): the task's named model runs; else the ::sc_status why it is degenerate this cycle (the general model of the same contacts runs, LOCAL motion only), 0..255 */
 } sc_proto_ctrl_model;
 
 /** TASK_CMD (0x300, 20 bytes, SecOC-secured, SCRIPT -> CTRL, on event). */

@@ -323,6 +323,7 @@ typedef struct {
     sc_three_point *three;             /**< the three-point model (CTRL_MODEL_THREE) */
     int kind;                          /**< CTRL_MODEL_* */
     int full;                          /**< CONTACT with every expected slot made: the task's own model */
+    int fallback;                      /**< full, but the named model is degenerate: the general model instead (sc_ctrl_diag::model_status) */
     unsigned n_made;                   /**< made slots */
     sc_general *force_model;           /**< general model of the force-controlled slots */
     unsigned n_force;                  /**< force-controlled slots */

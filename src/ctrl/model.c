@@ -42,6 +42,29 @@ static void free_basis(const sc_real tp[3], sc_basis *b)
     b->n = 6u;
 }
 
+/* The fallback of a degenerate named model (docs/controller.md 4.1): the
+ * general model of the task's contacts (every one made), its twist space
+ * the motion basis, contact frames (x hint: the flange's x) as the LOCAL
+ * task frames, `why` (the named model's status) in the diagnostics. Only
+ * contacts that constrain fewer degrees of freedom than there are of them
+ * (rank < n: the general model's own failure) still fault. Out of line:
+ * cycles of a proper model never run it. */
+static CTRL_COLD sc_status fallback_model(sc_ctrl *c, const ctrl_sense *s, const sc_contact all[SC_CTRL_SLOTS],
+                                          const sc_real x_hint[3], sc_status why, ctrl_models *m)
+{
+    sc_status st = sc_general_compute(all, c->n_slots, &s->metric, &c->work_model.made);
+    unsigned k;
+    c->diag.model_status = why;
+    for (k = 0; k < c->n_slots && st == SC_OK; ++k) {
+        st = sc_contact_frame(&all[k], x_hint, &m->frame[k]);
+    }
+    m->basis = &c->work_model.made.twist;
+    m->kind = CTRL_MODEL_GENERAL;
+    m->fallback = 1;
+    m->n_frames = c->n_slots;
+    return st;
+}
+
 /* The task's own model (every expected slot made, in CONTACT): its basis
  * and the task frames of its contacts. two_st is the status of the
  * two-point model built with the force twists. */
@@ -94,6 +117,11 @@ static sc_status full_model(sc_ctrl *c, const ctrl_sense *s, const sc_contact al
         }
         m->n_frames = 3u;
     }
+    if (st != SC_OK && c->n_slots >= 2u) {
+        st = fallback_model(c, s, all, x_hint, st, m);
+    } else if (c->diag.model_status != SC_OK) {
+        c->diag.model_status = SC_OK;
+    }
     for (k = 0; k < m->n_frames; ++k) {
         m->frame_slot[k] = k;
     }
@@ -110,6 +138,7 @@ CTRL_STAGE int ctrl_build_models(sc_ctrl *c, const ctrl_sense *s, ctrl_models *m
     m->two = &c->work_model.full.two;
     m->three = &c->work_model.full.three;
     m->kind = CTRL_MODEL_GENERAL;
+    m->fallback = 0;
     m->force_model = &c->work_force;
     ctrl_build_contacts(c, s, all);
     for (k = 0; k < c->n_slots; ++k) {
@@ -161,6 +190,7 @@ CTRL_STAGE int ctrl_build_models(sc_ctrl *c, const ctrl_sense *s, ctrl_models *m
     }
     if (!m->full) {
         c->seam_ref_valid = 0;
+        c->diag.model_status = SC_OK;
     }
     if (st != SC_OK) {
         ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);

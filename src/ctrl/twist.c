@@ -45,6 +45,11 @@ static sc_status motion_part(sc_ctrl *c, const ctrl_sense *s, const ctrl_models 
     unsigned k, j;
     cm_zero(t, 6u);
     cm_zero(rates, 6u);
+    if (m->fallback && mode != SC_MOTION_MODE_LOCAL) {
+        /* the named basis (rates) and its distances do not exist in the
+         * fallback: the motion part holds (docs/controller.md 4.1) */
+        return SC_OK;
+    }
     if (mode == SC_MOTION_MODE_BASIS_RATES) {
         /* t = basis * rates: the basis is a model's finite output, the
          * rates are decoded from TASK_MOTION's fixed-point signals (finite,

@@ -405,7 +405,8 @@ sc_status sc_proto_decode_ctrl_model(const sc_can_frame *frame, sc_proto_ctrl_mo
          DEC_SCALED(ctrl_model, n3z, msg->normal_base[2][2]) &&
          DEC_SCALED(ctrl_model, fsp1, msg->force_setpoint_n[0]) &&
          DEC_SCALED(ctrl_model, fsp2, msg->force_setpoint_n[1]) &&
-         DEC_SCALED(ctrl_model, fsp3, msg->force_setpoint_n[2]);
+         DEC_SCALED(ctrl_model, fsp3, msg->force_setpoint_n[2]) &&
+         DEC_INT(ctrl_model, model_status, msg->model_status);
     DECODE_END();
 }
 
@@ -505,7 +506,8 @@ sc_status sc_proto_encode_ctrl_model_stage(const sc_proto_ctrl_model *msg, uint8
     default:
         ok = ENC_I16(ctrl_model, fsp1, msg->force_setpoint_n[0]) &&
              ENC_I16(ctrl_model, fsp2, msg->force_setpoint_n[1]) &&
-             ENC_I16(ctrl_model, fsp3, msg->force_setpoint_n[2]);
+             ENC_I16(ctrl_model, fsp3, msg->force_setpoint_n[2]) &&
+             ENC_FULL(ctrl_model, model_status, msg->model_status);
         break;
     }
     STAGE_END(ctrl_model, CTRL_MODEL, SC_PROTO_CTRL_MODEL_STAGES);

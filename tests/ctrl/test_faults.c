@@ -341,41 +341,90 @@ static void test_joint_limit(void **state)
     expect_safe_stop(&H, 2u, SC_CTRL_FAULT_JOINT_LIMIT, restore_q0);
 }
 
-static void test_degenerate_geometry(void **state)
+/* Every tip of `tool_path` (n of them) on one plate: the tangent planes are
+ * parallel, there is no seam, the two- or three-point model is degenerate.
+ * Not a fault (issue 13 item 3): the general model of the contacts runs
+ * (a twist space of 6 - n) with the reason reported, the forces are held,
+ * LOCAL set-points move the tool and basis rates (of a basis that does not
+ * exist) hold it still. */
+static void expect_plate_fallback(const char *tool_path, unsigned n)
 {
     sc_ctrl_params p;
     sc_ctrl_tool tool;
     const double up[3] = {0, 0, 1}, down[3] = {0, 0, -1};
-    double c[3];
-    unsigned n;
-    int prev;
-    (void)state;
+    const double slide[6] = {0, 0, 0, 0.01, 0, 0};
+    const sc_ctrl_diag *d = sc_ctrl_diagnostics(&H.ctrl);
+    double c[3], x0[3], x1[3], fx[3], along = 0.0, across, len;
+    sc_frame f;
+    unsigned i, k;
     h_params(&p);
-    h_load_tool("sim/tools/fork2.tool", &tool);
+    h_load_tool(tool_path, &tool);
     h_init(&H, &tool, &p);
     h_vertex(&H, 0u, c);
     c[2] -= (double)tool.vertex_radius_m + 0.003;
     h_add_plane(&H, c, up, SCENE_STIFFNESS);
-    /* both tips on one plate: the two tangent planes are parallel, no seam */
-    h_send_config(&H, 2u, 0x03u, 0u, down, 0.01, 0.05, 40.0, 0.05, 0u);
-    h_send_normal(&H, 0u, 0u, up);
-    h_send_normal(&H, 1u, 1u, up);
+    h_send_config(&H, (uint8_t)n, (uint8_t)((1u << n) - 1u), 0u, down, 0.01, 0.05, 40.0, 0.05, 0u);
+    for (k = 0; k < n; ++k) {
+        h_send_normal(&H, (uint8_t)k, (uint8_t)k, up);
+    }
+    h_send_force(&H, 5.0, 5.0, 5.0);
     h_send_cmd(&H, SC_TASK_COMMAND_ARM);
     h_run(&H, 100u, SC_CTRL_STATE_ARMED);
     h_send_cmd(&H, SC_TASK_COMMAND_START);
-    h_cycle(&H);
-    assert_int_equal(h_state(&H), SC_CTRL_STATE_APPROACH);
-    prev = h_state(&H);
-    for (n = 0; n < 2000u && h_state(&H) != SC_CTRL_STATE_FAULT; ++n) {
-        prev = h_state(&H);
-        h_cycle(&H);
+    h_run(&H, 3000u, SC_CTRL_STATE_CONTACT);
+    h_run(&H, 500u, -1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
+    assert_int_equal(d->model_status, SC_ERR_PARALLEL_PLANES);
+    assert_int_equal(d->basis_n, 6u - n);
+    for (k = 0; k < n; ++k) {
+        assert_true(fabs((double)d->force_n[k] - 5.0) < 0.5);
     }
-    /* the approach with one or both made runs on the general model; the
-     * two-point model of the full contact is degenerate */
-    assert_int_equal(prev, SC_CTRL_STATE_APPROACH);
-    assert_int_equal(H.cmd.mode, SC_JOINT_MODE_STOP); /* the very cycle */
-    assert_int_equal(sc_ctrl_diagnostics(&H.ctrl)->fault_status, SC_ERR_PARALLEL_PLANES);
-    expect_safe_stop(&H, 1u, SC_CTRL_FAULT_GEOMETRY, NULL);
+    /* basis rates of the named basis: the motion part holds */
+    h_send_motion(&H, SC_MOTION_MODE_BASIS_RATES, 0u, (uint8_t)((1u << (6u - n)) - 1u), slide);
+    h_tool_point(&H, x0);
+    h_run(&H, 500u, -1);
+    h_tool_point(&H, x1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
+    for (i = 0; i < 3u; ++i) {
+        assert_true(fabs(x1[i] - x0[i]) < 2e-4);
+    }
+    /* LOCAL: slot 0's contact point along its contact frame's x (the
+     * flange's x on the plate) at 10 mm/s, no turn about the normal, no
+     * sideways motion */
+    h_send_motion(&H, SC_MOTION_MODE_LOCAL, 0u, (uint8_t)(SC_SP_WZ | SC_SP_VX | SC_SP_VY), slide);
+    h_run(&H, 100u, -1);
+    h_vertex(&H, 0u, x0);
+    h_run(&H, 1000u, -1);
+    h_vertex(&H, 0u, x1);
+    assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
+    assert_int_equal(d->model_status, SC_ERR_PARALLEL_PLANES);
+    h_flange(&H, &f);
+    len = hypot((double)f.rot[0][0], (double)f.rot[1][0]);
+    fx[0] = (double)f.rot[0][0] / len;
+    fx[1] = (double)f.rot[1][0] / len;
+    fx[2] = 0.0;
+    for (i = 0; i < 2u; ++i) {
+        along += (x1[i] - x0[i]) * fx[i];
+    }
+    across = hypot(x1[0] - x0[0] - along * fx[0], x1[1] - x0[1] - along * fx[1]);
+    assert_true(fabs(along - 0.01) < 5e-4);
+    assert_true(across < 5e-4);
+    assert_true(fabs(x1[2] - x0[2]) < 2e-4);
+    for (k = 0; k < n; ++k) {
+        assert_true(fabs((double)d->force_n[k] - 5.0) < 0.5);
+    }
+}
+
+static void test_degenerate_two_point_falls_back(void **state)
+{
+    (void)state;
+    expect_plate_fallback("sim/tools/fork2.tool", 2u);
+}
+
+static void test_degenerate_three_point_falls_back(void **state)
+{
+    (void)state;
+    expect_plate_fallback("sim/tools/tripod3.tool", 3u);
 }
 
 static void test_normal_deviation(void **state)
@@ -735,7 +784,8 @@ int main(void)
         cmocka_unit_test(test_speed_limit),
         cmocka_unit_test(test_joint_speed_limit),
         cmocka_unit_test(test_joint_limit),
-        cmocka_unit_test(test_degenerate_geometry),
+        cmocka_unit_test(test_degenerate_two_point_falls_back),
+        cmocka_unit_test(test_degenerate_three_point_falls_back),
         cmocka_unit_test(test_normal_deviation),
         cmocka_unit_test(test_bus_off_port),
         cmocka_unit_test(test_bus_off_error_frame),

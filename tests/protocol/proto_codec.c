@@ -86,7 +86,7 @@ static const field f_ctrl_model[] = {
     FR("n3x", sc_proto_ctrl_model, normal_base[2][0]), FR("n3y", sc_proto_ctrl_model, normal_base[2][1]),
     FR("n3z", sc_proto_ctrl_model, normal_base[2][2]),
     FR("fsp1", sc_proto_ctrl_model, force_setpoint_n[0]), FR("fsp2", sc_proto_ctrl_model, force_setpoint_n[1]),
-    FR("fsp3", sc_proto_ctrl_model, force_setpoint_n[2]), END};
+    FR("fsp3", sc_proto_ctrl_model, force_setpoint_n[2]), FB("model_status", sc_proto_ctrl_model, model_status), END};
 static const field f_task_cmd[] = {
     FB("command", sc_proto_task_cmd, command), FB("arg", sc_proto_task_cmd, arg), END};
 static const field f_task_config[] = {

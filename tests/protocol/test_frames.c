@@ -89,6 +89,7 @@ static const int_spec ints[] = {
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reject_reason, 6u),
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reject_window, 255u),
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reset_refused, 255u),
+    I(SC_PROTO_CTRL_MODEL, sc_proto_ctrl_model, model_status, 255u),
     I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, command, 7u),
     I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, arg, 255u),
     I(SC_PROTO_TASK_CONFIG, sc_proto_task_config, model, 3u),

@@ -181,6 +181,7 @@ class ModelReport:
     rates: tuple[float, ...]                        #: commanded twist in the model's basis (qd1..qd6)
     normals: tuple[tuple[float, float, float], ...]  #: estimated normals of slots 0..2, base frame
     setpoints: tuple[float, float, float]           #: force set-points of slots 0..2 (N)
+    model_status: int                               #: 0, or the sc_status why the named model is degenerate (the general model runs)
     timestamp: float
     received: float
 
@@ -436,7 +437,8 @@ class Controller(can.Listener):
                 sigma=float(sig["sigma"]), d1=float(sig["d1"]), d2=float(sig["d2"]),
                 rates=tuple(float(sig[f"qd{i}"]) for i in range(1, 7)),
                 normals=tuple((float(sig[f"n{k}x"]), float(sig[f"n{k}y"]), float(sig[f"n{k}z"])) for k in (1, 2, 3)),
-                setpoints=(float(sig["fsp1"]), float(sig["fsp2"]), float(sig["fsp3"])), timestamp=ts, received=recv)
+                setpoints=(float(sig["fsp1"]), float(sig["fsp2"]), float(sig["fsp3"])),
+                model_status=int(sig["model_status"]), timestamp=ts, received=recv)
             with self._cond:
                 self._model = rep
                 self.frames_received["CTRL_MODEL"] += 1
