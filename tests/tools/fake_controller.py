@@ -63,7 +63,7 @@ def sealed(db: Any, name: str, counter: int, **values: float) -> can.Message:
 class FakeController(threading.Thread):
     def __init__(self, db: Any, channel: str, *, scenario: str | None = None, tare_s: float = 0.05,
                  approach_s: float = 0.1, retract_s: float = 0.08, report_s: float = 0.01,
-                 interface: str = "virtual", rx_dropped: int = 0) -> None:
+                 interface: str = "virtual", rx_dropped: int = 0, model_status: int = 0) -> None:
         super().__init__(name="fake-controller", daemon=True)
         self.db = db
         if interface == "virtual":
@@ -88,6 +88,7 @@ class FakeController(threading.Thread):
         self.cycle = 0
         self.rx_errors = 0
         self.rx_dropped = rx_dropped         # CTRL_STATUS.rx_dropped: what a real controller's socket lost
+        self.model_status = model_status     # CTRL_MODEL.model_status: a degenerate named model
         self.heartbeats = 0
         self.last_counter: dict[int, int] = {}
         self.tx_counter = {"CTRL_STATUS": 0, "CTRL_MODEL": 0}
@@ -284,7 +285,8 @@ class FakeController(threading.Thread):
             for ax in "xyz":
                 norms[f"n{k + 1}{ax}"] = n[f"n{ax}"] if n else 0.0
         self.bus.send(sealed(self.db, "CTRL_MODEL", self.tx_counter["CTRL_MODEL"], sigma=1.5708, d1=0.01, d2=0.012,
-                             fsp1=self.forces[0], fsp2=self.forces[1], fsp3=self.forces[2], **rates, **norms))
+                             fsp1=self.forces[0], fsp2=self.forces[1], fsp3=self.forces[2],
+                             model_status=self.model_status, **rates, **norms))
         self.tx_counter["CTRL_MODEL"] = (self.tx_counter["CTRL_MODEL"] + 1) % 256
 
     def run(self) -> None:

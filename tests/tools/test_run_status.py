@@ -213,6 +213,17 @@ def test_status_render_lines(fake, ctl):
     assert "state    IDLE" in text and "fault NONE" in text and "f1    0.00 N (set   5.00)" in text
     assert "sigma  90.00 deg" in text and "counters cycle" in text and "exec 2.5 us" in text
     assert "rx_dropped 17" in text
+    assert "degenerate" not in text
+
+
+def test_status_render_degenerate_model(fake, ctl):
+    """CTRL_MODEL.model_status names why the named model is degenerate (8: parallel planes)."""
+    from seamctl import status as statusmod
+    fake(model_status=8)
+    ctl.model_report(timeout=2)
+    assert ctl.model_report().model_status == 8
+    text = "\n".join(statusmod.render(ctl, 100.0))
+    assert "model    degenerate (SC_ERR_PARALLEL_PLANES): the general model" in text
 
 
 def test_status_live_redraws_in_place(fake, channel, capsys, monkeypatch):

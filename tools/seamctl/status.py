@@ -22,6 +22,15 @@ __all__ = ["render", "snapshot", "add_parser", "run_cli"]
 EXIT_TIMEOUT = cliargs.EXIT_TIMEOUT
 
 
+def _status_name(code: int) -> str:
+    """The core's name of a status code, or the number where the core library is not at hand."""
+    try:
+        from seamctl._core import status_name
+        return status_name(code)
+    except (ImportError, OSError, RuntimeError):  # RuntimeError: _core.LibraryError, no core library built
+        return f"status {code}"
+
+
 def snapshot(ctl: Any) -> dict[str, Any]:
     """The latest reports as a JSON-ready dict."""
     st, mo = ctl.latest, ctl.latest_model
@@ -62,6 +71,9 @@ def render(ctl: Any, rate: float, color: bool = False) -> list[str]:
                      f"d2 {mo.d2 * 1e3:8.3f} mm   travel {st.travel * 1e3:.1f} mm")
         lines.append("rates    " + " ".join(f"{r:+.4f}" for r in mo.rates) + "   (basis coordinates)")
         lines.append("normals  " + "  ".join(f"n{k + 1} {_vec(n)}" for k, n in enumerate(mo.normals)))
+        if mo.model_status:
+            lines.append(f"model    degenerate ({_status_name(mo.model_status)}): the general model of the same "
+                         "contacts runs, LOCAL motion only")
     else:
         lines.append(f"travel   {st.travel * 1e3:.1f} mm   (no CTRL_MODEL yet)")
     rej = ", ".join(f"{k} {v}" for k, v in ctl.rx_rejected.items())
@@ -80,7 +92,7 @@ frames the kernel dropped for its socket, stale, late, execution time), from CTR
 checked). Redraws in place on a terminal; --once prints one JSON snapshot:
 {"channel", "status": {state, fault, model, contacts, forces, residual,
 cycle, rx_errors, rx_dropped, stale, late, exec_us, travel, made, age, ...}, "model":
-{sigma, d1, d2, rates, normals, setpoints, ...} or null, "frames_received",
+{sigma, d1, d2, rates, normals, setpoints, model_status, ...} or null, "frames_received",
 "rx_rejected"}."""
 
 EPILOG = """\
