@@ -46,6 +46,8 @@ static void usage(FILE *f)
           "  --watchdog-steps N     drives stop after N consecutive steps without a fresh command\n"
           "                         (default 10; 0 = never); a fresh STOP command re-enables them\n"
           "  --sensor-seed S        override the scene's sensor noise seed\n"
+          "  --stiffness K          every surface's contact stiffness (N/m, 1..1e9), overriding the\n"
+          "                         scene's (its damping stays the scene's): a stiffer or softer part\n"
           "fault injection (deterministic, PRNG seeded by --fault-seed, default 1):\n"
           "  --drop RATE            drop frames with probability RATE (0..1)\n"
           "  --delay K              delay frames by K steps ...\n"
@@ -114,6 +116,7 @@ typedef struct {
     int check, realtime, quiet, sensor_auth;
     uint64_t steps, cmd_timeout_ms, start_timeout_ms, watchdog, fault_seed, sensor_seed;
     int have_sensor_seed;
+    double stiffness_n_m; /* --stiffness, 0: the scene's */
     double drop, delay_rate, duplicate, corrupt;
     int have_delay_rate;
     uint64_t delay, fault_from, fault_until;
@@ -204,6 +207,8 @@ static int parse_args(int argc, char **argv, options *o)
         } else if (strcmp(a, "--sensor-seed") == 0) {
             U64_OPT(o->sensor_seed, 0u, UINT64_MAX);
             o->have_sensor_seed = 1;
+        } else if (strcmp(a, "--stiffness") == 0) {
+            REAL_OPT(o->stiffness_n_m, SIM_STIFFNESS_MIN, SIM_STIFFNESS_MAX);
         } else if (strcmp(a, "--fault-seed") == 0) {
             U64_OPT(o->fault_seed, 0u, UINT64_MAX);
         } else if (strcmp(a, "--fault-from-step") == 0) {
@@ -374,6 +379,12 @@ int main(int argc, char **argv)
     }
     if (o.have_sensor_seed) {
         scene.sensor.seed = o.sensor_seed;
+    }
+    if (o.stiffness_n_m > 0.0) {
+        unsigned k;
+        for (k = 0; k < scene.surface_count; ++k) {
+            scene.surface[k].stiffness_n_m = o.stiffness_n_m;
+        }
     }
     st = sim_world_create(&scene, &world, msg, sizeof msg);
     if (st != SC_OK) {

@@ -130,7 +130,7 @@ static sc_status parse_surface(sim_scene *sc, sc_kv *kv, const char *section, co
     make_key(key, sizeof key, section, "type");
     TRY(sc_kv_choice(kv, key, types, 5u, &type));
     make_key(key, sizeof key, section, "stiffness_n_m");
-    TRY(sc_kv_real_opt(kv, key, &cp.stiffness, defaults->stiffness, 1.0, 1e9));
+    TRY(sc_kv_real_opt(kv, key, &cp.stiffness, defaults->stiffness, SIM_STIFFNESS_MIN, SIM_STIFFNESS_MAX));
     make_key(key, sizeof key, section, "damping_n_s_m");
     TRY(sc_kv_real_opt(kv, key, &cp.damping, defaults->damping, 0.0, 1e7));
     make_key(key, sizeof key, section, "friction");
@@ -370,7 +370,8 @@ static sc_status parse_scene(sim_scene *sc, sc_kv *kv, sc_kv *tool_kv)
     TRY(sc_kv_int_opt(kv, "start.ik_iterations", &n, 200, 1, 10000));
     sc->ik_iterations = (unsigned)n;
 
-    TRY(sc_kv_real_opt(kv, "contact.stiffness_n_m", &cp.stiffness, SIM_DEFAULT_STIFFNESS, 1.0, 1e9));
+    TRY(sc_kv_real_opt(kv, "contact.stiffness_n_m", &cp.stiffness, SIM_DEFAULT_STIFFNESS, SIM_STIFFNESS_MIN,
+                       SIM_STIFFNESS_MAX));
     TRY(sc_kv_real_opt(kv, "contact.damping_n_s_m", &cp.damping, SIM_DEFAULT_DAMPING, 0.0, 1e7));
     TRY(sc_kv_real_opt(kv, "contact.friction", &cp.friction, SIM_DEFAULT_FRICTION, 0.0, 10.0));
     TRY(sc_kv_real_opt(kv, "contact.friction_damping_n_s_m", &cp.friction_damping, SIM_DEFAULT_FRICTION_DAMPING, 1.0,

@@ -22,6 +22,9 @@
 
 /** Default contact stiffness (N/m): a compliant tool in series with steel. */
 #define SIM_DEFAULT_STIFFNESS 2.0e4
+/** Range of a contact stiffness (N/m): the scene keys' and seamctl-sim --stiffness's. */
+#define SIM_STIFFNESS_MIN 1.0
+#define SIM_STIFFNESS_MAX 1e9
 /** Default contact damping (N s/m): about critical, 2 sqrt(k m), for a 1.1 kg tool at the default stiffness. */
 #define SIM_DEFAULT_DAMPING 300.0
 /** Default Coulomb friction coefficient (lubricated steel on steel). */

@@ -374,6 +374,8 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
             on = truth.contact[j0:j1, v] & np.array([s[v] == expected[k] for s in truth.surface[j0:j1]])
             lost.append(int((~on).sum()))
         m["force_setpoint_N"] = setpoints
+        # the impact: each contact's largest true force from the start to the end of the settling
+        m["impact_peak_N"] = [_r(float(np.max(truth.force[:i0 + 1, v]))) for v in vertices]
         m["force_rms_error_N"] = rms
         m["force_rms_error_pct"] = [_r(100 * r / s) if r is not None and s else None for r, s in zip(rms, setpoints)]
         m["force_mean_error_N"] = mean

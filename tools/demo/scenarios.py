@@ -61,6 +61,8 @@ class Scenario:
     sim_first: bool = False
     sim_args: list[str] = field(default_factory=list)
     ctrl_args: list[str] = field(default_factory=list)
+    #: controller configuration keys set over `config`'s (the run uses a derived copy, derived_config())
+    config_overrides: dict[str, str] = field(default_factory=dict)
     expect_fault: str | None = None              #: the fault reason(s) the run must end in, "A|B"
     after_fault_cycles: int = 100                #: cycles to keep running after a fault (stop checks)
     wall_timeout_s: float = 300.0                #: give up on a phase after this long (wall clock)
@@ -262,6 +264,45 @@ def plane() -> Scenario:
                         ("turn", [0, 0, 0.3, 0, 0], 500)])
 
 
+STIFF_N_M = 2e5  #: the stiff variants' contact stiffness (10 times the shipped scenes')
+
+
+def stiff(sc: Scenario, stiffness_n_m: float = STIFF_N_M) -> Scenario:
+    """`sc` on a part `stiffness_n_m` stiff (every surface, seamctl-sim
+    --stiffness), the controller told so (contact_stiffness_n_m, as a user
+    with a stiff part sets it: the approach is slowed for it)."""
+    sc.name = f"{sc.name}_stiff"
+    sc.sim_args = [*sc.sim_args, "--stiffness", f"{stiffness_n_m:g}"]
+    sc.config_overrides = {**sc.config_overrides, "contact_stiffness_n_m": f"{stiffness_n_m:g}"}
+    sc.tags["stiffness_n_m"] = stiffness_n_m
+    return sc
+
+
+def derived_config(base: Path, overrides: dict[str, str]) -> str:
+    """The text of configuration `base` with each key of `overrides` set
+    (its line replaced, or appended), and the tool path made absolute, so
+    that the copy can live anywhere."""
+    out, seen = [], set()
+    for line in base.read_text().splitlines():
+        key, eq, rest = line.partition("=")
+        k = key.strip()
+        if eq and not k.startswith("#") and k in overrides:
+            line = f"{k} = {overrides[k]}"
+            seen.add(k)
+        elif eq and k == "tool":
+            line = f"tool = {(base.parent / rest.split('#', 1)[0].strip()).resolve()}"
+        out.append(line)
+    out += [f"{k} = {v}" for k, v in overrides.items() if k not in seen]
+    return "\n".join(out) + "\n"
+
+
+def pipe_thin() -> Scenario:
+    """The pipe's motions on the 25 mm pipe (1.6 times the curvature)."""
+    sc = pipe_plate()
+    sc.name, sc.scene = "pipe_thin", "sim/scenes/pipe_thin.scene"
+    return sc
+
+
 def fault(name: str, sim_args: list[str], expect: str, *, kill: bool = False, slide: bool = True,
           config: str = "config/vgroove.conf", wall_timeout_s: float = 120.0) -> Scenario:
     """The V-groove task with a fault: the slide is sent with the task (it starts
@@ -399,7 +440,9 @@ def user_scenes() -> list[Scenario]:
 def acceptance() -> list[Scenario]:
     """Every scenario of tests/integration, in run order."""
     return [seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf"), pipe_plate(), pulley(),
-            corner(), plane(), *faults(), rogue(), rogue_flood(), sensor_auth(), *user_scenes()]
+            corner(), plane(), pipe_thin(),
+            stiff(seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf")), stiff(corner()),
+            *faults(), rogue(), rogue_flood(), sensor_auth(), *user_scenes()]
 
 
 def by_name() -> dict[str, Scenario]:

@@ -52,6 +52,7 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "tools"))
 
 from progress import Progress, Watcher  # noqa: E402
+import scenarios  # noqa: E402
 from scenarios import Scenario  # noqa: E402
 
 import seamctl  # noqa: E402
@@ -97,7 +98,11 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
             rogue.wait_ready()
         except RuntimeError as exc:
             print(f"task: {sc.name}: {exc}", file=sys.stderr, flush=True)
-    ctrl = Proc([plan["ctrl"], "--can", channel, "--config", str(_abs(sc.config)),
+    config = _abs(sc.config)
+    if sc.config_overrides:
+        config = out / "ctrl.conf"
+        config.write_text(scenarios.derived_config(_abs(sc.config), sc.config_overrides))
+    ctrl = Proc([plan["ctrl"], "--can", channel, "--config", str(config),
                  "--log", str(out / "ctrl.log"), "--timeout-us", str(plan.get("ctrl_timeout_us", 2000000)),
                  *sc.ctrl_args], "controller")
     sim: Proc | None = None
