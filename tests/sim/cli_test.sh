@@ -101,6 +101,16 @@ refuse 2 "bad value for --stuck-joint :S: '1x' is not an integer" \
     --can vcan0 --scene sim/scenes/plane.scene --stuck-joint 2:1x
 refuse 2 "bad value for --spike-steps: '99999999999999999999999' is outside" \
     --can vcan0 --scene sim/scenes/plane.scene --spike-steps 5,99999999999999999999999
+refuse 2 "bad value for --stiffness: '0.5' is outside \[1, 1e\+09\]" \
+    --can vcan0 --scene sim/scenes/plane.scene --stiffness 0.5
+# --stiffness sets every surface's k (the --check header reports it), the damping stays
+"$SIM" --scene sim/scenes/vgroove.scene --stiffness 2e5 --check 2> "$tmp/err" | head -n 1 > "$tmp/stiff.json"
+if "$PY" - "$tmp/stiff.json" <<'PYEOF'
+import json, sys
+h = json.loads(open(sys.argv[1]).readline())
+assert [s["k"] for s in h["surfaces"]] == [2e5, 2e5] and [s["c"] for s in h["surfaces"]] == [300, 300], h["surfaces"]
+PYEOF
+then ok; else bad "--stiffness 2e5 --check: $(cat "$tmp/stiff.json" "$tmp/err")"; fi
 
 # usage errors: exit 2
 "$SIM" --scene sim/scenes/plane.scene > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "missing --can"
