@@ -208,6 +208,38 @@ static void test_plane(void **state)
     assert_false(L.violation);
 }
 
+/* Issue 13 item 4, one contact: a TASK_NORMAL 20 degrees off is a guess.
+ * The force-based update (its gain normal_gain_force_per_s, config/plane.conf)
+ * turns the tracked normal to within 2 degrees of the plate's within 0.5 s
+ * of the first contact, without a fault, and the force is held. */
+static void test_plane_normal_guess_20_degrees(void **state)
+{
+    const double tilt = 20.0 * (double)SC_PI / 180.0;
+    unsigned i, made_at = 0;
+    double f[3];
+    (void)state;
+    setup_loop(&L, "sim/scenes/plane.scene", "config/plane.conf");
+    run(&L, 20u, -1);
+    send_task_from_scene(&L, 5.0, tilt);
+    send_cmd(&L, SC_TASK_COMMAND_ARM);
+    run(&L, 1000u, SC_CTRL_STATE_ARMED);
+    assert_true(normal_error(&L) > 0.99 * tilt);
+    send_cmd(&L, SC_TASK_COMMAND_START);
+    for (i = 0; i < 8000u && made_at == 0u; ++i) {
+        cycle(&L);
+        if (sc_ctrl_diagnostics(&L.cl.ctrl)->slot_flags[0] & SC_CTRL_SLOT_MADE) {
+            made_at = L.cl.cycles;
+        }
+    }
+    assert_int_not_equal(made_at, 0u);
+    run(&L, 500u, -1);
+    assert_true(normal_error(&L) < 2.0 * (double)SC_PI / 180.0);
+    mean_true_forces(&L, 500u, f);
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    assert_true(fabs(f[0] - 5.0) < 0.5);
+    assert_false(L.violation);
+}
+
 static void test_vgroove_slide(void **state)
 {
     double f[3], t0[3], t1[3];
@@ -375,6 +407,7 @@ int main(void)
 {
     trace_on = getenv("CTRL_TRACE") != NULL;
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test_teardown(test_plane_normal_guess_20_degrees, teardown),
         cmocka_unit_test_teardown(test_plane, teardown),
         cmocka_unit_test_teardown(test_vgroove_slide, teardown),
         cmocka_unit_test_teardown(test_vgroove_sensor_auth, teardown),
