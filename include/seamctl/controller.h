@@ -189,6 +189,7 @@ typedef struct {
     /* normal tracking: de/dt = -k_v (e.u) u + k_n (e_F - e), renormalised */
     sc_real normal_gain_vel_per_s;     /**< k_v, the velocity-based normal gain; gain x period <= 1 [1/s] */
     sc_real normal_gain_force_per_s;   /**< k_n, the force-based gain with one made contact; gain x period <= 1 [1/s] */
+    sc_real normal_gain_rest_per_s;    /**< force-based gain with one made contact while it does not slide (0: k_n); gain x period <= 1 [1/s] */
     sc_real normal_gain_multi_per_s;   /**< force-based gain with several made contacts (0: off); gain x period <= 1 [1/s] */
     sc_real normal_speed_min_mps;      /**< velocity-based update only above this contact-point speed ... [m/s] */
     sc_real normal_force_rate_max_nps; /**< ... and only while the contact force is steady: |d lambda/dt| (filtered, 20 ms) <= this ... [N/s] */

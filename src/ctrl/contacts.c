@@ -271,7 +271,9 @@ static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[
             const sc_real eu = sc_v3_dot(e, vc) * inv;
             sc_v3_axpy(de, -c->params.normal_gain_vel_per_s * eu * inv, vc, de);
         }
-        gain_f = (n_made == 1u) ? c->params.normal_gain_force_per_s : c->params.normal_gain_multi_per_s;
+        gain_f = (n_made > 1u)                                            ? c->params.normal_gain_multi_per_s
+                 : (!sliding && c->params.normal_gain_rest_per_s > CM_ZERO) ? c->params.normal_gain_rest_per_s
+                                                                            : c->params.normal_gain_force_per_s;
         if (gain_f > CM_ZERO) {
             force_normal_rate(c, s, k, lambda, n_made, vc, sliding ? speed : CM_ZERO, gain_f, de);
         }

@@ -107,6 +107,7 @@ sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
     CTRL_REQUIRE(p->normal_gain_vel_per_s * t <= CM_ONE, "normal_gain_vel_per_s");
     CTRL_REQUIRE(p->normal_gain_force_per_s * t <= CM_ONE, "normal_gain_force_per_s");
     CTRL_REQUIRE(p->normal_gain_multi_per_s * t <= CM_ONE, "normal_gain_multi_per_s");
+    CTRL_REQUIRE(p->normal_gain_rest_per_s * t <= CM_ONE, "normal_gain_rest_per_s");
     CTRL_REQUIRE(p->distance_gain_per_s * t <= CM_ONE, "distance_gain_per_s");
     CTRL_REQUIRE(p->force_setpoint_n <= p->force_max_n, "force_setpoint_n");
     CTRL_REQUIRE(p->retract_speed_mps <= p->speed_max_mps, "retract_speed_mps");

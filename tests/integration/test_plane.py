@@ -33,3 +33,21 @@ def test_force_rms_while_moving_within_2_percent(runs):
     """the classic task frame, sliding and turning: at most 2 % (0.6 % measured)"""
     check_moving_force_rms(metrics_of(runs, NAME), ("slide_x", "slide_y", "turn"), 2.0)
 
+
+
+def test_task_normal_20_degrees_off_is_a_guess(runs):
+    """`plane_guess`: the same task with its TASK_NORMAL 20 degrees off the
+    plate (issue 13 item 4): no fault, the contact held, the tracked normal
+    within 2 degrees of the truth from 0.5 s after contact on, and the
+    motions as accurate as with the true normal"""
+    m = metrics_of(runs, "plane_guess")
+    assert m["run_ok"], m["run_error"]
+    assert m["faults"] == []
+    assert m["contact_lost_cycles"] == [0]
+    assert m["normal_error_deg"][0] >= 15.0, "the task normal was not off: the test would be vacuous"
+    assert m["normal_error_after_converge_deg"][0] <= 2.0, m["normal_error_after_converge_deg"]
+    for name in ("slide_x", "slide_y"):
+        ph = m["phases"][name]
+        assert abs(ph["tcp_path_m"] - 0.02) <= 0.001, (name, ph)
+        assert abs(ph["tcp_displacement_m"][2]) <= 2e-4, (name, ph)
+    check_moving_force_rms(m, ("slide_x", "slide_y", "turn"), 2.0)

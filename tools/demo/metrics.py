@@ -47,6 +47,8 @@ CTRL_DEFAULTS = {k: _param_defaults()[k] for k in ("period_us", "joint_speed_max
 QD_STEP = 1e-4
 #: The first part of a contact that the force error leaves out (s).
 SETTLE_S = 0.2
+#: a task normal is a guess: the controller's estimate is judged from this long after contact on (s)
+CONVERGE_S = 0.5
 STATES = {0: "IDLE", 1: "ARMED", 2: "APPROACH", 3: "CONTACT", 4: "RETRACT", 5: "FAULT"}
 MOVING = ("APPROACH", "CONTACT", "RETRACT")
 
@@ -404,6 +406,7 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
 
         # --- normal tracking (CTRL_MODEL vs truth), while in contact
         worst = [0.0] * len(vertices)
+        later = [0.0] * len(vertices)  # from CONVERGE_S after the start of the contact window on
         for r in bus.model:
             if not (c0 <= r["step"] < c1):
                 continue
@@ -413,7 +416,10 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
                     continue
                 n_ctrl = np.array([r[f"n{k + 1}x"], r[f"n{k + 1}y"], r[f"n{k + 1}z"]])
                 worst[k] = max(worst[k], angle(n_ctrl, truth.normal[i, v]))
+                if r["step"] >= c0 + int(CONVERGE_S * 1000):
+                    later[k] = max(later[k], angle(n_ctrl, truth.normal[i, v]))
         m["normal_error_deg"] = [_r(math.degrees(x)) for x in worst]
+        m["normal_error_after_converge_deg"] = [_r(math.degrees(x)) for x in later]
         m["normal_error_max_deg"] = _r(math.degrees(max(worst))) if worst else None
         # how far the true normals turned during the contact (for the curved scenes)
         turned = [_r(math.degrees(max(angle(truth.normal[j, v], truth.normal[truth.row(c0), v])

@@ -174,12 +174,22 @@ def _path(p: str | Path) -> Path:
     return q if q.is_absolute() else ROOT / q
 
 
+def tilted(n: list[float], axis: list[float], angle_rad: float) -> list[float]:
+    """`n` turned by `angle_rad` about the unit `axis` (Rodrigues)."""
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    kxn, kn = _cross(axis, n), sum(a * b for a, b in zip(axis, n))
+    return [n[i] * c + kxn[i] * s + axis[i] * kn * (1 - c) for i in range(3)]
+
+
 def task_for(scene: str | Path, forces: list[float], approach_speed: float = 0.01,
              travel_max: float = 0.05, force_max: float = 40.0, speed_max: float = 0.05,
-             base_i: int = 0) -> dict[str, Any]:
-    """configure() arguments for the scene's expected contacts."""
+             base_i: int = 0, normal_tilt_rad: float = 0.0,
+             tilt_axis: tuple[float, float, float] = (1.0, 0.0, 0.0)) -> dict[str, Any]:
+    """configure() arguments for the scene's expected contacts (each task
+    normal the true one turned by `normal_tilt_rad` about `tilt_axis`)."""
     vertices, _, approach = expected_contacts(scene)
-    return dict(model=len(vertices), vertices=vertices, base_i=base_i, normals=scene_normals(scene),
+    normals = [tilted(n, _unit(list(tilt_axis)), normal_tilt_rad) for n in scene_normals(scene)]
+    return dict(model=len(vertices), vertices=vertices, base_i=base_i, normals=normals,
                 forces=forces, approach_dir=approach, approach_speed=approach_speed,
                 travel_max=travel_max, force_max=force_max, speed_max=speed_max,
                 motion_mode="BASIS_RATES")
@@ -294,6 +304,17 @@ def derived_config(base: Path, overrides: dict[str, str]) -> str:
         out.append(line)
     out += [f"{k} = {v}" for k, v in overrides.items() if k not in seen]
     return "\n".join(out) + "\n"
+
+
+def plane_guess(tilt_deg: float = 20.0) -> Scenario:
+    """The plane's motions with a TASK_NORMAL `tilt_deg` off the plate (about
+    base x then y: a guess, issue 13 item 4)."""
+    sc = plane()
+    sc.name = "plane_guess"
+    sc.task = task_for(sc.scene, [5.0], normal_tilt_rad=math.radians(tilt_deg),
+                       tilt_axis=(math.sqrt(0.5), math.sqrt(0.5), 0.0))
+    sc.tags["normal_tilt_deg"] = tilt_deg
+    return sc
 
 
 def pipe_thin() -> Scenario:
@@ -440,7 +461,7 @@ def user_scenes() -> list[Scenario]:
 def acceptance() -> list[Scenario]:
     """Every scenario of tests/integration, in run order."""
     return [seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf"), pipe_plate(), pulley(),
-            corner(), plane(), pipe_thin(),
+            corner(), plane(), plane_guess(), pipe_thin(),
             stiff(seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf")), stiff(corner()),
             *faults(), rogue(), rogue_flood(), sensor_auth(), *user_scenes()]
 
