@@ -378,6 +378,21 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
         m["force_setpoint_N"] = setpoints
         # the impact: each contact's largest true force from the start to the end of the settling
         m["impact_peak_N"] = [_r(float(np.max(truth.force[:i0 + 1, v]))) for v in vertices]
+        # the transitions: where each contact touched its expected surface (truth), where the
+        # controller reported it made (CTRL_STATUS.contacts), and the tool's path in between
+        touch, made, between = [], [], []
+        for k, v in enumerate(vertices):
+            on = truth.contact[:, v] & np.array([s[v] == expected[k] for s in truth.surface])
+            t_row = int(np.argmax(on)) if on.any() else None
+            r_made = next((r for r in bus.status if int(r["contacts"]) >> k & 1), None)
+            touch.append(int(truth.steps[t_row]) if t_row is not None else None)
+            made.append(int(r_made["step"]) if r_made is not None else None)
+            if t_row is not None and r_made is not None:
+                a, b = sorted((t_row, truth.row(int(r_made["step"]))))
+                between.append(_r(float(np.sum(np.linalg.norm(np.diff(truth.tcp_p[a:b + 1], axis=0), axis=1))), 6))
+            else:
+                between.append(None)
+        m["first_touch_step"], m["made_step"], m["touch_to_made_path_m"] = touch, made, between
         m["force_rms_error_N"] = rms
         m["force_rms_error_pct"] = [_r(100 * r / s) if r is not None and s else None for r, s in zip(rms, setpoints)]
         m["force_mean_error_N"] = mean

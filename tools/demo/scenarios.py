@@ -306,6 +306,18 @@ def derived_config(base: Path, overrides: dict[str, str]) -> str:
     return "\n".join(out) + "\n"
 
 
+def corner_sequence() -> Scenario:
+    """The corner reached one contact at a time (issue 13 item 6c): the
+    approach (-0.4, -0.6, -1) meets the floor first, then wall_y, then
+    wall_x; each made contact's model projects the approach on its twist
+    space. Then the corner's basis motions."""
+    sc = corner(name="corner_sequence")
+    a = _unit([-0.4, -0.6, -1.0])
+    sc.task = {**sc.task, "approach_dir": a}
+    sc.tags["approach"] = a
+    return sc
+
+
 def plane_guess(tilt_deg: float = 20.0) -> Scenario:
     """The plane's motions with a TASK_NORMAL `tilt_deg` off the plate (about
     base x then y: a guess, issue 13 item 4)."""
@@ -461,7 +473,7 @@ def user_scenes() -> list[Scenario]:
 def acceptance() -> list[Scenario]:
     """Every scenario of tests/integration, in run order."""
     return [seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf"), pipe_plate(), pulley(),
-            corner(), plane(), plane_guess(), pipe_thin(),
+            corner(), corner_sequence(), plane(), plane_guess(), pipe_thin(),
             stiff(seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf")), stiff(corner()),
             *faults(), rogue(), rogue_flood(), sensor_auth(), *user_scenes()]
 
