@@ -381,10 +381,7 @@ int main(int argc, char **argv)
         scene.sensor.seed = o.sensor_seed;
     }
     if (o.stiffness_n_m > 0.0) {
-        unsigned k;
-        for (k = 0; k < scene.surface_count; ++k) {
-            scene.surface[k].stiffness_n_m = o.stiffness_n_m;
-        }
+        sim_scene_set_stiffness(&scene, o.stiffness_n_m);
     }
     st = sim_world_create(&scene, &world, msg, sizeof msg);
     if (st != SC_OK) {

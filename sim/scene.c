@@ -306,6 +306,14 @@ static sc_status parse_surface(sim_scene *sc, sc_kv *kv, const char *section, co
     }
 }
 
+void sim_scene_set_stiffness(sim_scene *scene, double stiffness_n_m)
+{
+    unsigned k;
+    for (k = 0; k < scene->surface_count; ++k) {
+        scene->surface[k].stiffness_n_m = stiffness_n_m;
+    }
+}
+
 int sim_scene_find_surface(const sim_scene *scene, const char *name)
 {
     unsigned i;

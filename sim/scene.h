@@ -83,6 +83,11 @@ sc_status sim_scene_from_kv(sim_scene *scene, sc_kv *kv, sc_kv *tool_kv, char *m
  */
 sc_status sim_scene_load(sim_scene *scene, const char *path, char *msg, size_t msg_size);
 
+/** Every surface's contact stiffness set to `stiffness_n_m` (N/m, in
+ *  [SIM_STIFFNESS_MIN, SIM_STIFFNESS_MAX], the caller's check); the damping
+ *  stays each surface's. A stiffer or softer part from the same scene. */
+void sim_scene_set_stiffness(sim_scene *scene, double stiffness_n_m);
+
 /** Index of the surface named `name`, or -1. */
 int sim_scene_find_surface(const sim_scene *scene, const char *name);
 

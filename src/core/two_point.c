@@ -58,13 +58,13 @@ static sc_status two_point_basis(const sc_contact c[2], sc_two_point *out)
     return SC_OK;
 }
 
-/* The coordinates of Slip in J (two_point.h) from a computed seam; returns
- * 1 / |p|. |p| > SC_TOL_LENGTH and s > SC_TOL_SIN for a seam of
- * sc_seam_compute(), so the result is finite. */
-static sc_real slip_coords_of(const sc_seam *seam, sc_real coords[4])
+/* The coordinates of Slip in J (two_point.h) from a computed seam and
+ * plen = |p|; returns 1 / |p|. |p| > SC_TOL_LENGTH and s > SC_TOL_SIN for a
+ * seam of sc_seam_compute(), so the result is finite. */
+static sc_real slip_coords_of(const sc_seam *seam, sc_real plen, sc_real coords[4])
 {
     const sc_real px = seam->p_par[0], py = seam->p_par[1], pz = seam->p_par[2];
-    const sc_real inv_p = SC_ONE / sc_v3_norm(seam->p_par), py_s = py / seam->sin_sigma;
+    const sc_real inv_p = SC_ONE / plen, py_s = py / seam->sin_sigma;
     coords[SC_ROLL] = px * inv_p;
     coords[SC_PITCH] = -py_s * inv_p;
     coords[SC_YAW] = (pz - py_s * seam->cos_sigma) * inv_p;
@@ -74,14 +74,16 @@ static sc_real slip_coords_of(const sc_seam *seam, sc_real coords[4])
 
 sc_status sc_two_point_slip_coords(const sc_seam *seam, sc_real coords[4])
 {
+    sc_real plen;
     if (seam == 0 || coords == 0) {
         return SC_ERR_NULL_ARG;
     }
-    if (!(seam->sin_sigma > SC_TOL_SIN) || !(sc_v3_norm(seam->p_par) > SC_TOL_LENGTH)) {
+    plen = sc_v3_norm(seam->p_par);
+    if (!(seam->sin_sigma > SC_TOL_SIN) || !(plen > SC_TOL_LENGTH)) {
         sc_zero(coords, 4u);
         return SC_ERR_RANGE;
     }
-    (void)slip_coords_of(seam, coords);
+    (void)slip_coords_of(seam, plen, coords);
     return SC_OK;
 }
 
@@ -133,7 +135,7 @@ sc_status sc_two_point_compute(const sc_contact c[2], sc_two_point *out)
     }
 
     /* Slip: unit rotation about the line through both contacts */
-    inv_p = slip_coords_of(&out->seam, out->slip_coords);
+    inv_p = slip_coords_of(&out->seam, sc_v3_norm(out->seam.p_par), out->slip_coords);
     sc_v3_scale(out->seam.p_par, inv_p, out->slip_par);
     sc_twist_to_parent(&out->seam.frame1, out->slip_par, out->slip);
 

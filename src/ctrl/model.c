@@ -119,8 +119,6 @@ static sc_status full_model(sc_ctrl *c, const ctrl_sense *s, const sc_contact al
     }
     if (st != SC_OK && c->n_slots >= 2u) {
         st = fallback_model(c, s, all, x_hint, st, m);
-    } else if (c->diag.model_status != SC_OK) {
-        c->diag.model_status = SC_OK;
     }
     for (k = 0; k < m->n_frames; ++k) {
         m->frame_slot[k] = k;
@@ -139,6 +137,7 @@ CTRL_STAGE int ctrl_build_models(sc_ctrl *c, const ctrl_sense *s, ctrl_models *m
     m->three = &c->work_model.full.three;
     m->kind = CTRL_MODEL_GENERAL;
     m->fallback = 0;
+    c->diag.model_status = SC_OK; /* fallback_model() says why where it runs */
     m->force_model = &c->work_force;
     ctrl_build_contacts(c, s, all);
     for (k = 0; k < c->n_slots; ++k) {
@@ -190,7 +189,6 @@ CTRL_STAGE int ctrl_build_models(sc_ctrl *c, const ctrl_sense *s, ctrl_models *m
     }
     if (!m->full) {
         c->seam_ref_valid = 0;
-        c->diag.model_status = SC_OK;
     }
     if (st != SC_OK) {
         ctrl_fault(c, SC_CTRL_FAULT_GEOMETRY, st);

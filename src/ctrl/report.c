@@ -121,7 +121,8 @@ static void model_snapshot(const sc_ctrl *c, sc_proto_ctrl_model *m)
             m->normal_base[k][i] = clampw(d->normal_base[k][i], (sc_real)SC_PROTO_CTRL_MODEL_N_SAFE_MAX);
         }
         m->force_setpoint_n[k] = clampw(d->force_setpoint_n[k], (sc_real)SC_PROTO_CTRL_MODEL_FSP_SAFE_MAX);
-    }    m->model_status = (uint8_t)d->model_status; /* sc_status < SC_STATUS_COUNT < 256 */
+    }
+    m->model_status = (uint8_t)d->model_status; /* sc_status < SC_STATUS_COUNT < 256 */
 }
 
 /* The last step of a report in the pipeline: the CRC, then the frame goes

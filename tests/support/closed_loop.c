@@ -72,10 +72,7 @@ sc_status cl_setup_env(cl_loop *l, const char *scene_path, const char *config_pa
         return fail(l, SC_ERR_BAD_CONFIG, "%s: %s", scene_path, msg);
     }
     if (env->stiffness_n_m >= 0.0) {
-        unsigned i;
-        for (i = 0; i < l->scene.surface_count; ++i) {
-            l->scene.surface[i].stiffness_n_m = env->stiffness_n_m;
-        }
+        sim_scene_set_stiffness(&l->scene, env->stiffness_n_m);
     }
     l->scene.sensor.bias_ramp[2] += env->bias_ramp_fz_n_per_s;
     if (sim_world_create(&l->scene, &l->world, msg, sizeof msg) != SC_OK) {

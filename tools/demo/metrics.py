@@ -366,6 +366,9 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
         c0, c1 = w["contact"]
         i0, i1 = truth.row(c0 + int(SETTLE_S * 1000)), truth.row(c1)
         rms, mean, mx, lost = [], [], [], []
+        # per contact: the steps the truth has the vertex on its expected surface
+        on_expected = [truth.contact[:, v] & np.array([s[v] == expected[k] for s in truth.surface])
+                       for k, v in enumerate(vertices)]
         for k, v in enumerate(vertices):
             f = truth.force[i0:i1, v]
             e = f - setpoints[k]
@@ -373,8 +376,7 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
             mean.append(_r(float(np.mean(e))) if len(e) else None)
             mx.append(_r(float(np.max(np.abs(e)))) if len(e) else None)
             j0, j1 = truth.row(c0), truth.row(c1)
-            on = truth.contact[j0:j1, v] & np.array([s[v] == expected[k] for s in truth.surface[j0:j1]])
-            lost.append(int((~on).sum()))
+            lost.append(int((~on_expected[k][j0:j1]).sum()))
         m["force_setpoint_N"] = setpoints
         # the impact: each contact's largest true force from the start to the end of the settling
         m["impact_peak_N"] = [_r(float(np.max(truth.force[:i0 + 1, v]))) for v in vertices]
@@ -382,7 +384,7 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
         # controller reported it made (CTRL_STATUS.contacts), and the tool's path in between
         touch, made, between = [], [], []
         for k, v in enumerate(vertices):
-            on = truth.contact[:, v] & np.array([s[v] == expected[k] for s in truth.surface])
+            on = on_expected[k]
             t_row = int(np.argmax(on)) if on.any() else None
             r_made = next((r for r in bus.status if int(r["contacts"]) >> k & 1), None)
             touch.append(int(truth.steps[t_row]) if t_row is not None else None)

@@ -319,8 +319,8 @@ def corner_sequence() -> Scenario:
 
 
 def plane_guess(tilt_deg: float = 20.0) -> Scenario:
-    """The plane's motions with a TASK_NORMAL `tilt_deg` off the plate (about
-    base x then y: a guess, issue 13 item 4)."""
+    """The plane's motions with a TASK_NORMAL `tilt_deg` off the plate (turned
+    about base (1, 1, 0): a guess, issue 13 item 4)."""
     sc = plane()
     sc.name = "plane_guess"
     sc.task = task_for(sc.scene, [5.0], normal_tilt_rad=math.radians(tilt_deg),
