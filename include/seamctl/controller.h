@@ -110,6 +110,10 @@
 #define SC_CTRL_SLOTS 3u
 /** Largest number of tool vertices (TASK_NORMAL.vertex is 0..7). */
 #define SC_CTRL_MAX_VERTICES 8u
+/** Segments of a task program (docs/controller.md, "Programs"). */
+#define SC_CTRL_SEGMENTS SC_PROTO_SEGMENTS
+/** ::sc_ctrl_diag::segment while no program segment runs. */
+#define SC_CTRL_NO_SEGMENT 0xFFu
 /** Largest number of frames one step returns (JOINT_CMD, CTRL_STATUS, CTRL_MODEL). */
 #define SC_CTRL_MAX_TX 3u
 /** Cycles between two periodic CTRL_STATUS frames, and between two
@@ -176,6 +180,7 @@ typedef struct {
     sc_real force_gain_mps_per_n;      /**< fixed force-loop gain k_f (with force_bandwidth_radps = 0): normal speed per newton of force error; k_f x tool mass / period < 0.5 (checked at init) [m/s/N] */
     sc_real force_speed_max_mps;       /**< clamp of each contact's force-loop speed [m/s] */
     sc_real force_setpoint_n;          /**< pressing force of every slot until TASK_FORCE; <= force_max_n [N] */
+    sc_real force_ramp_n_per_s;        /**< in CONTACT a contact made again (a lost one, or one a program segment touches) starts its force loop from its measured force, and a segment's new set-point is reached, at this rate (0: a step) [N/s] */
     sc_real force_filter_hz;           /**< corner of the first-order low-pass on the contact forces the loops use (0: none) [Hz] */
     sc_real contact_on_n;              /**< a slot is made when its force exceeds this ... [N] */
     sc_real contact_off_n;             /**< ... and lost when below this for contact_lost_cycles; < contact_on_n [N] */
@@ -235,7 +240,8 @@ typedef struct {
 enum {
     SC_CTRL_SLOT_EXPECTED = 1u << 0, /**< the task expects this slot */
     SC_CTRL_SLOT_MADE = 1u << 1,     /**< force above contact_on_n (hysteresis) */
-    SC_CTRL_SLOT_LOST = 1u << 2      /**< was made in CONTACT, now lost: being re-approached */
+    SC_CTRL_SLOT_LOST = 1u << 2,     /**< held and not made in CONTACT (lost, or held by a segment before it touched): being re-approached */
+    SC_CTRL_SLOT_RELEASED = 1u << 3  /**< made when a program segment that does not hold it began: out of the model and the force loops (the motion may leave it) until it lets go */
 };
 
 /** Read-only diagnostics of the last step (for logs, tests and the app). */
@@ -243,7 +249,7 @@ typedef struct {
     uint8_t state;                       /**< ::sc_ctrl_state */
     uint8_t fault;                       /**< ::sc_ctrl_fault (latched) */
     sc_status fault_status;              /**< the status that caused the fault (core, protocol), SC_OK if none */
-    uint8_t model;                       /**< active model: number of made contacts */
+    uint8_t model;                       /**< active model: number of made contacts in it (a program's released slots are not) */
     uint8_t contacts;                    /**< bit k: slot k made */
     uint8_t n_slots;                     /**< expected slots of the task */
     uint8_t slot_flags[SC_CTRL_SLOTS];   /**< SC_CTRL_SLOT_* */
@@ -284,7 +290,21 @@ typedef struct {
     uint8_t reject_reason;               /**< ::sc_reject_reason of the last rejected frame */
     uint8_t reject_window;               /**< rejects within the last reject_window_cycles cycles, as of the last CTRL_STATUS snapshot */
     uint8_t reset_refused;               /**< fault whose cause still held at the last refused RESET (0: the last RESET was not refused) */
+    uint8_t segment;                     /**< active program segment (SC_CTRL_NO_SEGMENT: none runs) */
+    uint8_t segment_event;               /**< the last segment transition: bits 0..3 the condition's ::sc_cond_kind, 4..5 its number, 6..7 its ::sc_cond_action (0: none since ARM) */
+    uint8_t hold;                        /**< bit k: slot k is held (must be made for the task's model; re-approached when lost) */
+    uint8_t program_error;               /**< ::sc_program_error of the last ARM */
+    uint8_t program_error_segment;       /**< its segment (SC_CTRL_NO_SEGMENT: the program as a whole) */
+    uint32_t segment_cycles;             /**< cycles the active segment has run */
+    sc_real segment_path_m;              /**< tool-point path since the active segment began (m) */
 } sc_ctrl_diag;
+
+/** One stored program segment: TASK_MOTION (segment = index + 1) and TASK_SEGMENT. */
+typedef struct {
+    sc_proto_task_motion motion;         /**< its motion specification (zero, mode BASIS_RATES, until a TASK_MOTION names it: hold still) */
+    sc_proto_task_segment end;           /**< held slots, set-points, stop conditions */
+    uint8_t have;                        /**< 1: its TASK_SEGMENT was received */
+} sc_ctrl_segment;
 
 /**
  * The controller. Caller-owned; initialise with sc_ctrl_init(). Treat every
@@ -323,6 +343,8 @@ typedef struct {
     sc_proto_task_normal normal_msg[SC_CTRL_SLOTS]; /**< last TASK_NORMAL per slot */
     int normal_valid[SC_CTRL_SLOTS];     /**< received per slot */
     sc_real force_sp_n[SC_CTRL_SLOTS];   /**< force set-points (N) */
+    sc_real force_ref_n[SC_CTRL_SLOTS];  /**< the force loops' references (N): the set-points, or on their way to them at force_ramp_n_per_s */
+    uint8_t ramping;                     /**< bit k: force_ref_n[k] is ramping to force_sp_n[k] */
     uint8_t motion_mode;                 /**< active ::sc_motion_mode */
     uint8_t motion_mask[3][SC_CTRL_SLOTS]; /**< per mode: [0] rates, [1] local per slot, [2] distances (mask in [mode][0] for modes 0, 2) */
     sc_real motion_value[3][SC_CTRL_SLOTS][6]; /**< values per mode (and slot for LOCAL) */
@@ -376,6 +398,12 @@ typedef struct {
     sc_real seam_ref_base[3];            /**< fixed seam reference point of the distance spec, base frame (m) */
     int seam_ref_valid;                  /**< seam_ref set for the current two-point phase */
     int approach_stalled;                /**< the projected approach is too slow: missing contacts pushed along -normal */
+    uint8_t hold;                        /**< bit k: slot k is held: the armed task's slots, or the active segment's */
+    uint8_t segment;                     /**< active program segment (SC_CTRL_NO_SEGMENT: none) */
+    uint8_t program_len;                 /**< TASK_CMD PROGRAM's segment count (0: no program) */
+    uint32_t segment_cycles;             /**< cycles of the active segment */
+    sc_real segment_path_m;              /**< the tool point's path in it (m) */
+    sc_real segment_prev_base[3];        /**< the tool point of the previous cycle, base frame (m) */
     sc_real qd_hold_radps[6];            /**< last command (held for a cycle without fresh joint state) (rad/s) */
     sc_real twist_hold_base[6];          /**< the twist of that command (base frame; zero with it): where the acceleration limit blends from */
     sc_real qd_residual_radps[6];        /**< rounding error of the wire's SC_PROTO_JOINT_CMD_QD_RES steps, fed back (rad/s) */
@@ -406,9 +434,13 @@ typedef struct {
     } work_model;
     sc_basis work_jac;                   /**< Jacobian */
     sc_basis work_basis;                 /**< active motion basis */
-    sc_qr work_qr;                       /**< distance-rate solve */
     sc_kin_dls_factored work_dls;        /**< the DLS factorisation, shared by its solve and the refinement */
-    sc_motion_local_scratch work_local;  /**< local motion specification (LOCAL mode), off the step's stack */
+    /** A cycle's motion part runs one mode: the distance solve and the
+     *  local specification share their storage. */
+    union {
+        sc_qr qr;                        /**< distance-rate solve (DISTANCES) */
+        sc_motion_local_scratch local;   /**< local motion specification (LOCAL), off the step's stack */
+    } work_motion;
 
     /* the reject window, the fault causes and the task heartbeat (at the
      * end: the offsets of the fields above stay small on the target) */
@@ -419,11 +451,12 @@ typedef struct {
     uint32_t task_seen_cycle;            /**< cycle of the last accepted TASK_* frame (the task heartbeat) */
     uint32_t task_timeout_cycles;        /**< params.task_timeout_ms in cycles, rounded up (0: off) */
     int timeout_retract;                 /**< a TASK_TIMEOUT is retracting: RETRACTED latches the fault */
+    sc_ctrl_segment program[SC_CTRL_SEGMENTS]; /**< the task program as received (TASK_SEGMENT, TASK_MOTION segment 1..16), checked at ARM */
 } sc_ctrl;
 
 /** What one step sends. */
 typedef struct {
-    unsigned n_frames;                   /**< frames to send, 1..SC_CTRL_MAX_TX (0 only when the step failed with SC_ERR_NULL_ARG/BAD_PARAM) */
+    unsigned n_frames;                   /**< frames to send, 1..SC_CTRL_MAX_TX (0 only when the step failed with SC_ERR_NULL_ARG/BAD_PARAM); frame[k] for k >= n_frames is not written */
     sc_can_frame frame[SC_CTRL_MAX_TX];  /**< frame[0] is always the JOINT_CMD */
     sc_proto_joint_cmd cmd;              /**< the JOINT_CMD in physical units, as encoded */
 } sc_ctrl_out;
@@ -509,7 +542,7 @@ const char *sc_ctrl_init_error(const sc_ctrl *ctrl);
 
 /**
  * Feed one received frame. Consumed IDs: JOINT_STATE, FT_SENSOR and the
- * five TASK_* frames; every other ID is ignored (SC_OK). Each consumed
+ * six TASK_* frames; every other ID is ignored (SC_OK). Each consumed
  * frame is decoded and checked end to end:
  * - a CRC mismatch, a wrong length, a sensor-stream signal out of range,
  *   a repeated alive counter or a skipped one of JOINT_STATE / FT_SENSOR
@@ -598,8 +631,8 @@ const char *sc_ctrl_fault_name(unsigned fault);
 /**
  * The IDs the controller consumes (for receive filters): JOINT_STATE,
  * JOINT_STATE_SEC, FT_SENSOR, FT_SENSOR_SEC, DRIVE_STATUS, TASK_CMD,
- * TASK_CONFIG, TASK_NORMAL, TASK_FORCE, TASK_MOTION. Returns their number
- * (10) and writes up to `n` of them to `ids`. O(1).
+ * TASK_CONFIG, TASK_NORMAL, TASK_FORCE, TASK_MOTION, TASK_SEGMENT. Returns their number
+ * (11) and writes up to `n` of them to `ids`. O(1).
  */
 unsigned sc_ctrl_rx_ids(uint32_t *ids, unsigned n);
 

@@ -123,6 +123,14 @@
 #define SC_PROTO_TASK_MOTION_ID 0x340u
 /** TASK_MOTION payload length (bytes). */
 #define SC_PROTO_TASK_MOTION_LEN 48u
+/** TASK_SEGMENT: SCRIPT -> CTRL, one segment of a task program, on event. */
+#define SC_PROTO_TASK_SEGMENT_ID 0x350u
+/** TASK_SEGMENT payload length (bytes). */
+#define SC_PROTO_TASK_SEGMENT_LEN 64u
+/** Segments of a task program (TASK_SEGMENT index 0..15, TASK_MOTION segment 1..16). */
+#define SC_PROTO_SEGMENTS 16u
+/** Stop conditions per segment (TASK_SEGMENT kind1..kind3). */
+#define SC_PROTO_CONDITIONS 3u
 
 /** Number of contact slots carried by the protocol (TASK_*, CTRL_*). */
 #define SC_PROTO_SLOTS 3u
@@ -166,7 +174,8 @@ typedef enum {
     SC_CTRL_FAULT_TRACKING = 14,     /**< the arm does not follow the command */
     SC_CTRL_FAULT_SENSOR_FAULT = 15, /**< FT_SENSOR.sensor_status reports a fault */
     SC_CTRL_FAULT_COMMAND = 16,      /**< an accepted TASK_* frame was invalid (a field, or the command in the current state) */
-    SC_CTRL_FAULT_TASK_TIMEOUT = 17  /**< no TASK_* frame within task_timeout_ms while moving */
+    SC_CTRL_FAULT_TASK_TIMEOUT = 17, /**< no TASK_* frame within task_timeout_ms while moving */
+    SC_CTRL_FAULT_CONDITION = 18     /**< a program segment's stop condition with action FAULT held */
 } sc_ctrl_fault;
 
 /** TASK_CMD.command. */
@@ -178,7 +187,8 @@ typedef enum {
     SC_TASK_COMMAND_ABORT = 4,   /**< immediate stop, latches SC_CTRL_FAULT_ABORTED */
     SC_TASK_COMMAND_RESET = 5,   /**< FAULT -> IDLE */
     SC_TASK_COMMAND_RETRACT = 6, /**< CONTACT -> RETRACT */
-    SC_TASK_COMMAND_CLEAR_DIAG = 7 /**< clear the diagnostic counters (RESET keeps them) */
+    SC_TASK_COMMAND_CLEAR_DIAG = 7, /**< clear the diagnostic counters (RESET keeps them) */
+    SC_TASK_COMMAND_PROGRAM = 8    /**< arg: the task program's number of segments, 0..16 (0: no program); not while moving */
 } sc_task_command;
 
 /** TASK_CONFIG.motion_mode and TASK_MOTION.mode. */
@@ -278,6 +288,8 @@ typedef struct {
     uint8_t reset_refused; /**< ::sc_ctrl_fault whose cause still held at the last refused RESET (0: none) */
     uint32_t epoch;       /**< the controller's SecOC epoch (secoc.h): TASK_* frames are authenticated for it */
     uint32_t task_fv;     /**< largest freshness value of an accepted TASK_* frame in this epoch: a new operator continues above it */
+    uint8_t segment;      /**< active program segment 0..15 (255: no program runs) */
+    uint8_t segment_event; /**< the last segment transition: bits 0..3 the condition's ::sc_cond_kind, 4..5 its number, 6..7 its ::sc_cond_action (0: none yet) */
 } sc_proto_ctrl_status;
 
 /** CTRL_MODEL (0x210, 48 bytes, CTRL -> SCRIPT, every 10 ms): diagnostics for logs and plots. */
@@ -289,6 +301,8 @@ typedef struct {
     sc_real normal_base[SC_PROTO_SLOTS][3]; /**< estimated normal of each slot, base frame, each component in [-3.2768, 3.2767] */
     sc_real force_setpoint_n[SC_PROTO_SLOTS]; /**< force set-point of each slot (N), [-327.68, 327.67] */
     uint8_t model_status;          /**< 0 (SC_OK): the task's named model runs; else the ::sc_status why it is degenerate this cycle (the general model of the same contacts runs, LOCAL motion only), 0..255 */
+    uint8_t program_error;         /**< ::sc_program_error of the last ARM (0: none) */
+    uint8_t program_error_segment; /**< its segment (255: the program as a whole) */
 } sc_proto_ctrl_model;
 
 /** TASK_CMD (0x300, 20 bytes, SecOC-secured, SCRIPT -> CTRL, on event). */
@@ -327,8 +341,71 @@ typedef struct {
     uint8_t mode;         /**< ::sc_motion_mode, 0..2 */
     uint8_t slot;         /**< contact slot of local set-points (mode LOCAL), 0..2 */
     uint8_t mask;         /**< bit c set: value[c] is specified, others are don't-cares, 0..63 */
+    uint8_t segment;      /**< 0: the live specification; k = 1..16: the motion of program segment k - 1 */
     sc_real value[6];     /**< m/s, rad/s or m by mode, [-2147.483648, 2147.483647], resolution 1e-6 (float builds keep ~7 significant digits) */
 } sc_proto_task_motion;
+
+/** What a stop condition of a program segment watches (TASK_SEGMENT kindN; docs/controller.md, "Programs"). */
+typedef enum {
+    SC_COND_NONE = 0,        /**< unused */
+    SC_COND_MADE = 1,        /**< slot `arg` is made */
+    SC_COND_LOST = 2,        /**< slot `arg` is not made (lost, or not yet made) */
+    SC_COND_FORCE_ABOVE = 3, /**< force axis `arg` >= value (N or N m) */
+    SC_COND_FORCE_BELOW = 4, /**< force axis `arg` <= value (N or N m) */
+    SC_COND_DISTANCE = 5,    /**< the tool point's path since the segment began >= value (m) */
+    SC_COND_CYCLES = 6,      /**< the segment has run value cycles */
+    SC_COND_RESIDUAL = 7     /**< the identification residual >= value (N): a touch the task did not declare */
+} sc_cond_kind;
+
+/** What follows when a stop condition holds (TASK_SEGMENT actionN). */
+typedef enum {
+    SC_THEN_NEXT = 0,        /**< the next segment (after the last one: RETRACT) */
+    SC_THEN_JUMP = 1,        /**< segment `target` */
+    SC_THEN_RETRACT = 2,     /**< stop and retract (then IDLE) */
+    SC_THEN_FAULT = 3        /**< latch the CONDITION fault */
+} sc_cond_action;
+
+/** Force axes of FORCE_ABOVE / FORCE_BELOW (TASK_SEGMENT argN). */
+enum {
+    SC_FORCE_AXIS_MOMENT = 3u, /**< 3..5: the environment's moment about the tool point, base axes x, y, z (N m); 0..2 its force (N) */
+    SC_FORCE_AXIS_SLOT = 8u,   /**< 8..10: the identified contact force of slot 0..2 (N) */
+    SC_FORCE_AXIS_MAX = 10u    /**< the largest axis */
+};
+
+/** Why ARM refused a program (CTRL_MODEL.program_error): the field at fault. */
+typedef enum {
+    SC_PROGRAM_NONE = 0,       /**< no error */
+    SC_PROGRAM_LENGTH = 1,   /**< PROGRAM's segment count is above SC_PROTO_SEGMENTS */
+    SC_PROGRAM_MISSING = 2,  /**< a segment below the count has no TASK_SEGMENT */
+    SC_PROGRAM_MODE = 3,     /**< its motion mode */
+    SC_PROGRAM_SLOT = 4,     /**< its LOCAL slot is not a slot of the task */
+    SC_PROGRAM_MASK = 5,     /**< its motion mask sets a value the mode does not have */
+    SC_PROGRAM_HOLD = 6,     /**< it holds a slot the task does not have */
+    SC_PROGRAM_FORCE = 7,    /**< a force set-point above the task's force limit, or negative */
+    SC_PROGRAM_KIND = 8,     /**< a condition kind */
+    SC_PROGRAM_ARG = 9,      /**< a condition's slot or axis */
+    SC_PROGRAM_ACTION = 10,  /**< a condition's action */
+    SC_PROGRAM_TARGET = 11,  /**< a JUMP beyond the program */
+    SC_PROGRAM_VALUE = 12    /**< a condition's value (DISTANCE, CYCLES and RESIDUAL need > 0, CYCLES a whole number) */
+} sc_program_error;
+
+/** One stop condition of a segment. */
+typedef struct {
+    uint8_t kind;            /**< ::sc_cond_kind, 0..7 (the wire carries 0..255: checked at ARM) */
+    uint8_t arg;             /**< MADE / LOST: slot 0..2; FORCE_*: axis 0..10 (SC_FORCE_AXIS_*) */
+    uint8_t action;          /**< ::sc_cond_action, 0..3 */
+    uint8_t target;          /**< JUMP: a segment below the program's count */
+    sc_real value;           /**< threshold by kind (N, N m, m, cycles), [-214748.3648, 214748.3647], resolution 1e-4 */
+} sc_proto_condition;
+
+/** TASK_SEGMENT (0x350, 64 bytes, SecOC-secured, SCRIPT -> CTRL, on event): one program segment
+ *  but its motion (TASK_MOTION with segment = index + 1). */
+typedef struct {
+    uint8_t index;                            /**< segment 0..15 */
+    uint8_t hold;                             /**< bit k: slot k is held (re-approached when lost); a bit beyond the task's slots is refused at ARM */
+    sc_real force_n[SC_PROTO_SLOTS];          /**< force set-point per slot in this segment (N), [0, 327.67], resolution 0.01 */
+    sc_proto_condition cond[SC_PROTO_CONDITIONS]; /**< stop conditions, checked in order: the first that holds acts */
+} sc_proto_task_segment;
 
 /* ======================================================================== */
 /* End-to-end protection                                                     */
@@ -553,6 +630,10 @@ sc_status sc_proto_decode_task_force(const sc_can_frame *frame, sc_proto_task_fo
 sc_status sc_proto_encode_task_motion(const sc_proto_task_motion *msg, uint8_t counter, sc_can_frame *out);
 /** Decodes TASK_MOTION (see the decoder contract above). */
 sc_status sc_proto_decode_task_motion(const sc_can_frame *frame, sc_proto_task_motion *msg, uint8_t *counter);
+/** Encodes TASK_SEGMENT (see the encoder contract above). */
+sc_status sc_proto_encode_task_segment(const sc_proto_task_segment *msg, uint8_t counter, sc_can_frame *out);
+/** Decodes TASK_SEGMENT (see the decoder contract above). */
+sc_status sc_proto_decode_task_segment(const sc_can_frame *frame, sc_proto_task_segment *msg, uint8_t *counter);
 
 /* ======================================================================== */
 /* Generic access: message table and tagged-union dispatch                    */
@@ -573,6 +654,7 @@ typedef enum {
     SC_PROTO_TASK_NORMAL,    /**< 0x320 sc_proto_task_normal */
     SC_PROTO_TASK_FORCE,     /**< 0x330 sc_proto_task_force */
     SC_PROTO_TASK_MOTION,    /**< 0x340 sc_proto_task_motion */
+    SC_PROTO_TASK_SEGMENT,   /**< 0x350 sc_proto_task_segment */
     SC_PROTO_MSG_COUNT  /**< number of messages; also "unknown ID" from sc_proto_kind_of() */
 } sc_proto_kind;
 
@@ -588,7 +670,7 @@ typedef struct {
 const sc_proto_info *sc_proto_msg_info(sc_proto_kind kind);
 
 /** The message with CAN ID `id`, or SC_PROTO_MSG_COUNT for an unknown ID.
- *  Cost: O(SC_PROTO_MSG_COUNT) = 13 compares. Cannot fail. */
+ *  Cost: O(SC_PROTO_MSG_COUNT) = 14 compares. Cannot fail. */
 sc_proto_kind sc_proto_kind_of(uint32_t id);
 
 /** Any message, tagged by `kind`. */
@@ -607,6 +689,7 @@ typedef struct {
         sc_proto_task_normal task_normal;   /**< kind SC_PROTO_TASK_NORMAL */
         sc_proto_task_force task_force;     /**< kind SC_PROTO_TASK_FORCE */
         sc_proto_task_motion task_motion;   /**< kind SC_PROTO_TASK_MOTION */
+        sc_proto_task_segment task_segment; /**< kind SC_PROTO_TASK_SEGMENT */
     } u;                 /**< the message */
 } sc_proto_msg;
 

@@ -6,7 +6,7 @@
  *
  * Secured messages are those of SC_PROTO_SECURED_TABLE (protocol_wire.h,
  * generated from the DBC: the messages with `fv` and `mac` signals):
- * JOINT_CMD (controller -> drives), the five TASK_* frames (operator ->
+ * JOINT_CMD (controller -> drives), the six TASK_* frames (operator ->
  * controller) and, where the sensor streams are authenticated (sensor_auth),
  * JOINT_STATE_SEC and FT_SENSOR_SEC (drives and F/T sensor -> controller, the
  * sensor link's key). Layout of a secured frame's payload, in byte order:
@@ -59,7 +59,7 @@
 /** Truncated MAC on the wire (bytes): 64 bits, the minimum SecOC recommends for CAN FD. */
 #define SC_SECOC_TAG_LEN 8u
 /** Number of secured messages (SC_PROTO_SECURED_TABLE). */
-#define SC_SECOC_MSGS 8u
+#define SC_SECOC_MSGS 9u
 
 /** Sender side of one link (zero-initialise and call sc_secoc_tx_init). */
 typedef struct {

@@ -45,8 +45,8 @@ static void friction_columns(const sc_ctrl *c, const ctrl_sense *s, const sc_con
         sc_v3_axpy(v, CM_ONE, tw + 3, v);
         sc_v3_axpy(v, -sc_v3_dot(v, e), e, vt);
         sp = sc_v3_norm(vt);
-        if (!(sp > (sc_real)1e-9)) {
-            continue;
+        if (!(sp > (sc_real)1e-9) || !(c->slot_flags[k] & SC_CTRL_SLOT_MADE)) {
+            continue; /* no sliding, or no contact: no friction */
         }
         lref = c->lambda_f_n[k] > c->params.contact_on_n ? c->lambda_f_n[k] : c->params.contact_on_n;
         a = c->params.friction_damping_n_s_m * sp / lref;
@@ -107,10 +107,50 @@ static void touch(sc_ctrl *c, unsigned k, sc_real raw)
     c->lambda_prev_n[k] = raw;
 }
 
-/* Hysteresis of the made flags; slot losses in CONTACT; the filtered force
- * rate. In APPROACH a slot is made in the first cycle its unfiltered force
- * `raw` passes contact_on_n (the impact cannot wait for a debounce); its
- * low-pass then starts from that force, not from zero. */
+/* Slot k made by the debounce (in CONTACT: a lost slot, or one a program
+ * segment touches): its low-pass and its force loop's reference start from
+ * its unfiltered force `raw` (the low-pass lags a rising force by its time
+ * constant: a reference below the force would press on), and the
+ * reference ramps to the set-point (force_ramp_n_per_s). Out of line: once
+ * per contact. */
+static CTRL_COLD void remade(sc_ctrl *c, unsigned k, sc_real raw)
+{
+    c->slot_flags[k] = (uint8_t)((c->slot_flags[k] | SC_CTRL_SLOT_MADE) & ~SC_CTRL_SLOT_LOST);
+    if (c->state == SC_CTRL_STATE_CONTACT) {
+        c->lambda_f_n[k] = raw;
+        c->force_ref_n[k] = raw;
+        c->ramping = (uint8_t)(c->ramping | (1u << k));
+    }
+}
+
+/* The force loops' references on their way to the set-points (the slots of
+ * c->ramping), force_ramp_n_per_s x period per cycle; a reached one leaves
+ * the ramp. Out of line: the steady cycle has none. */
+static CTRL_COLD void ramp_references(sc_ctrl *c)
+{
+    const sc_real step = c->params.force_ramp_n_per_s * c->period_s;
+    unsigned k;
+    for (k = 0; k < SC_CTRL_SLOTS; ++k) {
+        if ((((unsigned)c->ramping >> k) & 1u) != 0u) {
+            const sc_real d = c->force_sp_n[k] - c->force_ref_n[k];
+            if (!(step > CM_ZERO) || CM_FABS(d) <= step) {
+                c->force_ref_n[k] = c->force_sp_n[k];
+                c->ramping = (uint8_t)(c->ramping & ~(1u << k));
+            } else {
+                c->force_ref_n[k] += (d > CM_ZERO) ? step : -step;
+            }
+        }
+    }
+}
+
+/* Hysteresis of the made flags; losses of held slots in CONTACT; the
+ * filtered force rate. In APPROACH a slot is made in the first cycle its
+ * unfiltered force `raw` passes contact_on_n (the impact cannot wait for a
+ * debounce); its low-pass then starts from that force, not from zero. In
+ * CONTACT a slot (lost, or not held and touched by the motion) is made by
+ * the debounce of its filtered force: the unfiltered identification of a
+ * slot without contact swings by more than contact_on_n while the made
+ * ones press in (the tool's inertia seen through the lever arms). */
 static void update_made(sc_ctrl *c, const ctrl_sense *s, sc_real lambda[SC_CTRL_SLOTS], const sc_real raw[SC_CTRL_SLOTS])
 {
     const sc_real alpha = cm_min(CM_ONE, c->period_s / LAMBDA_RATE_TAU_S);
@@ -126,8 +166,11 @@ static void update_made(sc_ctrl *c, const ctrl_sense *s, sc_real lambda[SC_CTRL_
             if (c->above[k] < UINT32_MAX) {
                 ++c->above[k];
             }
-            if (c->above[k] >= c->params.contact_on_cycles) {
-                *fl = (uint8_t)((*fl | SC_CTRL_SLOT_MADE) & ~SC_CTRL_SLOT_LOST);
+            if (c->above[k] == c->params.contact_on_cycles && !(*fl & SC_CTRL_SLOT_MADE)) {
+                /* the debounce is complete: made (once; above keeps counting
+                 * while it stays made, and restarts from 0 below contact_off_n) */
+                remade(c, k, raw[k]);
+                lambda[k] = c->lambda_f_n[k];
             }
         } else if (lambda[k] < c->params.contact_off_n) {
             c->above[k] = 0;
@@ -136,7 +179,7 @@ static void update_made(sc_ctrl *c, const ctrl_sense *s, sc_real lambda[SC_CTRL_
             }
             if ((*fl & SC_CTRL_SLOT_MADE) && c->below[k] >= c->params.contact_lost_cycles) {
                 *fl = (uint8_t)(*fl & ~SC_CTRL_SLOT_MADE);
-                if (c->state == SC_CTRL_STATE_CONTACT) {
+                if (c->state == SC_CTRL_STATE_CONTACT && (((unsigned)c->hold >> k) & 1u)) {
                     *fl = (uint8_t)(*fl | SC_CTRL_SLOT_LOST);
                     sc_v3_copy(s->vertex[k], c->lost_ref_base[k]);
                 }
@@ -296,13 +339,26 @@ static void track_normals(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda[
  * approach's largest joint speed per tool speed: the limit blends whole
  * commands, so the tool stops at A / r). So v <= the positive root of
  * (r / 2A) v^2 + b v - F / k = 0, F = ratio max(sp, on) - on. ~40 flops
- * and one square root per unmade slot; only while a slot is unmade. */
+ * and one square root per unmade slot; only while a slot is unmade. In
+ * CONTACT (a guarded motion of a program, a re-approach) a slot is made by
+ * the debounce of its filtered force: b adds contact_on_cycles periods and
+ * the low-pass's time constant 1 / (2 pi force_filter_hz), and the bound
+ * aims at half the margin, (1 + ratio) / 2: the filter's lag on a force
+ * that rises while the motion is stopped is only approximated by its time
+ * constant (on a 2e5 N/m wall the full margin measured 1.6x the set-point). */
 static CTRL_COLD void approach_limit(sc_ctrl *c, const ctrl_sense *s)
 {
     const sc_real on = c->params.contact_on_n;
-    const sc_real b = c->period_s * (sc_real)(1u + c->params.force_delay_cycles);
+    sc_real b = c->period_s * (sc_real)(1u + c->params.force_delay_cycles), ratio = c->params.impact_force_ratio;
     sc_real v = c->approach_speed_mps, vt[3], sp2, qmax = CM_ZERO, a2;
     unsigned k;
+    if (c->state == SC_CTRL_STATE_CONTACT) {
+        ratio = (sc_real)0.5 * (CM_ONE + ratio);
+        b += c->period_s * (sc_real)c->params.contact_on_cycles;
+        if (c->params.force_filter_hz > CM_ZERO) {
+            b += (sc_real)0.15915494 / c->params.force_filter_hz;
+        }
+    }
     sc_v3_cross(s->twist_meas, s->tool_point, vt);
     sc_v3_axpy(vt, CM_ONE, s->twist_meas + 3, vt);
     sp2 = sc_v3_dot(vt, vt);
@@ -315,7 +371,7 @@ static CTRL_COLD void approach_limit(sc_ctrl *c, const ctrl_sense *s)
     a2 = c->approach_r_rad_per_m / ((sc_real)2 * c->params.joint_accel_max_radps2);
     for (k = 0; k < c->n_slots; ++k) {
         if (!(c->slot_flags[k] & SC_CTRL_SLOT_MADE)) {
-            const sc_real f = (c->params.impact_force_ratio * cm_max(c->force_sp_n[k], on) - on) / c->stiffness_n_m[k];
+            const sc_real f = (ratio * cm_max(c->force_sp_n[k], on) - on) / c->stiffness_n_m[k];
             /* the positive root, in the form without cancellation */
             v = cm_min(v, (sc_real)2 * f / (b + CM_SQRT(b * b + (sc_real)4 * a2 * f)));
         }
@@ -339,6 +395,9 @@ CTRL_STAGE int ctrl_contacts_update(sc_ctrl *c, const ctrl_sense *s, sc_real lam
         lambda_n[k] = c->lambda_f_n[k];
     }
     update_made(c, s, lambda_n, raw);
+    if (c->ramping != 0u) {
+        ramp_references(c);
+    }
     for (k = 0; k < c->n_slots; ++k) {
         c->diag.force_n[k] = lambda_n[k];
         n_made += (c->slot_flags[k] & SC_CTRL_SLOT_MADE) ? 1u : 0u;
@@ -353,8 +412,12 @@ CTRL_STAGE int ctrl_contacts_update(sc_ctrl *c, const ctrl_sense *s, sc_real lam
             ctrl_fault(c, SC_CTRL_FAULT_TRAVEL_LIMIT, SC_ERR_RANGE);
             return 0;
         }
-        if (n_made == c->n_slots) {
-            ctrl_fire(c, CTRL_EV_ALL_MADE, SC_CTRL_FAULT_NONE, SC_OK);
+        unsigned made = 0;
+        for (k = 0; k < c->n_slots; ++k) {
+            made |= (c->slot_flags[k] & SC_CTRL_SLOT_MADE) ? (1u << k) : 0u;
+        }
+        if ((made & c->hold) == c->hold) {
+            ctrl_fire(c, CTRL_EV_ALL_MADE, SC_CTRL_FAULT_NONE, SC_OK); /* every held slot */
         }
     } else {
         for (k = 0; k < c->n_slots; ++k) {

@@ -87,7 +87,7 @@ typedef enum {
     CTRL_EV_BAD_COMMAND, /**< a TASK_CMD command code the controller does not know */
     CTRL_EV_TASK_EDIT,   /**< TASK_CONFIG or TASK_NORMAL accepted (not while moving) */
     CTRL_EV_TARED,       /**< the tare has averaged tare_cycles still samples */
-    CTRL_EV_ALL_MADE,    /**< every expected contact is made */
+    CTRL_EV_ALL_MADE,    /**< every held contact is made (every expected one without a program) */
     CTRL_EV_RETRACTED,   /**< the retract distance is covered, or there is nowhere to retract to */
     CTRL_EV_TASK_TIMEOUT,/**< no accepted TASK_* frame for task_timeout_ms while moving (the ramp is done) */
     CTRL_EV_COUNT
@@ -216,6 +216,37 @@ CTRL_STAGE int ctrl_take_fresh(sc_ctrl *c);
  */
 CTRL_STAGE sc_status ctrl_task_arm(sc_ctrl *c);
 
+/* ---- program.c ------------------------------------------------------------ */
+
+/**
+ * Check the stored program at ARM (after the task itself): the segment
+ * count, each segment below it received, its motion (mode, LOCAL slot,
+ * mask), held slots, set-points (<= the effective force_max_n) and
+ * conditions (kind, arg, action, JUMP target, value). The first error is
+ * named in diag.program_error / program_error_segment (CTRL_MODEL). Sets
+ * the held slots (segment 0's, or every slot without a program).
+ * @retval SC_OK, SC_ERR_BAD_CONFIG
+ * Cost: O(SC_CTRL_SEGMENTS x SC_PROTO_CONDITIONS).
+ */
+CTRL_STAGE sc_status ctrl_program_check(sc_ctrl *c);
+
+/** No segment runs (the start of a task, a stop): the held slots back to
+ *  segment 0's (or every slot), the segment diagnostics cleared. O(1). */
+CTRL_STAGE void ctrl_program_reset(sc_ctrl *c);
+
+/**
+ * CONTACT with a program: enter segment 0 on the first cycle, count the
+ * segment's cycles and the tool point's path, then the active segment's
+ * conditions in order: the first that holds acts (NEXT, JUMP: the next
+ * segment's motion, set-points and held slots apply from this cycle;
+ * RETRACT, or NEXT after the last segment: RETRACT, whose entry runs next
+ * cycle; FAULT: the CONDITION fault). Returns 0 when the cycle's twist
+ * must not be computed (RETRACT or a fault). Cost: O(SC_PROTO_CONDITIONS), one square root; entering a
+ * segment O(SC_CTRL_SLOTS x 6).
+ */
+CTRL_STAGE int ctrl_program_step(sc_ctrl *c, const struct ctrl_sense *s, const sc_real lambda[SC_CTRL_SLOTS],
+                                 sc_real residual);
+
 /* ---- sense.c --------------------------------------------------------------- */
 
 /** Everything a cycle derives from one joint state and one F/T sample (base frame unless named). */
@@ -317,14 +348,13 @@ enum {
 typedef struct {
     const sc_basis *basis;             /**< motion basis of the active model */
     sc_frame frame[SC_CTRL_SLOTS];     /**< task frame of each contact of the basis (LOCAL) */
-    unsigned n_frames;                 /**< frames in frame[] */
-    unsigned frame_slot[SC_CTRL_SLOTS];/**< slot of each frame */
+    unsigned n_frames;                 /**< frames in frame[]: frame k is the contact of slot force_slot[k] (free motion: the tool point's, slot 0's) */
     sc_two_point *two;                 /**< the two-point model (CTRL_MODEL_TWO) */
     sc_three_point *three;             /**< the three-point model (CTRL_MODEL_THREE) */
     int kind;                          /**< CTRL_MODEL_* */
-    int full;                          /**< CONTACT with every expected slot made: the task's own model */
+    int full;                          /**< CONTACT with every held slot made: the named model of the made slots */
     int fallback;                      /**< full, but the named model is degenerate: the general model instead (sc_ctrl_diag::model_status) */
-    unsigned n_made;                   /**< made slots */
+    unsigned n_made;                   /**< made slots in the model (not released) */
     sc_general *force_model;           /**< general model of the force-controlled slots */
     unsigned n_force;                  /**< force-controlled slots */
     unsigned force_slot[SC_CTRL_SLOTS];/**< their slot numbers */

@@ -16,7 +16,7 @@ static const char *const state_names[] = {"IDLE", "ARMED", "APPROACH", "CONTACT"
 static const char *const fault_names[] = {"NONE",         "STATE_STALE", "FT_STALE",    "COUNTER",     "CRC",
                                           "FORCE_LIMIT",  "SPEED_LIMIT", "JOINT_LIMIT", "GEOMETRY",    "BUS_OFF",
                                           "TRAVEL_LIMIT", "CONTACT_LOST", "CONFIG",     "ABORTED",     "TRACKING",
-                                          "SENSOR_FAULT", "COMMAND",     "TASK_TIMEOUT"};
+                                          "SENSOR_FAULT", "COMMAND",     "TASK_TIMEOUT", "CONDITION"};
 
 const char *sc_ctrl_state_name(unsigned state)
 {
@@ -33,7 +33,7 @@ unsigned sc_ctrl_rx_ids(uint32_t *ids, unsigned n)
     static const uint32_t rx[] = {SC_PROTO_JOINT_STATE_ID, SC_PROTO_JOINT_STATE_SEC_ID, SC_PROTO_FT_SENSOR_ID,
                                   SC_PROTO_FT_SENSOR_SEC_ID, SC_PROTO_DRIVE_STATUS_ID, SC_PROTO_TASK_CMD_ID,
                                   SC_PROTO_TASK_CONFIG_ID, SC_PROTO_TASK_NORMAL_ID,  SC_PROTO_TASK_FORCE_ID,
-                                  SC_PROTO_TASK_MOTION_ID};
+                                  SC_PROTO_TASK_MOTION_ID, SC_PROTO_TASK_SEGMENT_ID};
     const unsigned count = (unsigned)(sizeof rx / sizeof rx[0]);
     unsigned i;
     for (i = 0; ids != NULL && i < n && i < count; ++i) {
@@ -42,7 +42,7 @@ unsigned sc_ctrl_rx_ids(uint32_t *ids, unsigned n)
     return count;
 }
 
-sc_status sc_ctrl_tool_check(const sc_ctrl_tool *tool, const char **field)
+CTRL_COLD sc_status sc_ctrl_tool_check(const sc_ctrl_tool *tool, const char **field)
 {
     unsigned i, j, k;
     if (field != NULL) {
@@ -103,7 +103,7 @@ static sc_real cos_upto_pi(sc_real x)
     return CM_ONE - (sc_real)2 * sy * sy;
 }
 
-sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, const sc_ctrl_params *params)
+CTRL_COLD sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, const sc_ctrl_params *params)
 {
     const char *field = NULL;
     sc_status st;
@@ -194,8 +194,11 @@ sc_status sc_ctrl_init(sc_ctrl *c, const sc_arm *arm, const sc_ctrl_tool *tool, 
     c->task_timeout_cycles = (params->task_timeout_ms * 1000u + params->period_us - 1u) / params->period_us;
     for (i = 0; i < SC_CTRL_SLOTS; ++i) {
         c->force_sp_n[i] = params->force_setpoint_n;
+        c->force_ref_n[i] = params->force_setpoint_n;
         c->diag.force_setpoint_n[i] = params->force_setpoint_n;
     }
+    ctrl_program_reset(c);
+    c->diag.program_error_segment = SC_CTRL_NO_SEGMENT;
     c->initialised = 1;
     c->diag.state = SC_CTRL_STATE_IDLE;
     return SC_OK;

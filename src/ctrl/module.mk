@@ -77,7 +77,7 @@ CTRL_TESTS := $(addprefix $(BUILD)/tests/ctrl/,$(CTRL_TEST_NAMES)) $(addprefix $
 # through the driver the benchmark's recorder uses too (tests/support/closed_loop.c)
 $(eval $(call compile_rule,$(BUILD)/tests/ctrl/cl,tests/ctrl,$(CTRL_TEST_CFLAGS) $(CL_CFLAGS)))
 # test_force_loop: impact, step response and stability margin on stiff environments
-CTRL_CL_NAMES := test_closed_loop test_force_loop test_moving_force test_basis_motions
+CTRL_CL_NAMES := test_closed_loop test_force_loop test_moving_force test_basis_motions test_program
 CTRL_CLOSED_LOOP := $(addprefix $(BUILD)/tests/ctrl/,$(CTRL_CL_NAMES))
 $(CTRL_CLOSED_LOOP): $(BUILD)/tests/ctrl/%: $(BUILD)/tests/ctrl/cl/%.o $(BUILD)/tests/support/obj-d/closed_loop.o \
                      $(BUILD)/tests/support/obj-d/task_msg.o $(SIM_TEST_OBJ) $(CTRL_TEST_LINK_d)

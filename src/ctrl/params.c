@@ -87,7 +87,7 @@ sc_real sc_ctrl_force_bandwidth_max(const sc_ctrl_params *p)
     return (sc_real)0.25 * SC_PI / lag;
 }
 
-sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
+CTRL_COLD sc_status sc_ctrl_params_check(const sc_ctrl_params *p, const char **field)
 {
     sc_real t;
     unsigned i;

@@ -22,7 +22,7 @@ CTRL_STAGE unsigned ctrl_reject_window(const sc_ctrl *c)
     return n;
 }
 
-CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
+CTRL_STAGE CTRL_COLD void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
 {
     const unsigned k = c->params.reject_window_max;
     sc_status st = SC_ERR_CRC;
@@ -68,7 +68,7 @@ CTRL_STAGE void ctrl_reject(sc_ctrl *c, uint32_t can_id, uint8_t reason)
     }
 }
 
-CTRL_STAGE void ctrl_clear_diag(sc_ctrl *c)
+CTRL_STAGE CTRL_COLD void ctrl_clear_diag(sc_ctrl *c)
 {
     c->diag.crc_errors = 0;
     c->diag.counter_errors = 0;
@@ -81,7 +81,18 @@ CTRL_STAGE void ctrl_clear_diag(sc_ctrl *c)
     c->diag.reset_refused = SC_CTRL_FAULT_NONE;
 }
 
-static void handle_command(sc_ctrl *c, uint8_t cmd)
+/* TASK_CONFIG, TASK_NORMAL, TASK_SEGMENT, a segment's TASK_MOTION and PROGRAM are
+ * taken in IDLE, ARMED (which disarms) and FAULT. */
+static CTRL_COLD int task_editable(sc_ctrl *c)
+{
+    if (ctrl_moving(c->state)) {
+        return 0;
+    }
+    ctrl_fire(c, CTRL_EV_TASK_EDIT, SC_CTRL_FAULT_NONE, SC_OK);
+    return 1;
+}
+
+static CTRL_COLD void handle_command(sc_ctrl *c, uint8_t cmd, uint8_t arg)
 {
     const uint8_t s = c->state;
     switch (cmd) {
@@ -124,20 +135,17 @@ static void handle_command(sc_ctrl *c, uint8_t cmd)
     case SC_TASK_COMMAND_CLEAR_DIAG:
         ctrl_clear_diag(c); /* no state change: the counters only */
         break;
+    case SC_TASK_COMMAND_PROGRAM:
+        if (task_editable(c)) {
+            c->program_len = arg; /* checked at ARM (program_error LENGTH) */
+        } else {
+            ctrl_fault(c, SC_CTRL_FAULT_COMMAND, SC_ERR_BAD_CONFIG); /* a program cannot change while moving */
+        }
+        break;
     default:
         ctrl_fire(c, CTRL_EV_BAD_COMMAND, SC_CTRL_FAULT_NONE, SC_OK);
         break;
     }
-}
-
-/* TASK_CONFIG / TASK_NORMAL are taken in IDLE, ARMED (which disarms) and FAULT. */
-static int task_editable(sc_ctrl *c)
-{
-    if (ctrl_moving(c->state)) {
-        return 0;
-    }
-    ctrl_fire(c, CTRL_EV_TASK_EDIT, SC_CTRL_FAULT_NONE, SC_OK);
-    return 1;
 }
 
 static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
@@ -163,7 +171,7 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         c->ft_seen = 1;
         break;
     case SC_PROTO_TASK_CMD:
-        handle_command(c, m->u.task_cmd.command);
+        handle_command(c, m->u.task_cmd.command, m->u.task_cmd.arg);
         break;
     case SC_PROTO_TASK_CONFIG:
         if (!task_editable(c)) {
@@ -171,6 +179,8 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         }
         c->task = m->u.task_config;
         c->task_valid = 1;
+        c->program_len = 0u; /* a new task has no program until one is sent */
+        memset(c->program, 0, sizeof c->program);
         c->motion_mode = c->task.motion_mode;
         memset(c->motion_mask, 0, sizeof c->motion_mask);
         memset(c->motion_value, 0, sizeof c->motion_value);
@@ -186,6 +196,7 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         }
         break;
     case SC_PROTO_TASK_FORCE:
+        c->ramping = 0u;
         for (k = 0; k < SC_CTRL_SLOTS; ++k) {
             if (c->state != SC_CTRL_STATE_IDLE && c->state != SC_CTRL_STATE_FAULT &&
                 !(m->u.task_force.force_n[k] <= c->force_max_n)) {
@@ -195,6 +206,7 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         }
         for (k = 0; k < SC_CTRL_SLOTS; ++k) {
             c->force_sp_n[k] = m->u.task_force.force_n[k];
+            c->force_ref_n[k] = c->force_sp_n[k]; /* the script's set-point: a step */
             c->diag.force_setpoint_n[k] = c->force_sp_n[k];
         }
         break;
@@ -206,6 +218,14 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
             ctrl_fault(c, SC_CTRL_FAULT_COMMAND, SC_ERR_RANGE); /* an authentic but invalid task frame */
             return SC_ERR_RANGE;
         }
+        if (t->segment != 0u) {
+            /* a program segment's motion: stored, checked at ARM */
+            if (!task_editable(c)) {
+                return SC_ERR_BAD_CONFIG;
+            }
+            memcpy(&c->program[t->segment - 1u].motion, t, sizeof *t);
+            break;
+        }
         c->motion_mode = (uint8_t)mode;
         c->motion_mask[mode][slot] = t->mask;
         for (k = 0; k < 6u; ++k) {
@@ -213,6 +233,14 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         }
         break;
     }
+    case SC_PROTO_TASK_SEGMENT:
+        if (!task_editable(c)) {
+            return SC_ERR_BAD_CONFIG;
+        }
+        /* index < SC_CTRL_SEGMENTS: the DBC's range */
+        memcpy(&c->program[m->u.task_segment.index].end, &m->u.task_segment, sizeof m->u.task_segment);
+        c->program[m->u.task_segment.index].have = 1u;
+        break;
     default:
         break;
     }
@@ -236,6 +264,7 @@ static sc_status decode_consumed(sc_proto_kind kind, const sc_can_frame *f, sc_p
     case SC_PROTO_TASK_NORMAL: st = sc_proto_decode_task_normal(f, &m->u.task_normal, &m->counter); break;
     case SC_PROTO_TASK_FORCE: st = sc_proto_decode_task_force(f, &m->u.task_force, &m->counter); break;
     case SC_PROTO_TASK_MOTION: st = sc_proto_decode_task_motion(f, &m->u.task_motion, &m->counter); break;
+    case SC_PROTO_TASK_SEGMENT: st = sc_proto_decode_task_segment(f, &m->u.task_segment, &m->counter); break;
     default: return SC_ERR_BAD_FRAME;
     }
     m->kind = (st == SC_OK) ? kind : SC_PROTO_MSG_COUNT;
@@ -321,6 +350,7 @@ sc_status sc_ctrl_rx(sc_ctrl *c, const sc_can_frame *f)
     case SC_PROTO_TASK_NORMAL:
     case SC_PROTO_TASK_FORCE:
     case SC_PROTO_TASK_MOTION:
+    case SC_PROTO_TASK_SEGMENT:
         /* authentic and fresh before anything else is looked at (a forged
          * frame must not reach the range checks or the alive counters);
          * a CRC or length error is left to the decode below */

@@ -46,20 +46,21 @@ CTRL_STAGE void ctrl_clear_model_diag(sc_ctrl *c)
 CTRL_STAGE void ctrl_fill_diag(sc_ctrl *c)
 {
     sc_ctrl_diag *d = &c->diag;
-    unsigned k;
+    unsigned k, contacts = 0, model = 0;
     d->state = c->state;
     d->fault = c->fault;
     d->fault_status = c->fault_status;
     d->n_slots = (uint8_t)c->n_slots;
-    d->contacts = 0;
-    d->model = 0;
     for (k = 0; k < SC_CTRL_SLOTS; ++k) {
-        d->slot_flags[k] = (k < c->n_slots) ? c->slot_flags[k] : (uint8_t)0;
-        if (d->slot_flags[k] & SC_CTRL_SLOT_MADE) {
-            d->contacts = (uint8_t)(d->contacts | (1u << k));
-            ++d->model;
+        const unsigned fl = (k < c->n_slots) ? c->slot_flags[k] : 0u;
+        d->slot_flags[k] = (uint8_t)fl;
+        if (fl & SC_CTRL_SLOT_MADE) {
+            contacts |= 1u << k;
+            model += (fl & SC_CTRL_SLOT_RELEASED) == 0u; /* a released slot is not in the model */
         }
     }
+    d->contacts = (uint8_t)contacts;
+    d->model = (uint8_t)model;
     d->cycle = c->cycle;
     /* bias_sensor, slot_vertex, force_setpoint_n, normal_base and the error
      * totals are written where they change */
@@ -97,6 +98,8 @@ static void status_snapshot(sc_ctrl *c, sc_proto_ctrl_status *m)
     m->reject_reason = d->reject_reason;
     m->reject_window = d->reject_window;
     m->reset_refused = d->reset_refused;
+    m->segment = d->segment;
+    m->segment_event = d->segment_event;
     m->epoch = c->sec_rx.epoch;
     m->task_fv = 0u;
     for (k = 0; k < SC_SECOC_MSGS; ++k) {
@@ -123,6 +126,8 @@ static void model_snapshot(const sc_ctrl *c, sc_proto_ctrl_model *m)
         m->force_setpoint_n[k] = clampw(d->force_setpoint_n[k], (sc_real)SC_PROTO_CTRL_MODEL_FSP_SAFE_MAX);
     }
     m->model_status = (uint8_t)d->model_status; /* sc_status < SC_STATUS_COUNT < 256 */
+    m->program_error = d->program_error;
+    m->program_error_segment = d->program_error_segment;
 }
 
 /* The last step of a report in the pipeline: the CRC, then the frame goes

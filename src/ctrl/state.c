@@ -98,6 +98,7 @@ static const uint8_t fault_cause[] = {
     CAUSE_SENSED, /* SENSOR_FAULT: the sensor's status without fault and saturation */
     CAUSE_EVENT,  /* COMMAND */
     CAUSE_EVENT,  /* TASK_TIMEOUT: the RESET is the task's sign of life */
+    CAUSE_EVENT,  /* CONDITION: a program's stop condition said so */
 };
 
 const ctrl_transition *ctrl_transitions(unsigned *n_rows)
@@ -163,6 +164,8 @@ static void stop_all(sc_ctrl *c)
     c->start_pending = 0;
     c->enter_pending = 0;
     c->timeout_retract = 0;
+    c->segment = SC_CTRL_NO_SEGMENT;
+    c->diag.segment = SC_CTRL_NO_SEGMENT;
     ctrl_hold_clear(c);
 }
 
@@ -189,7 +192,7 @@ CTRL_STAGE int ctrl_fault_cause_held(const sc_ctrl *c)
 
 /* RESET from FAULT: clear the latched fault and the receive state; the
  * diagnostic counters stay (TASK_CMD CLEAR_DIAG clears them). */
-static void reset_fault(sc_ctrl *c)
+static CTRL_COLD void reset_fault(sc_ctrl *c)
 {
     unsigned i;
     stop_all(c);
@@ -280,7 +283,7 @@ static ctrl_event apply(sc_ctrl *c, const ctrl_transition *r, uint8_t fault, sc_
     return then;
 }
 
-CTRL_STAGE void ctrl_fire(sc_ctrl *c, ctrl_event ev, uint8_t fault, sc_status st)
+CTRL_STAGE CTRL_COLD void ctrl_fire(sc_ctrl *c, ctrl_event ev, uint8_t fault, sc_status st)
 {
     /* at most two rows: an action raises at most one event (ARMED: the
      * waiting START), whose row (ARMED + START) raises none */
@@ -307,7 +310,7 @@ CTRL_STAGE void ctrl_state_init(sc_ctrl *c)
     c->fault_status = SC_OK;
 }
 
-CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
+CTRL_STAGE CTRL_COLD void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
 {
     unsigned k;
     if (c->state == SC_CTRL_STATE_APPROACH || c->state == SC_CTRL_STATE_CONTACT) {
@@ -328,6 +331,11 @@ CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
             sc_v3_copy(c->normal0_base[k], c->diag.normal_base[k]);
         }
         c->seam_ref_valid = 0;
+        c->ramping = 0u;
+        for (k = 0; k < SC_CTRL_SLOTS; ++k) {
+            c->force_ref_n[k] = c->force_sp_n[k];
+        }
+        ctrl_program_reset(c);
         c->approach_stalled = 0;
         c->approach_r_rad_per_m = CM_ZERO;
         ctrl_clear_model_diag(c); /* the contact points of slots the task does not have */
@@ -354,5 +362,5 @@ CTRL_STAGE void ctrl_state_enter(sc_ctrl *c, const ctrl_sense *s)
     c->enter_pending = 0;
 }
 
-/* one cause per fault code, NONE .. TASK_TIMEOUT */
-typedef char ctrl_fault_cause_per_fault[(sizeof fault_cause == SC_CTRL_FAULT_TASK_TIMEOUT + 1u) ? 1 : -1];
+/* one cause per fault code, NONE .. CONDITION */
+typedef char ctrl_fault_cause_per_fault[(sizeof fault_cause == SC_CTRL_FAULT_CONDITION + 1u) ? 1 : -1];

@@ -3,7 +3,6 @@
  * (docs/controller.md, "One cycle"). Each stage lives in its own file
  * (ctrl_internal.h lists them); this file only sequences them.
  */
-#include <string.h>
 #include "ctrl_internal.h"
 
 /* The twist of RETRACT: straight back along the retract direction, until
@@ -104,7 +103,17 @@ static void run_cycle(sc_ctrl *c)
     switch (c->state) {
     case SC_CTRL_STATE_APPROACH:
     case SC_CTRL_STATE_CONTACT:
-        if (!ctrl_contacts_update(c, &s, lambda) || !ctrl_contact_twist(c, &s, lambda, twist)) {
+        if (!ctrl_contacts_update(c, &s, lambda)) {
+            return;
+        }
+        if (c->program_len != 0u && c->state == SC_CTRL_STATE_CONTACT && !ctrl_program_step(c, &s, lambda, residual)) {
+            if (c->state != SC_CTRL_STATE_RETRACT) {
+                return; /* the CONDITION fault */
+            }
+            /* the program's end, or its RETRACT: the entry runs at the
+             * start of the next cycle, as for a TASK_CMD RETRACT; this one
+             * commands no motion (the acceleration limit slows down) */
+        } else if (!ctrl_contact_twist(c, &s, lambda, twist)) {
             return;
         }
         break;
@@ -128,7 +137,11 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
 {
     int js_fresh;
     if (out != NULL) {
-        memset(out, 0, sizeof *out);
+        /* every field the step fills is written whole below (frame[0] and
+         * each report frame are encoded or copied as whole frames, cmd and
+         * n_frames assigned): zeroing the ~300 bytes first cost a memset of
+         * about 90 instructions a cycle on the Cortex-M4F */
+        out->n_frames = 0u;
     }
     if (c == NULL || out == NULL) {
         return SC_ERR_NULL_ARG;

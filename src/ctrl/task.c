@@ -14,11 +14,13 @@ static unsigned popcount8(unsigned x)
     return n;
 }
 
-CTRL_STAGE sc_status ctrl_task_arm(sc_ctrl *c)
+CTRL_STAGE CTRL_COLD sc_status ctrl_task_arm(sc_ctrl *c)
 {
     const sc_proto_task_config *t = &c->task;
     unsigned k, v, slot;
     sc_real n;
+    c->diag.program_error = SC_PROGRAM_NONE;
+    c->diag.program_error_segment = SC_CTRL_NO_SEGMENT;
     if (!c->task_valid) {
         return SC_ERR_BAD_CONFIG;
     }
@@ -72,5 +74,5 @@ CTRL_STAGE sc_status ctrl_task_arm(sc_ctrl *c)
             return SC_ERR_BAD_CONFIG;
         }
     }
-    return SC_OK;
+    return ctrl_program_check(c);
 }

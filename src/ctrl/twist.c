@@ -68,7 +68,7 @@ static sc_status motion_part(sc_ctrl *c, const ctrl_sense *s, const ctrl_models 
         sc_local_spec spec;
         memset(&spec, 0, sizeof spec);
         for (j = 0; j < m->n_frames; ++j) {
-            k = m->frame_slot[j];
+            k = m->force_slot[j];
             if (c->motion_mask[1][k] != 0u) {
                 spec.task_frame[spec.n_contacts] = m->frame[j];
                 spec.mask[spec.n_contacts] = c->motion_mask[1][k];
@@ -77,7 +77,7 @@ static sc_status motion_part(sc_ctrl *c, const ctrl_sense *s, const ctrl_models 
             }
         }
         if (spec.n_contacts > 0u) {
-            st = sc_motion_local_work(m->basis, &spec, &s->metric, &c->work_local, t, rates);
+            st = sc_motion_local_work(m->basis, &spec, &s->metric, &c->work_motion.local, t, rates);
         }
     } else if (mode == SC_MOTION_MODE_DISTANCES && (m->kind == CTRL_MODEL_TWO || m->kind == CTRL_MODEL_THREE)) {
         sc_distances d;
@@ -106,12 +106,12 @@ static sc_status motion_part(sc_ctrl *c, const ctrl_sense *s, const ctrl_models 
                 /* every distance specified: the square system */
                 st = sc_motion_from_distance_rates(&d, ddot, qd6);
             } else if (n_sel > 0u) {
-                st = sc_qr_factor(d.n, n_sel, a, &c->work_qr);
-                if (st == SC_OK && c->work_qr.rank < n_sel) {
+                st = sc_qr_factor(d.n, n_sel, a, &c->work_motion.qr);
+                if (st == SC_OK && c->work_motion.qr.rank < n_sel) {
                     st = SC_ERR_SINGULAR; /* the specified distances are not independent here */
                 }
                 if (st == SC_OK) {
-                    sc_qr_solve_transposed(&c->work_qr, ddot, x, &res);
+                    sc_qr_solve_transposed(&c->work_motion.qr, ddot, x, &res);
                     cm_copy6(x, qd6);
                 }
             }
@@ -188,6 +188,34 @@ static int motion_twist(sc_ctrl *c, const ctrl_sense *s, const ctrl_models *m, s
     return 1;
 }
 
+/* A guarded motion (docs/controller.md, "Programs"): in CONTACT with a slot
+ * not made (one the segment does not hold), the motion part is scaled so
+ * that no such slot's vertex moves towards its surface (along -normal, the
+ * task's or the last tracked one) faster than the approach speed of this
+ * cycle (the task's, limited by the impact bound, 4.7): a contact the
+ * motion runs into is met as an approach meets it. Out of line: with every
+ * slot made it does not run. */
+static CTRL_COLD void guard_unmade(const sc_ctrl *c, const ctrl_sense *s, sc_real tp[6], sc_real rates[6])
+{
+    sc_real scale = CM_ONE;
+    unsigned k;
+    for (k = 0; k < c->n_slots; ++k) {
+        if (!(c->slot_flags[k] & SC_CTRL_SLOT_MADE)) { /* a released one is made: the motion may leave it */
+            sc_real v[6];
+            sc_real toward;
+            sc_twist_at_point(tp, s->vertex[k], v);
+            toward = -sc_v3_dot(c->normal_base[k], v + 3);
+            if (toward * scale > c->approach_lim_mps) {
+                scale = c->approach_lim_mps / toward;
+            }
+        }
+    }
+    for (k = 0; k < 6u && scale < CM_ONE; ++k) {
+        tp[k] *= scale;
+        rates[k] *= scale;
+    }
+}
+
 CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real lambda_n[SC_CTRL_SLOTS], sc_real twist[6])
 {
     ctrl_models m;
@@ -195,6 +223,9 @@ CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real
     unsigned k, j;
     if (!ctrl_build_models(c, s, &m) || !motion_twist(c, s, &m, tp, rates)) {
         return 0;
+    }
+    if (m.full && m.n_made < c->n_slots) {
+        guard_unmade(c, s, tp, rates);
     }
     cm_copy6(rates, c->diag.rate);
     c->diag.basis_n = m.basis->n;
@@ -211,7 +242,7 @@ CTRL_STAGE int ctrl_contact_twist(sc_ctrl *c, const ctrl_sense *s, const sc_real
         const unsigned sl = m.force_slot[j];
         sc_real coef;
         if (c->slot_flags[sl] & SC_CTRL_SLOT_MADE) {
-            coef = cm_clamp(c->force_gain_mps_per_n[sl] * (lambda_n[sl] - c->force_sp_n[sl]),
+            coef = cm_clamp(c->force_gain_mps_per_n[sl] * (lambda_n[sl] - c->force_ref_n[sl]),
                             -c->params.force_speed_max_mps, c->params.force_speed_max_mps);
         } else {
             coef = -c->approach_lim_mps;

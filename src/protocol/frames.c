@@ -21,6 +21,17 @@
 #include <math.h>
 #endif
 
+/* FRAME_COLD: the decoders of the script's frames (TASK_*, taken a few
+ * times per task, TASK_MOTION at most at its stream rate) and the
+ * controller's rare ones (DRIVE_STATUS at 100 Hz): optimised for size
+ * (GCC's cold), out of the 1 kHz path (JOINT_STATE, FT_SENSOR, the
+ * JOINT_CMD encode and the report stages). */
+#if defined(__GNUC__)
+#define FRAME_COLD __attribute__((cold))
+#else
+#define FRAME_COLD
+#endif
+
 /* ---- the constants of protocol.h must equal the DBC's -------------------- */
 #define SC_STATIC_ASSERT(cond, name) typedef char sc_static_assert_##name[(cond) ? 1 : -1]
 
@@ -42,6 +53,7 @@ CHECK_MSG(TASK_CONFIG, task_config);
 CHECK_MSG(TASK_NORMAL, task_normal);
 CHECK_MSG(TASK_FORCE, task_force);
 CHECK_MSG(TASK_MOTION, task_motion);
+CHECK_MSG(TASK_SEGMENT, task_segment);
 
 #define CHECK_CHOICE(ENUMERATOR, GENERATED, name) \
     SC_STATIC_ASSERT((unsigned)(ENUMERATOR) == (GENERATED), name)
@@ -127,6 +139,9 @@ static int fits_raw_type(double v, double phys_lo, double phys_hi, double lsb)
 #define ENC_FULL(M, S, VALUE) ((raw.S = (VALUE)), 1)
 /* raw -> integer, after the DBC range check */
 #define DEC_INT(M, S, DST) (GEN(M, S, is_in_range)(raw.S) && (((DST) = raw.S), 1))
+/* raw -> integer, for a signal whose DBC range is its type's full range
+ * (checked by its user instead: a program's fields are checked at ARM) */
+#define DEC_FULL(M, S, DST) (((DST) = raw.S), 1)
 
 static sc_status encode_tail(int ok, int packed, uint32_t id, uint8_t len, sc_can_frame *out)
 {
@@ -360,7 +375,7 @@ sc_status sc_proto_encode_drive_status(const sc_proto_drive_status *msg, uint8_t
     ENCODE_END(drive_status, DRIVE_STATUS);
 }
 
-sc_status sc_proto_decode_drive_status(const sc_can_frame *frame, sc_proto_drive_status *msg, uint8_t *counter)
+FRAME_COLD sc_status sc_proto_decode_drive_status(const sc_can_frame *frame, sc_proto_drive_status *msg, uint8_t *counter)
 {
     DECODE_BEGIN(drive_status, DRIVE_STATUS);
     ok = DEC_INT(drive_status, epoch, msg->epoch) && DEC_INT(drive_status, rejected, msg->rejected) &&
@@ -385,7 +400,8 @@ sc_status sc_proto_decode_ctrl_status(const sc_can_frame *frame, sc_proto_ctrl_s
          DEC_INT(ctrl_status, reject_window, msg->reject_window) &&
          DEC_INT(ctrl_status, reset_refused, msg->reset_refused) &&
          DEC_INT(ctrl_status, epoch, msg->epoch) &&
-         DEC_INT(ctrl_status, task_fv, msg->task_fv);
+         DEC_INT(ctrl_status, task_fv, msg->task_fv) && DEC_INT(ctrl_status, segment, msg->segment) &&
+         DEC_INT(ctrl_status, segment_event, msg->segment_event);
     DECODE_END();
 }
 
@@ -406,7 +422,9 @@ sc_status sc_proto_decode_ctrl_model(const sc_can_frame *frame, sc_proto_ctrl_mo
          DEC_SCALED(ctrl_model, fsp1, msg->force_setpoint_n[0]) &&
          DEC_SCALED(ctrl_model, fsp2, msg->force_setpoint_n[1]) &&
          DEC_SCALED(ctrl_model, fsp3, msg->force_setpoint_n[2]) &&
-         DEC_INT(ctrl_model, model_status, msg->model_status);
+         DEC_INT(ctrl_model, model_status, msg->model_status) &&
+         DEC_INT(ctrl_model, program_error, msg->program_error) &&
+         DEC_INT(ctrl_model, program_error_segment, msg->program_error_segment);
     DECODE_END();
 }
 
@@ -466,7 +484,8 @@ sc_status sc_proto_encode_ctrl_status_stage(const sc_proto_ctrl_status *msg, uin
              ENC_I16(ctrl_status, f3, msg->force_n[2]) && ENC_INT(ctrl_status, cycle, msg->cycle) &&
              ENC_INT(ctrl_status, reject_reason, msg->reject_reason) &&
              ENC_FULL(ctrl_status, reject_window, msg->reject_window) &&
-             ENC_FULL(ctrl_status, reset_refused, msg->reset_refused);
+             ENC_FULL(ctrl_status, reset_refused, msg->reset_refused) &&
+             ENC_FULL(ctrl_status, segment, msg->segment) && ENC_FULL(ctrl_status, segment_event, msg->segment_event);
     } else {
         ok = ENC_U16(ctrl_status, residual, msg->residual_n) && ENC_INT(ctrl_status, rx_errors, msg->rx_errors) &&
              ENC_INT(ctrl_status, stale, msg->stale) && ENC_INT(ctrl_status, late, msg->late) &&
@@ -507,7 +526,9 @@ sc_status sc_proto_encode_ctrl_model_stage(const sc_proto_ctrl_model *msg, uint8
         ok = ENC_I16(ctrl_model, fsp1, msg->force_setpoint_n[0]) &&
              ENC_I16(ctrl_model, fsp2, msg->force_setpoint_n[1]) &&
              ENC_I16(ctrl_model, fsp3, msg->force_setpoint_n[2]) &&
-             ENC_FULL(ctrl_model, model_status, msg->model_status);
+             ENC_FULL(ctrl_model, model_status, msg->model_status) &&
+             ENC_INT(ctrl_model, program_error, msg->program_error) &&
+             ENC_FULL(ctrl_model, program_error_segment, msg->program_error_segment);
         break;
     }
     STAGE_END(ctrl_model, CTRL_MODEL, SC_PROTO_CTRL_MODEL_STAGES);
@@ -540,7 +561,7 @@ sc_status sc_proto_encode_task_cmd(const sc_proto_task_cmd *msg, uint8_t counter
     ENCODE_END(task_cmd, TASK_CMD);
 }
 
-sc_status sc_proto_decode_task_cmd(const sc_can_frame *frame, sc_proto_task_cmd *msg, uint8_t *counter)
+FRAME_COLD sc_status sc_proto_decode_task_cmd(const sc_can_frame *frame, sc_proto_task_cmd *msg, uint8_t *counter)
 {
     DECODE_BEGIN(task_cmd, TASK_CMD);
     ok = DEC_INT(task_cmd, command, msg->command) && DEC_INT(task_cmd, arg, msg->arg);
@@ -562,7 +583,7 @@ sc_status sc_proto_encode_task_config(const sc_proto_task_config *msg, uint8_t c
     ENCODE_END(task_config, TASK_CONFIG);
 }
 
-sc_status sc_proto_decode_task_config(const sc_can_frame *frame, sc_proto_task_config *msg, uint8_t *counter)
+FRAME_COLD sc_status sc_proto_decode_task_config(const sc_can_frame *frame, sc_proto_task_config *msg, uint8_t *counter)
 {
     DECODE_BEGIN(task_config, TASK_CONFIG);
     ok = DEC_INT(task_config, model, msg->model) && DEC_INT(task_config, vertices, msg->vertices) &&
@@ -587,7 +608,7 @@ sc_status sc_proto_encode_task_normal(const sc_proto_task_normal *msg, uint8_t c
     ENCODE_END(task_normal, TASK_NORMAL);
 }
 
-sc_status sc_proto_decode_task_normal(const sc_can_frame *frame, sc_proto_task_normal *msg, uint8_t *counter)
+FRAME_COLD sc_status sc_proto_decode_task_normal(const sc_can_frame *frame, sc_proto_task_normal *msg, uint8_t *counter)
 {
     DECODE_BEGIN(task_normal, TASK_NORMAL);
     ok = DEC_INT(task_normal, slot, msg->slot) && DEC_INT(task_normal, vertex, msg->vertex) &&
@@ -605,7 +626,7 @@ sc_status sc_proto_encode_task_force(const sc_proto_task_force *msg, uint8_t cou
     ENCODE_END(task_force, TASK_FORCE);
 }
 
-sc_status sc_proto_decode_task_force(const sc_can_frame *frame, sc_proto_task_force *msg, uint8_t *counter)
+FRAME_COLD sc_status sc_proto_decode_task_force(const sc_can_frame *frame, sc_proto_task_force *msg, uint8_t *counter)
 {
     DECODE_BEGIN(task_force, TASK_FORCE);
     ok = DEC_SCALED(task_force, f1, msg->force_n[0]) && DEC_SCALED(task_force, f2, msg->force_n[1]) &&
@@ -618,21 +639,52 @@ sc_status sc_proto_encode_task_motion(const sc_proto_task_motion *msg, uint8_t c
 {
     ENCODE_BEGIN(task_motion);
     ok = ENC_INT(task_motion, mode, msg->mode) && ENC_INT(task_motion, slot, msg->slot) &&
-         ENC_INT(task_motion, mask, msg->mask) &&
+         ENC_INT(task_motion, mask, msg->mask) && ENC_INT(task_motion, segment, msg->segment) &&
          ENC_I32(task_motion, v1, msg->value[0]) && ENC_I32(task_motion, v2, msg->value[1]) &&
          ENC_I32(task_motion, v3, msg->value[2]) && ENC_I32(task_motion, v4, msg->value[3]) &&
          ENC_I32(task_motion, v5, msg->value[4]) && ENC_I32(task_motion, v6, msg->value[5]);
     ENCODE_END(task_motion, TASK_MOTION);
 }
 
-sc_status sc_proto_decode_task_motion(const sc_can_frame *frame, sc_proto_task_motion *msg, uint8_t *counter)
+FRAME_COLD sc_status sc_proto_decode_task_motion(const sc_can_frame *frame, sc_proto_task_motion *msg, uint8_t *counter)
 {
     DECODE_BEGIN(task_motion, TASK_MOTION);
     ok = DEC_INT(task_motion, mode, msg->mode) && DEC_INT(task_motion, slot, msg->slot) &&
-         DEC_INT(task_motion, mask, msg->mask) &&
+         DEC_INT(task_motion, mask, msg->mask) && DEC_INT(task_motion, segment, msg->segment) &&
          DEC_SCALED(task_motion, v1, msg->value[0]) && DEC_SCALED(task_motion, v2, msg->value[1]) &&
          DEC_SCALED(task_motion, v3, msg->value[2]) && DEC_SCALED(task_motion, v4, msg->value[3]) &&
          DEC_SCALED(task_motion, v5, msg->value[4]) && DEC_SCALED(task_motion, v6, msg->value[5]);
+    DECODE_END();
+}
+
+/* ---- TASK_SEGMENT --------------------------------------------------------- */
+/* condition N (1..3) into msg->cond[K]: full-range bytes, checked at ARM
+ * (ctrl_program_check names the field) */
+#define SEG_COND(X, N, K)                                                                           \
+    X##_FULL(task_segment, kind##N, msg->cond[K].kind) && X##_FULL(task_segment, arg##N, msg->cond[K].arg) && \
+        X##_FULL(task_segment, action##N, msg->cond[K].action) &&                                   \
+        X##_FULL(task_segment, target##N, msg->cond[K].target)
+sc_status sc_proto_encode_task_segment(const sc_proto_task_segment *msg, uint8_t counter, sc_can_frame *out)
+{
+    ENCODE_BEGIN(task_segment);
+    ok = ENC_INT(task_segment, index, msg->index) && ENC_FULL(task_segment, hold, msg->hold) &&
+         ENC_I16(task_segment, f1, msg->force_n[0]) && ENC_I16(task_segment, f2, msg->force_n[1]) &&
+         ENC_I16(task_segment, f3, msg->force_n[2]) && SEG_COND(ENC, 1, 0) &&
+         ENC_I32(task_segment, value1, msg->cond[0].value) && SEG_COND(ENC, 2, 1) &&
+         ENC_I32(task_segment, value2, msg->cond[1].value) && SEG_COND(ENC, 3, 2) &&
+         ENC_I32(task_segment, value3, msg->cond[2].value);
+    ENCODE_END(task_segment, TASK_SEGMENT);
+}
+
+FRAME_COLD sc_status sc_proto_decode_task_segment(const sc_can_frame *frame, sc_proto_task_segment *msg, uint8_t *counter)
+{
+    DECODE_BEGIN(task_segment, TASK_SEGMENT);
+    ok = DEC_INT(task_segment, index, msg->index) && DEC_FULL(task_segment, hold, msg->hold) &&
+         DEC_SCALED(task_segment, f1, msg->force_n[0]) && DEC_SCALED(task_segment, f2, msg->force_n[1]) &&
+         DEC_SCALED(task_segment, f3, msg->force_n[2]) && SEG_COND(DEC, 1, 0) &&
+         DEC_SCALED(task_segment, value1, msg->cond[0].value) && SEG_COND(DEC, 2, 1) &&
+         DEC_SCALED(task_segment, value2, msg->cond[1].value) && SEG_COND(DEC, 3, 2) &&
+         DEC_SCALED(task_segment, value3, msg->cond[2].value);
     DECODE_END();
 }
 
@@ -653,13 +705,16 @@ sc_status sc_proto_decode_task_motion(const sc_can_frame *frame, sc_proto_task_m
 #ifndef SEAMCTL_DBC_TASK_MOTION_CYCLE_TIME_MS
 #define SEAMCTL_DBC_TASK_MOTION_CYCLE_TIME_MS 0u
 #endif
+#ifndef SEAMCTL_DBC_TASK_SEGMENT_CYCLE_TIME_MS
+#define SEAMCTL_DBC_TASK_SEGMENT_CYCLE_TIME_MS 0u
+#endif
 
 #define INFO(NAME) \
     { SC_PROTO_##NAME##_ID, (uint8_t)SC_PROTO_##NAME##_LEN, (uint16_t)(SEAMCTL_DBC_##NAME##_CYCLE_TIME_MS), SEAMCTL_DBC_##NAME##_NAME }
 static const sc_proto_info msg_info[SC_PROTO_MSG_COUNT] = {
     INFO(JOINT_CMD),   INFO(JOINT_STATE), INFO(JOINT_STATE_SEC), INFO(FT_SENSOR),  INFO(FT_SENSOR_SEC),
     INFO(DRIVE_STATUS), INFO(CTRL_STATUS), INFO(CTRL_MODEL),    INFO(TASK_CMD),   INFO(TASK_CONFIG),
-    INFO(TASK_NORMAL), INFO(TASK_FORCE),  INFO(TASK_MOTION),
+    INFO(TASK_NORMAL), INFO(TASK_FORCE),  INFO(TASK_MOTION), INFO(TASK_SEGMENT),
 };
 
 const sc_proto_info *sc_proto_msg_info(sc_proto_kind kind)
@@ -706,6 +761,7 @@ sc_status sc_proto_decode(const sc_can_frame *frame, sc_proto_msg *msg)
     case SC_PROTO_TASK_NORMAL: st = sc_proto_decode_task_normal(frame, &msg->u.task_normal, &msg->counter); break;
     case SC_PROTO_TASK_FORCE: st = sc_proto_decode_task_force(frame, &msg->u.task_force, &msg->counter); break;
     case SC_PROTO_TASK_MOTION: st = sc_proto_decode_task_motion(frame, &msg->u.task_motion, &msg->counter); break;
+    case SC_PROTO_TASK_SEGMENT: st = sc_proto_decode_task_segment(frame, &msg->u.task_segment, &msg->counter); break;
     case SC_PROTO_MSG_COUNT:
     default: st = SC_ERR_BAD_FRAME; break;
     }
@@ -740,6 +796,7 @@ sc_status sc_proto_encode(const sc_proto_msg *msg, sc_can_frame *out)
     case SC_PROTO_TASK_NORMAL: return sc_proto_encode_task_normal(&msg->u.task_normal, msg->counter, out);
     case SC_PROTO_TASK_FORCE: return sc_proto_encode_task_force(&msg->u.task_force, msg->counter, out);
     case SC_PROTO_TASK_MOTION: return sc_proto_encode_task_motion(&msg->u.task_motion, msg->counter, out);
+    case SC_PROTO_TASK_SEGMENT: return sc_proto_encode_task_segment(&msg->u.task_segment, msg->counter, out);
     case SC_PROTO_MSG_COUNT:
     default:
         memset(out, 0, sizeof *out);

@@ -86,6 +86,12 @@ endef
 # loop instead of pulling in newlib's strlen.
 TGT_HARNESS_OBJ := $(addprefix $(TGT_DIR)/obj/,replay.o main.o semihost.o)
 $(TGT_HARNESS_OBJ): TGT_OBJ_OPT := -Os -fno-tree-loop-distribute-patterns
+# Built for size too: cantools' generated pack/unpack code (152 B less,
+# the two-point cycle unchanged; the codec, the general model and util.o
+# built so cost 237 instructions a cycle: left at -O2; docs/firmware.md,
+# "Task programs in the firmware").
+TGT_SMALL_OBJ := $(addprefix $(TGT_DIR)/obj/,seamctl_dbc.o)
+$(TGT_SMALL_OBJ): TGT_OBJ_OPT := -Os
 $(foreach d,src/core src/ctrl src/protocol src/target $(PROTO_GEN),$(eval $(call tgt_rule,$(d))))
 
 TGT_PRE_ELF := $(TGT_DIR)/pre/seamctl.elf

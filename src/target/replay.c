@@ -33,22 +33,137 @@ static uint32_t rd_u32(const uint8_t *p)
     return v;
 }
 
-static sc_real rd_real(const uint8_t *p)
-{
-    double d;
-    memcpy(&d, p, sizeof d);
-    return (sc_real)d;
-}
-
 static void wr_u32(uint8_t *p, uint32_t v)
 {
     memcpy(p, &v, sizeof v);
 }
 
+/* The trace's numbers are IEEE 754 binary64. The float build converts
+ * them by their bits (below), so that the harness pulls in none of
+ * libgcc's soft-double routines (about 1.2 kB of flash, counted in the
+ * image's budget); the results are those of C's conversions: a float
+ * rounded to nearest, ties to even, from a double; a double exactly from
+ * a float; an integer truncated from a double that holds one. */
+#ifdef SC_REAL_FLOAT
+static float f32_of_f64(uint64_t b)
+{
+    const uint32_t sign = (uint32_t)(b >> 63) << 31;
+    const int e = (int)((b >> 52) & 0x7FFu);
+    uint64_t m = b & 0xFFFFFFFFFFFFFull;
+    uint32_t out = sign;
+    float f;
+    if (e == 0x7FF) {
+        out = sign | 0x7F800000u | (m != 0u ? 0x400000u | (uint32_t)(m >> 29) : 0u); /* inf, nan */
+    } else if (e != 0) { /* a double subnormal is a float zero */
+        int fe = e - 1023 + 127, shift = 29;
+        m |= 1ull << 52;
+        if (fe <= 0) {
+            shift += 1 - fe; /* a float subnormal */
+            fe = 0;
+        }
+        if (shift <= 54) {
+            uint64_t q = m >> shift;
+            const uint64_t r = m & ((1ull << shift) - 1u), half = 1ull << (shift - 1);
+            if (r > half || (r == half && (q & 1u) != 0u)) {
+                ++q;
+            }
+            if (fe == 0) {
+                out = sign | (uint32_t)q; /* rounding up to 2^23 is the least normal: its encoding */
+            } else {
+                if ((q >> 24) != 0u) {
+                    q >>= 1;
+                    ++fe;
+                }
+                out = (fe >= 255) ? (sign | 0x7F800000u) : (sign | ((uint32_t)fe << 23) | ((uint32_t)q & 0x7FFFFFu));
+            }
+        }
+    }
+    memcpy(&f, &out, sizeof f);
+    return f;
+}
+
+static uint64_t f64_of_f32(float f)
+{
+    uint32_t x, m;
+    uint64_t sign;
+    int e;
+    memcpy(&x, &f, sizeof x);
+    sign = (uint64_t)(x >> 31) << 63;
+    e = (int)((x >> 23) & 0xFFu);
+    m = x & 0x7FFFFFu;
+    if (e == 0xFF) {
+        return sign | (0x7FFull << 52) | ((uint64_t)m << 29);
+    }
+    if (e == 0) {
+        if (m == 0u) {
+            return sign;
+        }
+        e = 1;
+        while ((m & 0x800000u) == 0u) { /* a float subnormal is a double normal */
+            m <<= 1;
+            --e;
+        }
+        m &= 0x7FFFFFu;
+    }
+    return sign | ((uint64_t)(e - 127 + 1023) << 52) | ((uint64_t)m << 29);
+}
+
+static long long int_of_f64(uint64_t b)
+{
+    const int e = (int)((b >> 52) & 0x7FFu) - 1023;
+    const uint64_t m = (b & 0xFFFFFFFFFFFFFull) | (1ull << 52);
+    long long v;
+    if (e < 0) {
+        return 0;
+    }
+    v = (e > 62) ? 0x7FFFFFFFFFFFFFFFll : (long long)(e >= 52 ? m << (e - 52) : m >> (52 - e));
+    return (b >> 63) ? -v : v;
+}
+#endif
+
+static uint64_t rd_u64(const uint8_t *p)
+{
+    uint64_t v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+/* a trace number (binary64 bits) as sc_real, uint32_t, int */
+static sc_real real_of(uint64_t b)
+{
+#ifdef SC_REAL_FLOAT
+    return f32_of_f64(b);
+#else
+    double d;
+    memcpy(&d, &b, sizeof d);
+    return d;
+#endif
+}
+
+static long long integer_of(uint64_t b)
+{
+#ifdef SC_REAL_FLOAT
+    return int_of_f64(b);
+#else
+    double d;
+    memcpy(&d, &b, sizeof d);
+    return (d < 0.0) ? (long long)(int)d : (long long)(uint32_t)d;
+#endif
+}
+
+static sc_real rd_real(const uint8_t *p)
+{
+    return real_of(rd_u64(p));
+}
+
 static void wr_real(uint8_t *p, sc_real v)
 {
-    const double d = (double)v;
-    memcpy(p, &d, sizeof d);
+#ifdef SC_REAL_FLOAT
+    const uint64_t b = f64_of_f32(v);
+    memcpy(p, &b, sizeof b);
+#else
+    memcpy(p, &v, sizeof v);
+#endif
 }
 
 /* Forced inline: the harness is built for size (src/target/module.mk), and
@@ -191,14 +306,15 @@ typedef struct {
     int failed;
 } value_source;
 
-static double next_value(value_source *src)
+/* the next number's binary64 bits */
+static uint64_t next_value(value_source *src)
 {
-    double d = 0.0;
+    uint64_t d = 0u;
     uint8_t b[8];
     if (src->array != NULL) {
-        d = *src->array++;
+        memcpy(&d, src->array++, sizeof d);
     } else if (get(src->io, b, sizeof b)) {
-        memcpy(&d, b, sizeof d);
+        d = rd_u64(b);
     } else {
         src->failed = 1;
     }
@@ -213,25 +329,25 @@ static void decode(const field *t, size_t n, void *obj, value_source *src)
     for (i = 0; i < n; ++i) {
         unsigned char *p = base + t[i].offset;
         for (c = 0; c < t[i].count; ++c) {
-            const double d = next_value(src);
+            const uint64_t d = next_value(src);
             switch (t[i].type) {
             case F_REAL: {
-                const sc_real v = (sc_real)d;
+                const sc_real v = real_of(d);
                 memcpy(p + c * sizeof v, &v, sizeof v);
                 break;
             }
             case F_U32: {
-                const uint32_t v = (uint32_t)d;
+                const uint32_t v = (uint32_t)integer_of(d);
                 memcpy(p + c * sizeof v, &v, sizeof v);
                 break;
             }
             case F_INT: {
-                const int v = (int)d;
+                const int v = (int)integer_of(d);
                 memcpy(p + c * sizeof v, &v, sizeof v);
                 break;
             }
             default: {
-                const unsigned v = (unsigned)d;
+                const unsigned v = (unsigned)integer_of(d);
                 memcpy(p + c * sizeof v, &v, sizeof v);
                 break;
             }
@@ -327,7 +443,6 @@ static struct {
     sc_ctrl_tool tool;
     sc_ctrl_params params;
     sc_ctrl_out out;
-    sc_proto_msg msg;
     sc_can_frame again;
     uint8_t rec[SC_REPLAY_STEP_REC_MAX];
 } scratch;
@@ -569,22 +684,21 @@ static int replay_ctrl_step(const sc_replay_io *io)
     t0 = ticks_begin(io);
     st = sc_ctrl_step(&state.ctrl, out);
     ticks = ticks_end(io, t0);
-    /* The share of the step spent encoding its JOINT_CMD: decode the
-     * command sent and time encoding it again (only where there is a
-     * counter). The 100 Hz reports are not timed this way: the controller
+    /* The share of the step spent encoding its JOINT_CMD: time encoding
+     * the command sent (out->cmd, in physical units as encoded) again
+     * (only where there is a counter; the alive counter's value does not
+     * change the work, so 0 stands in for it). The 100 Hz reports are not timed this way: the controller
      * spreads each report's encoding over several cycles
      * (docs/controller.md, "Report schedule"), so re-encoding a sent report
      * whole would charge its cycle with work the cycles before did. */
     if (io->ticks_begin != NULL && st == SC_OK) {
-        sc_proto_msg *msg = &scratch.msg;
         sc_can_frame *again = &scratch.again;
         unsigned k;
         for (k = 0; k < out->n_frames && k < SC_CTRL_MAX_TX; ++k) {
-            if (out->frame[k].id == SC_PROTO_JOINT_CMD_ID &&
-                sc_proto_decode_joint_cmd(&out->frame[k], &msg->u.joint_cmd, &msg->counter) == SC_OK) {
+            if (out->frame[k].id == SC_PROTO_JOINT_CMD_ID) {
                 /* the controller encodes its command from the raw steps
                  * (sc_proto_encode_joint_cmd_raw): time that */
-                const sc_proto_joint_cmd *jc = &msg->u.joint_cmd;
+                const sc_proto_joint_cmd *jc = &out->cmd;
                 int16_t qd_raw[6];
                 unsigned j;
                 for (j = 0; j < 6u; ++j) {
@@ -592,7 +706,7 @@ static int replay_ctrl_step(const sc_replay_io *io)
                     qd_raw[j] = (int16_t)(x < (sc_real)0 ? x - (sc_real)0.5 : x + (sc_real)0.5);
                 }
                 t0 = ticks_begin(io);
-                (void)sc_proto_encode_joint_cmd_raw(qd_raw, jc->step, jc->mode, msg->counter, again);
+                (void)sc_proto_encode_joint_cmd_raw(qd_raw, jc->step, jc->mode, 0u, again);
                 ticks_encode += ticks_end(io, t0);
             }
         }

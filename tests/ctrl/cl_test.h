@@ -52,10 +52,8 @@ static double true_force_of(const cl_loop *l, unsigned slot)
 }
 
 /** Into L: the world of `scene` with `config` in `env` (NULL: cl_setup's),
- *  TASK_* from the scene at force_n per slot, ARM, START, CONTACT, then
- *  `settle` cycles; fails the test unless every step is reached. */
-static inline void engage_scene(const char *scene, const char *config, const cl_env *env, double force_n,
-                                unsigned settle)
+ *  20 cycles, then TASK_* from the scene at force_n per slot (not armed). */
+static inline void setup_scene(const char *scene, const char *config, const cl_env *env, double force_n)
 {
     sc_status st;
     memset(&L, 0, sizeof L);
@@ -63,6 +61,15 @@ static inline void engage_scene(const char *scene, const char *config, const cl_
     (void)cl_run(&L, 20u, -1, &st);
     check(&L, st);
     check(&L, cl_send_task_from_scene(&L, force_n, 0.0));
+}
+
+/** setup_scene(), then ARM, START, CONTACT and `settle` cycles; fails the
+ *  test unless every step is reached. */
+static inline void engage_scene(const char *scene, const char *config, const cl_env *env, double force_n,
+                                unsigned settle)
+{
+    sc_status st;
+    setup_scene(scene, config, env, force_n);
     check(&L, cl_send_cmd(&L, SC_TASK_COMMAND_ARM));
     (void)cl_run(&L, 1000u, SC_CTRL_STATE_ARMED, &st);
     check(&L, st);

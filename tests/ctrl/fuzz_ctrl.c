@@ -65,7 +65,7 @@ static sc_ctrl_params params;
 static double q[6];
 static uint16_t step_no;
 static double plane_dz;
-static sc_e2e_tx tx_js, tx_ft, tx_task[5];
+static sc_e2e_tx tx_js, tx_ft, tx_task[6];
 static sc_secoc_tx op_tx; /* the script side's signer (fixed-key per run: see reset) */
 static uint8_t last_counter_js;
 static unsigned steps; /* sc_ctrl_step() calls of this input (<= FZ_MAX_STEPS) */
@@ -476,11 +476,12 @@ static void task(const uint8_t o[5])
     sc_proto_msg m;
     unsigned i;
     memset(&m, 0, sizeof m);
-    switch (o[0] % 5u) {
+    switch (o[0] % 6u) {
     case FZ_T_CMD:
         m.kind = SC_PROTO_TASK_CMD;
-        m.u.task_cmd.command = (uint8_t)(o[1] % 7u);
-        m.u.task_cmd.arg = o[2];
+        /* 0..6, and (bit 7 of o[1]) PROGRAM with a count up to 19 (17..19: refused at ARM) */
+        m.u.task_cmd.command = (o[1] & 0x80u) ? (uint8_t)SC_TASK_COMMAND_PROGRAM : (uint8_t)(o[1] % 7u);
+        m.u.task_cmd.arg = (o[1] & 0x80u) ? (uint8_t)(o[2] % 20u) : o[2];
         send_task(&m, 0u);
         break;
     case FZ_T_CONFIG: {
@@ -520,11 +521,33 @@ static void task(const uint8_t o[5])
         m.u.task_force.force_n[2] = (sc_real)(0.2 * (double)o[3]);
         send_task(&m, 3u);
         break;
+    case FZ_T_SEGMENT: {
+        /* a program segment: every condition kind and action, slots and
+         * axes in and out of the task's range, values around the checks' bounds */
+        static const double values[8] = {0.0, 0.5, 1.0, 3.0, 20.0, 0.002, 150.0, -2.0};
+        m.kind = SC_PROTO_TASK_SEGMENT;
+        m.u.task_segment.index = (uint8_t)(o[1] % 16u);
+        m.u.task_segment.hold = (uint8_t)(o[2] & 15u);
+        for (i = 0; i < 3u; ++i) {
+            m.u.task_segment.force_n[i] = (sc_real)(0.2 * (double)((o[3] >> (2u * i)) & 63u));
+        }
+        for (i = 0; i < 2u; ++i) {
+            const uint8_t b = (uint8_t)(o[4] + 91u * i);
+            m.u.task_segment.cond[i].kind = (uint8_t)(b % 9u);
+            m.u.task_segment.cond[i].arg = (uint8_t)((b >> 2) % 12u);
+            m.u.task_segment.cond[i].action = (uint8_t)((b >> 4) % 5u);
+            m.u.task_segment.cond[i].target = (uint8_t)((o[1] >> 4) + i);
+            m.u.task_segment.cond[i].value = (sc_real)values[(b >> 5) & 7u];
+        }
+        send_task(&m, 5u);
+        break;
+    }
     default:
         m.kind = SC_PROTO_TASK_MOTION;
         m.u.task_motion.mode = (uint8_t)(o[1] % 3u);
         m.u.task_motion.slot = (uint8_t)(o[2] % 3u);
         m.u.task_motion.mask = (uint8_t)(o[3] & 63u);
+        m.u.task_motion.segment = (o[2] & 0x80u) ? (uint8_t)(1u + (o[2] >> 3) % 16u) : 0u; /* a program segment's motion */
         for (i = 0; i < 6u; ++i) { /* bit 7 of o[1]: up to 0.128 (beyond the caps), else 0.0128 */
             m.u.task_motion.value[i] =
                 (sc_real)(((o[1] & 0x80u) ? 1e-3 : 1e-4) * (double)(int8_t)(uint8_t)(o[4] + 37u * i));

@@ -84,6 +84,6 @@ enum {
 };
 
 /* FZ_TASK kinds */
-enum { FZ_T_CMD = 0, FZ_T_CONFIG = 1, FZ_T_NORMAL = 2, FZ_T_FORCE = 3, FZ_T_MOTION = 4 };
+enum { FZ_T_CMD = 0, FZ_T_CONFIG = 1, FZ_T_NORMAL = 2, FZ_T_FORCE = 3, FZ_T_MOTION = 4, FZ_T_SEGMENT = 5 };
 
 #endif

@@ -145,6 +145,15 @@ int main(int argc, char **argv)
     plant_n(10u, FZ_PF_STEP_MISMATCH);
     save(argv[1], "groove_faults");
 
+    /* a one-segment program: 5 N / 1.2 N held on both slots; its first
+     * condition (CYCLES 20 -> FAULT) latches CONDITION after contact */
+    two_slot_task(PARAMS_DEFAULT, 2u | (40u << 2), (unsigned char)(0u | (6u << 2)), 40u << 2, 2u);
+    task(FZ_T_SEGMENT, 0u, 3u, 25u, 132u);
+    task(FZ_T_CMD, 0x80u, 1u, 0u, 0u); /* PROGRAM 1 */
+    arm_start();
+    plant_n(80u, 0u);
+    save(argv[1], "groove_program");
+
     /* local set-points and distance targets */
     groove_task(1u);
     plant_n(50u, 0u);

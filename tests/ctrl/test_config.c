@@ -206,7 +206,7 @@ static void test_config_refusals(void **state)
  * documents every one of them */
 static void test_shipped_example_and_docs(void **state)
 {
-    static char doc[65536];
+    static char doc[262144];
     sc_ctrl_params p, def;
     char tool[SC_CTRL_PATH_MAX];
     FILE *f;
@@ -224,6 +224,7 @@ static void test_shipped_example_and_docs(void **state)
     assert_non_null(f);
     n = fread(doc, 1u, sizeof doc - 1u, f);
     fclose(f);
+    assert_true(n < sizeof doc - 1u); /* the whole page, not a truncated one */
     doc[n] = '\0';
     for (i = 0; i < KV.count; ++i) {
         char quoted[SC_KV_MAX_KEY + 4];

@@ -502,13 +502,15 @@ static void test_contact_lost(void **state)
     (void)state;
     engage_plate();
     /* the plate drops 30 mm: the contact goes; the re-approach along -normal
-     * gives up after reapproach_travel_m (10 mm) */
+     * gives up after reapproach_travel_m (10 mm), at the impact-bounded
+     * speed of CONTACT (docs/controller.md 4.7, 4.9: the bound counts the
+     * debounce and the filter there): 1251 cycles measured */
     H.plane[0].point[2] -= 0.03;
     h_run(&H, 80u, -1); /* the filtered force decays, then contact_lost_cycles */
     assert_int_equal(h_state(&H), SC_CTRL_STATE_CONTACT);
     assert_true((sc_ctrl_diagnostics(&H.ctrl)->slot_flags[0] & SC_CTRL_SLOT_LOST) != 0u);
     assert_int_equal(H.cmd.mode, SC_JOINT_MODE_VELOCITY);
-    expect_safe_stop(&H, 1200u, SC_CTRL_FAULT_CONTACT_LOST, NULL);
+    expect_safe_stop(&H, 1500u, SC_CTRL_FAULT_CONTACT_LOST, NULL);
 }
 
 static void test_contact_regained(void **state)

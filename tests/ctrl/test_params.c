@@ -352,7 +352,7 @@ static double doc_number(const char *text, size_t len, const char *key)
 
 static void test_docs_table_is_the_c_code(void **state)
 {
-    static char doc[65536];
+    static char doc[262144];
     FILE *f = fopen("docs/controller.md", "r");
     size_t n;
     unsigned i;
@@ -360,6 +360,7 @@ static void test_docs_table_is_the_c_code(void **state)
     assert_non_null(f);
     n = fread(doc, 1u, sizeof doc - 1u, f);
     fclose(f);
+    assert_true(n < sizeof doc - 1u); /* the whole page, not a truncated one */
     doc[n] = '\0';
     for (i = 0; i < N_ROWS; ++i) {
         const row *r = &rows[i];

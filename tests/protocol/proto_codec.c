@@ -70,7 +70,8 @@ static const field f_ctrl_status[] = {
     FH("rejects", sc_proto_ctrl_status, rejects), FH("reject_id", sc_proto_ctrl_status, reject_id),
     FB("reject_reason", sc_proto_ctrl_status, reject_reason), FB("reject_window", sc_proto_ctrl_status, reject_window),
     FB("reset_refused", sc_proto_ctrl_status, reset_refused),
-    FW("epoch", sc_proto_ctrl_status, epoch), FW("task_fv", sc_proto_ctrl_status, task_fv), END};
+    FW("epoch", sc_proto_ctrl_status, epoch), FW("task_fv", sc_proto_ctrl_status, task_fv),
+    FB("segment", sc_proto_ctrl_status, segment), FB("segment_event", sc_proto_ctrl_status, segment_event), END};
 static const field f_drive_status[] = {
     FW("epoch", sc_proto_drive_status, epoch), FH("rejected", sc_proto_drive_status, rejected),
     FH("reject_id", sc_proto_drive_status, reject_id), FB("reject_reason", sc_proto_drive_status, reject_reason), END};
@@ -86,7 +87,9 @@ static const field f_ctrl_model[] = {
     FR("n3x", sc_proto_ctrl_model, normal_base[2][0]), FR("n3y", sc_proto_ctrl_model, normal_base[2][1]),
     FR("n3z", sc_proto_ctrl_model, normal_base[2][2]),
     FR("fsp1", sc_proto_ctrl_model, force_setpoint_n[0]), FR("fsp2", sc_proto_ctrl_model, force_setpoint_n[1]),
-    FR("fsp3", sc_proto_ctrl_model, force_setpoint_n[2]), FB("model_status", sc_proto_ctrl_model, model_status), END};
+    FR("fsp3", sc_proto_ctrl_model, force_setpoint_n[2]), FB("model_status", sc_proto_ctrl_model, model_status),
+    FB("program_error", sc_proto_ctrl_model, program_error),
+    FB("program_error_segment", sc_proto_ctrl_model, program_error_segment), END};
 static const field f_task_cmd[] = {
     FB("command", sc_proto_task_cmd, command), FB("arg", sc_proto_task_cmd, arg), END};
 static const field f_task_config[] = {
@@ -107,15 +110,24 @@ static const field f_task_force[] = {
     FR("f3", sc_proto_task_force, force_n[2]), END};
 static const field f_task_motion[] = {
     FB("mode", sc_proto_task_motion, mode), FB("slot", sc_proto_task_motion, slot),
-    FB("mask", sc_proto_task_motion, mask),
+    FB("mask", sc_proto_task_motion, mask), FB("segment", sc_proto_task_motion, segment),
     FR("v1", sc_proto_task_motion, value[0]), FR("v2", sc_proto_task_motion, value[1]),
     FR("v3", sc_proto_task_motion, value[2]), FR("v4", sc_proto_task_motion, value[3]),
     FR("v5", sc_proto_task_motion, value[4]), FR("v6", sc_proto_task_motion, value[5]), END};
+#define SEG_COND_FIELDS(N, K)                                                                 \
+    FB("kind" #N, sc_proto_task_segment, cond[K].kind), FB("arg" #N, sc_proto_task_segment, cond[K].arg), \
+        FB("action" #N, sc_proto_task_segment, cond[K].action),                                \
+        FB("target" #N, sc_proto_task_segment, cond[K].target), FR("value" #N, sc_proto_task_segment, cond[K].value)
+static const field f_task_segment[] = {
+    FB("index", sc_proto_task_segment, index), FB("hold", sc_proto_task_segment, hold),
+    FR("f1", sc_proto_task_segment, force_n[0]), FR("f2", sc_proto_task_segment, force_n[1]),
+    FR("f3", sc_proto_task_segment, force_n[2]),
+    SEG_COND_FIELDS(1, 0), SEG_COND_FIELDS(2, 1), SEG_COND_FIELDS(3, 2), END};
 
 static const field *const fields[SC_PROTO_MSG_COUNT] = {
     f_joint_cmd, f_joint_state, f_joint_state /* _SEC */, f_ft_sensor, f_ft_sensor /* _SEC */, f_drive_status,
     f_ctrl_status, f_ctrl_model,
-    f_task_cmd, f_task_config, f_task_normal, f_task_force, f_task_motion};
+    f_task_cmd, f_task_config, f_task_normal, f_task_force, f_task_motion, f_task_segment};
 
 static sc_proto_kind kind_by_name(const char *name)
 {

@@ -25,10 +25,13 @@ ENUMS = {
     ("TASK_CONFIG", "motion_mode"): "SC_MOTION_MODE_",
     ("TASK_MOTION", "mode"): "SC_MOTION_MODE_",
     ("DRIVE_STATUS", "reject_reason"): "SC_REJECT_",
+    ("CTRL_MODEL", "program_error"): "SC_PROGRAM_",
+    **{("TASK_SEGMENT", f"kind{k}"): "SC_COND_" for k in (1, 2, 3)},
+    **{("TASK_SEGMENT", f"action{k}"): "SC_THEN_" for k in (1, 2, 3)},
 }
 # the SecOC-secured messages (docs/security.md): everything that can move the arm or change the controller's state
 SECURED = {"JOINT_CMD", "JOINT_STATE_SEC", "FT_SENSOR_SEC", "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE",
-           "TASK_MOTION"}
+           "TASK_MOTION", "TASK_SEGMENT"}
 #: the secured variants of the sensor streams and their base messages (attribute SeamctlSecuredOf)
 VARIANTS = {"JOINT_STATE_SEC": "JOINT_STATE", "FT_SENSOR_SEC": "FT_SENSOR"}
 

@@ -66,6 +66,10 @@ static const real_spec reals[] = {
     R3(SC_PROTO_TASK_NORMAL, sc_proto_task_normal, normal_base, -1.0, 1.0, 1e-4),
     R3(SC_PROTO_TASK_FORCE, sc_proto_task_force, force_n, 0.0, 327.67, 1e-2),
     R6(SC_PROTO_TASK_MOTION, sc_proto_task_motion, value, -2147.483648, 2147.483647, 1e-6),
+    R3(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, force_n, 0.0, 327.67, 1e-2),
+    R(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, cond[0].value, -214748.3648, 214748.3647, 1e-4),
+    R(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, cond[1].value, -214748.3648, 214748.3647, 1e-4),
+    R(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, cond[2].value, -214748.3648, 214748.3647, 1e-4),
 };
 
 static const int_spec ints[] = {
@@ -89,8 +93,12 @@ static const int_spec ints[] = {
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reject_reason, 6u),
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reject_window, 255u),
     I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, reset_refused, 255u),
+    I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, segment, 255u),
+    I(SC_PROTO_CTRL_STATUS, sc_proto_ctrl_status, segment_event, 255u),
     I(SC_PROTO_CTRL_MODEL, sc_proto_ctrl_model, model_status, 255u),
-    I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, command, 7u),
+    I(SC_PROTO_CTRL_MODEL, sc_proto_ctrl_model, program_error, 12u),
+    I(SC_PROTO_CTRL_MODEL, sc_proto_ctrl_model, program_error_segment, 255u),
+    I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, command, 8u),
     I(SC_PROTO_TASK_CMD, sc_proto_task_cmd, arg, 255u),
     I(SC_PROTO_TASK_CONFIG, sc_proto_task_config, model, 3u),
     I(SC_PROTO_TASK_CONFIG, sc_proto_task_config, vertices, 255u),
@@ -101,6 +109,13 @@ static const int_spec ints[] = {
     I(SC_PROTO_TASK_MOTION, sc_proto_task_motion, mode, 2u),
     I(SC_PROTO_TASK_MOTION, sc_proto_task_motion, slot, 2u),
     I(SC_PROTO_TASK_MOTION, sc_proto_task_motion, mask, 63u),
+    I(SC_PROTO_TASK_MOTION, sc_proto_task_motion, segment, 16u),
+    I(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, index, 15u),
+    I(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, hold, 255u),
+    I(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, cond[0].kind, 255u),
+    I(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, cond[1].arg, 255u),
+    I(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, cond[2].action, 255u),
+    I(SC_PROTO_TASK_SEGMENT, sc_proto_task_segment, cond[0].target, 255u),
 };
 
 #define N_REALS (sizeof reals / sizeof reals[0])
@@ -435,7 +450,8 @@ static void test_wrong_id_length_or_kind(void **state)
             case SC_PROTO_TASK_CONFIG: st = sc_proto_decode_task_config(&f, &other.u.task_config, &counter); break;
             case SC_PROTO_TASK_NORMAL: st = sc_proto_decode_task_normal(&f, &other.u.task_normal, &counter); break;
             case SC_PROTO_TASK_FORCE: st = sc_proto_decode_task_force(&f, &other.u.task_force, &counter); break;
-            default: st = sc_proto_decode_task_motion(&f, &other.u.task_motion, &counter); break;
+            case SC_PROTO_TASK_MOTION: st = sc_proto_decode_task_motion(&f, &other.u.task_motion, &counter); break;
+            default: st = sc_proto_decode_task_segment(&f, &other.u.task_segment, &counter); break;
             }
             assert_int_equal(st, SC_ERR_BAD_FRAME);
             assert_int_equal(counter, 0u);
@@ -588,12 +604,12 @@ static void test_secured_variants_carry_the_base_signals(void **state)
 static void test_message_table(void **state)
 {
     static const uint32_t ids[SC_PROTO_MSG_COUNT] = {0x080u, 0x100u, 0x101u, 0x110u, 0x111u, 0x120u, 0x200u,
-                                                     0x210u, 0x300u, 0x310u, 0x320u, 0x330u, 0x340u};
-    static const uint8_t lens[SC_PROTO_MSG_COUNT] = {32u, 48u, 64u, 24u, 48u, 12u, 48u, 48u, 20u, 48u, 32u, 24u, 48u};
-    static const uint16_t cycles[SC_PROTO_MSG_COUNT] = {1u, 1u, 1u, 1u, 1u, 10u, 10u, 10u, 0u, 0u, 0u, 0u, 0u};
+                                                     0x210u, 0x300u, 0x310u, 0x320u, 0x330u, 0x340u, 0x350u};
+    static const uint8_t lens[SC_PROTO_MSG_COUNT] = {32u, 48u, 64u, 24u, 48u, 12u, 48u, 48u, 20u, 48u, 32u, 24u, 48u, 64u};
+    static const uint16_t cycles[SC_PROTO_MSG_COUNT] = {1u, 1u, 1u, 1u, 1u, 10u, 10u, 10u, 0u, 0u, 0u, 0u, 0u, 0u};
     static const char *const names[SC_PROTO_MSG_COUNT] = {
         "JOINT_CMD", "JOINT_STATE", "JOINT_STATE_SEC", "FT_SENSOR", "FT_SENSOR_SEC", "DRIVE_STATUS", "CTRL_STATUS",
-        "CTRL_MODEL", "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE", "TASK_MOTION"};
+        "CTRL_MODEL", "TASK_CMD", "TASK_CONFIG", "TASK_NORMAL", "TASK_FORCE", "TASK_MOTION", "TASK_SEGMENT"};
     unsigned k;
     (void)state;
     for (k = 0; k < (unsigned)SC_PROTO_MSG_COUNT; ++k) {

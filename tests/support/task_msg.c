@@ -14,6 +14,8 @@ static unsigned tx_index(sc_proto_kind kind)
         return 3u;
     case SC_PROTO_TASK_MOTION:
         return 4u;
+    case SC_PROTO_TASK_SEGMENT:
+        return 5u;
     default:
         return 0u;
     }
@@ -100,6 +102,29 @@ void task_msg_force(sc_proto_msg *m, const double force_n[3])
     for (i = 0; i < 3u; ++i) {
         m->u.task_force.force_n[i] = (sc_real)force_n[i];
     }
+}
+
+void task_msg_segment(sc_proto_msg *m, uint8_t index, uint8_t hold, const double force_n[3])
+{
+    unsigned i;
+    memset(m, 0, sizeof *m);
+    m->kind = SC_PROTO_TASK_SEGMENT;
+    m->u.task_segment.index = index;
+    m->u.task_segment.hold = hold;
+    for (i = 0; i < SC_PROTO_SLOTS; ++i) {
+        m->u.task_segment.force_n[i] = (sc_real)force_n[i];
+    }
+}
+
+void task_msg_condition(sc_proto_msg *m, unsigned k, uint8_t kind, uint8_t arg, uint8_t action, uint8_t target,
+                        double value)
+{
+    sc_proto_condition *q = &m->u.task_segment.cond[k];
+    q->kind = kind;
+    q->arg = arg;
+    q->action = action;
+    q->target = target;
+    q->value = (sc_real)value;
 }
 
 void task_msg_motion(sc_proto_msg *m, uint8_t mode, uint8_t slot, uint8_t mask, const double value[6])

@@ -12,7 +12,7 @@
 #include "seamctl/secoc.h"
 
 /** Alive counters of the task side, one per TASK_* message. */
-#define TASK_TX_COUNT 5u
+#define TASK_TX_COUNT 6u
 
 /** The SecOC material of one test run: the link keys and both epochs, made
  *  at run time from `seed` (splitmix64; no key is stored anywhere), so a
@@ -28,7 +28,7 @@ typedef struct {
 /** Fill `k` from `seed`. */
 void task_keys_make(uint64_t seed, task_keys *k);
 
-/** Take the next counter of m's kind from tx (CMD 0, CONFIG 1, NORMAL 2, FORCE 3, MOTION 4), encode, and sign
+/** Take the next counter of m's kind from tx (CMD 0, CONFIG 1, NORMAL 2, FORCE 3, MOTION 4, SEGMENT 5), encode, and sign
  *  with `sec` (the operator's sender; NULL: leave the frame unsigned, as a node without the key would). */
 sc_status task_msg_encode(sc_e2e_tx tx[TASK_TX_COUNT], sc_secoc_tx *sec, sc_proto_msg *m, sc_can_frame *f);
 
@@ -38,6 +38,12 @@ void task_msg_config(sc_proto_msg *m, uint8_t model, uint8_t vertices, uint8_t b
                      double force_max_n, double speed_max_mps);
 void task_msg_normal(sc_proto_msg *m, uint8_t slot, uint8_t vertex, const double normal_base[3]);
 void task_msg_force(sc_proto_msg *m, const double force_n[3]);
+/** TASK_MOTION of the live specification (segment 0); set m->u.task_motion.segment = i + 1 for program segment i. */
 void task_msg_motion(sc_proto_msg *m, uint8_t mode, uint8_t slot, uint8_t mask, const double value[6]);
+/** TASK_SEGMENT `index`: held slots, set-points, no condition (add them with task_msg_condition). */
+void task_msg_segment(sc_proto_msg *m, uint8_t index, uint8_t hold, const double force_n[3]);
+/** Condition k (0..2) of the TASK_SEGMENT in m. */
+void task_msg_condition(sc_proto_msg *m, unsigned k, uint8_t kind, uint8_t arg, uint8_t action, uint8_t target,
+                        double value);
 
 #endif

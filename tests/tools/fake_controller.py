@@ -29,8 +29,9 @@ from typing import Any
 import can
 
 STATES = ("IDLE", "ARMED", "APPROACH", "CONTACT", "RETRACT", "FAULT")
-FAULTS = {"NONE": 0, "TRAVEL_LIMIT": 10, "CONFIG": 12, "ABORTED": 13, "COMMAND": 16, "COUNTER": 3, "CRC": 4}
-COMMANDS = ("NONE", "ARM", "START", "STOP", "ABORT", "RESET", "RETRACT", "CLEAR_DIAG")
+FAULTS = {"NONE": 0, "TRAVEL_LIMIT": 10, "CONFIG": 12, "ABORTED": 13, "COMMAND": 16, "COUNTER": 3, "CRC": 4,
+          "CONDITION": 18}
+COMMANDS = ("NONE", "ARM", "START", "STOP", "ABORT", "RESET", "RETRACT", "CLEAR_DIAG", "PROGRAM")
 TOOL_VERTICES = 3
 
 
@@ -63,7 +64,8 @@ def sealed(db: Any, name: str, counter: int, **values: float) -> can.Message:
 class FakeController(threading.Thread):
     def __init__(self, db: Any, channel: str, *, scenario: str | None = None, tare_s: float = 0.05,
                  approach_s: float = 0.1, retract_s: float = 0.08, report_s: float = 0.01,
-                 interface: str = "virtual", rx_dropped: int = 0, model_status: int = 0) -> None:
+                 interface: str = "virtual", rx_dropped: int = 0, model_status: int = 0,
+                 segment_s: float = 0.05) -> None:
         super().__init__(name="fake-controller", daemon=True)
         self.db = db
         if interface == "virtual":
@@ -89,6 +91,16 @@ class FakeController(threading.Thread):
         self.rx_errors = 0
         self.rx_dropped = rx_dropped         # CTRL_STATUS.rx_dropped: what a real controller's socket lost
         self.model_status = model_status     # CTRL_MODEL.model_status: a degenerate named model
+        # a program: TASK_SEGMENT per index, PROGRAM's count; in CONTACT each segment runs segment_s
+        # (its first condition taken as met), then the next; after the last, RETRACT
+        self.segments: dict[int, dict[str, float]] = {}
+        self.program_len = 0
+        self.segment: int | None = None
+        self.segment_event = 0
+        self.segment_s = segment_s
+        self.segment_until = 0.0
+        self.program_error = 0
+        self.program_error_segment = 255
         self.heartbeats = 0
         self.last_counter: dict[int, int] = {}
         self.tx_counter = {"CTRL_STATUS": 0, "CTRL_MODEL": 0}
@@ -103,6 +115,7 @@ class FakeController(threading.Thread):
 
     def latch(self, fault: str) -> None:
         if self.state != "FAULT":
+            self.segment = None
             self.state = "FAULT"
             self.fault = fault
             self.taring = False
@@ -127,7 +140,17 @@ class FakeController(threading.Thread):
             n = self.normals.get(k)
             if n is None or int(n["vertex"]) != v or abs(math.hypot(n["nx"], n["ny"], n["nz"]) - 1) > 0.1:
                 return False
-        return all(self.forces[k] <= t["force_max"] for k in range(model))
+        if not all(self.forces[k] <= t["force_max"] for k in range(model)):
+            return False
+        self.program_error, self.program_error_segment = 0, 255
+        if self.program_len > 16:
+            self.program_error = 1
+            return False
+        for i in range(self.program_len):
+            if i not in self.segments:
+                self.program_error, self.program_error_segment = 2, i  # MISSING
+                return False
+        return True
 
     # ---- the state machine (docs/controller.md, section 5) -------------------------------
     def command(self, cmd: str) -> None:
@@ -138,6 +161,12 @@ class FakeController(threading.Thread):
             return
         if cmd == "CLEAR_DIAG":
             self.rx_errors = 0
+            return
+        if cmd.startswith("PROGRAM"):
+            if moving or s == "RETRACT":
+                self.latch("COMMAND")
+            else:
+                self.program_len = int(cmd.split(":")[1])
             return
         if cmd == "ABORT":
             self.latch("ABORTED")
@@ -198,10 +227,22 @@ class FakeController(threading.Thread):
 
     def begin_retract(self) -> None:
         self.state = "RETRACT"
+        self.segment = None
         self.timer = time.monotonic() + self.retract_s
 
     def advance(self) -> None:
         now = time.monotonic()
+        if self.state == "CONTACT" and self.segment is not None and now >= self.segment_until:
+            seg = self.segments[self.segment]
+            self.segment_event = int(seg["kind1"]) | int(seg["action1"]) << 6
+            if int(seg["action1"]) == 0 and self.segment + 1 < self.program_len:   # NEXT
+                self.segment, self.segment_until = self.segment + 1, now + self.segment_s
+            elif int(seg["action1"]) == 1:                                       # JUMP
+                self.segment, self.segment_until = int(seg["target1"]), now + self.segment_s
+            elif int(seg["action1"]) == 3:                                       # FAULT
+                self.latch("CONDITION")
+            else:
+                self.begin_retract()
         if self.timer is None or now < self.timer:
             return
         self.timer = None
@@ -216,6 +257,8 @@ class FakeController(threading.Thread):
                 self.latch("TRAVEL_LIMIT")
             else:
                 self.state = "CONTACT"
+                if self.program_len:
+                    self.segment, self.segment_until = 0, now + self.segment_s
         elif self.state == "RETRACT":
             self.state = "IDLE"
 
@@ -246,7 +289,8 @@ class FakeController(threading.Thread):
             self.received.append((m.name, sig))
             self.received_at.append(time.monotonic())
         if m.name == "TASK_CMD":
-            self.command(COMMANDS[int(sig["command"])])
+            name = COMMANDS[int(sig["command"])]
+            self.command(f"PROGRAM:{int(sig['arg'])}" if name == "PROGRAM" else name)
         elif m.name in ("TASK_CONFIG", "TASK_NORMAL"):
             if self.state in ("APPROACH", "CONTACT", "RETRACT"):
                 return  # refused while moving
@@ -256,6 +300,8 @@ class FakeController(threading.Thread):
                 self.task = sig
                 self.normals.clear()
                 self.motion = None
+                self.segments.clear()
+                self.program_len = 0
             else:
                 self.normals[int(sig["slot"])] = sig
         elif m.name == "TASK_FORCE":
@@ -263,7 +309,11 @@ class FakeController(threading.Thread):
             if self.task is not None and self.state != "IDLE" and any(f > self.task["force_max"] for f in self.forces):
                 self.latch("CONFIG")
         elif m.name == "TASK_MOTION":
-            self.motion = sig
+            if int(sig["segment"]) == 0:
+                self.motion = sig
+        elif m.name == "TASK_SEGMENT":
+            if self.state not in ("APPROACH", "CONTACT", "RETRACT"):
+                self.segments[int(sig["index"])] = sig
 
     def send_status(self) -> None:
         model = int(self.task["model"]) if self.task and self.state == "CONTACT" else 0
@@ -273,7 +323,9 @@ class FakeController(threading.Thread):
                              state=STATES.index(self.state), model=model, fault=FAULTS[self.fault],
                              contacts=contacts, f1=f[0], f2=f[1], f3=f[2], residual=0.1, cycle=self.cycle,
                              rx_errors=self.rx_errors, stale=0, late=0, exec_us=2.5, travel=0.001,
-                             rx_dropped=self.rx_dropped))
+                             rx_dropped=self.rx_dropped,
+                             segment=255 if self.segment is None else self.segment,
+                             segment_event=self.segment_event))
         self.tx_counter["CTRL_STATUS"] = (self.tx_counter["CTRL_STATUS"] + 1) % 256
         self.reported = (self.state, self.fault)
 
@@ -286,7 +338,8 @@ class FakeController(threading.Thread):
                 norms[f"n{k + 1}{ax}"] = n[f"n{ax}"] if n else 0.0
         self.bus.send(sealed(self.db, "CTRL_MODEL", self.tx_counter["CTRL_MODEL"], sigma=1.5708, d1=0.01, d2=0.012,
                              fsp1=self.forces[0], fsp2=self.forces[1], fsp3=self.forces[2],
-                             model_status=self.model_status, **rates, **norms))
+                             model_status=self.model_status, program_error=self.program_error,
+                             program_error_segment=self.program_error_segment, **rates, **norms))
         self.tx_counter["CTRL_MODEL"] = (self.tx_counter["CTRL_MODEL"] + 1) % 256
 
     def run(self) -> None:

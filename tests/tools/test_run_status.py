@@ -101,6 +101,71 @@ def test_task_runs_against_the_controller(fake, channel, tmp_path, capsys):
     assert f.e2e_errors == []
 
 
+PROGRAM_TASK = """
+[task]
+name = "groove into wall"
+timeout = 3
+
+[[step]]
+do = "configure"
+model = 3
+vertices = 0b111
+normals = [[1, 0, 0], [0, 0, 1], [0, 1, 0]]
+approach_dir = [0, -1, -1]
+
+[[step]]
+do = "program"
+[[step.segments]]
+hold = [1, 2]
+forces = [5, 5, 5]
+rates = [0, 0, 0, 0.01]
+until = [{cycles = 100}, {distance = 0.03, then = "fault"}]
+[[step.segments]]
+hold = [0, 1, 2]
+rates = [0, 0, 0.05]
+until = [{cycles = 600}]
+
+[[step]]
+do = "arm"
+wait = "ARMED"
+
+[[step]]
+do = "start"
+wait = "IDLE"
+"""
+
+
+def test_task_program_shows_each_transition(fake, channel, tmp_path, capsys):
+    f = fake(segment_s=0.1)
+    path = write(tmp_path, PROGRAM_TASK)
+    assert cli.main(["run", str(path), "--interface", "virtual", "--can", channel]) == 0
+    out = capsys.readouterr().out
+    assert "[2/4] program" in out
+    assert "program: segment - -> 0 (contact)" in out
+    assert "program: segment 0 -> 1 (condition 1 CYCLES -> NEXT)" in out
+    assert "program: segment 1 done (condition 1 CYCLES -> NEXT), now RETRACT" in out
+    assert [int(s["index"]) for s in f.names("TASK_SEGMENT")] == [0, 1]
+    assert f.e2e_errors == []
+
+
+def test_program_example_checks_and_encodes(capsys):
+    task = runmod.load(EXAMPLES / "corner_wall.task")
+    (prog,) = [s for s in task.steps if s.do == "program"]
+    assert len(prog.args["segments"]) == 4
+    assert cli.main(["run", str(EXAMPLES / "corner_wall.task"), "--dry-run"]) == 0
+    assert "[3/6] program: segments = 4 segments" in capsys.readouterr().out
+
+
+def test_task_program_errors_name_the_segment(tmp_path, capsys):
+    bad = PROGRAM_TASK.replace("until = [{cycles = 600}]", "until = [{cycles = 600, then = \"later\"}]")
+    assert cli.main(["run", str(write(tmp_path, bad)), "--dry-run"]) == 2
+    assert "step 2 (program): segments[1].until[0].then: expected one of next, retract, fault" in \
+        capsys.readouterr().err
+    bad = PROGRAM_TASK.replace("rates = [0, 0, 0.05]", "ratez = [0, 0, 0.05]")
+    assert cli.main(["run", str(write(tmp_path, bad)), "--dry-run"]) == 2
+    assert "step 2 (program): segments[1].ratez: unknown key" in capsys.readouterr().err
+
+
 def test_task_fault_exits_3_naming_the_step(fake, channel, tmp_path, capsys):
     fake(scenario="travel_limit")
     path = write(tmp_path, TASK)

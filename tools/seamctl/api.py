@@ -57,6 +57,7 @@ import can
 from cantools.database.can import Database
 
 from seamctl import bus as busmod
+from seamctl import program as programmod
 from seamctl import secoc
 from seamctl.bus import BusError, FieldError, SeamctlError
 
@@ -71,6 +72,7 @@ MOVING_STATES = ("APPROACH", "CONTACT", "RETRACT")
 _STATUS_IDS = ("CTRL_STATUS", "CTRL_MODEL")
 #: seconds between two task heartbeats (TASK_CMD NONE) at most, while a task moves
 KEEPALIVE_S = 0.25
+NO_SEGMENT = 255  #: CTRL_STATUS.segment / CTRL_MODEL.program_error_segment: none
 
 
 # ---- errors -------------------------------------------------------------------------
@@ -143,6 +145,8 @@ class Status:
     timestamp: float                #: bus timestamp (s since the epoch)
     received: float                 #: time.monotonic() when the frame was received
     epoch: int = 0                  #: the controller's SecOC epoch (TASK_* frames are authenticated for it)
+    segment: int | None = None      #: the program segment running (None: no program runs)
+    segment_event: int = 0          #: the last segment transition (seamctl.program.describe_event; 0: none)
 
     @property
     def made(self) -> list[int]:
@@ -161,6 +165,7 @@ class Status:
                 f"stale {self.stale}, late {self.late}, rx_dropped {self.rx_dropped}, rejects {self.rejects} (last {self.reject_reason} "
                 f"0x{self.reject_id:03X}, window {self.reject_window})"
                 + (f", RESET refused: {self.reset_refused} holds" if self.reset_refused != "NONE" else "")
+                + (f", segment {self.segment}" if self.segment is not None else "")
                 + f" ({self.age():.2f} s ago)")
 
     def as_dict(self) -> dict[str, Any]:
@@ -184,6 +189,8 @@ class ModelReport:
     model_status: int                               #: 0, or the sc_status why the named model is degenerate (the general model runs)
     timestamp: float
     received: float
+    program_error: str = "NONE"                     #: why the last ARM refused the program: the field (NONE: it did not)
+    program_error_segment: int | None = None        #: its segment (None: the program as a whole, or no error)
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -302,6 +309,8 @@ class Controller(can.Listener):
         self._states = busmod.choices(self.db, "CTRL_STATUS", "state")
         self._faults = busmod.choices(self.db, "CTRL_STATUS", "fault")
         self._reject_reasons = busmod.choices(self.db, "CTRL_STATUS", "reject_reason")
+        self._program_errors = busmod.choices(self.db, "CTRL_MODEL", "program_error")
+        self._listeners: list[Callable[[Status], None]] = []
         self._start_sent = 0.0
         self._commands = {v: k for k, v in busmod.choices(self.db, "TASK_CMD", "command").items()}
         self._status_msg = self.db.get_message_by_name("CTRL_STATUS")
@@ -420,8 +429,11 @@ class Controller(can.Listener):
                 reject_reason=self._reject_reasons.get(int(sig["reject_reason"]), f"?{int(sig['reject_reason'])}"),
                 reject_window=int(sig["reject_window"]),
                 reset_refused=self._faults.get(int(sig["reset_refused"]), f"?{int(sig['reset_refused'])}"),
-                counter=int(sig["counter"]), timestamp=ts, received=recv, epoch=int(sig["epoch"]))
+                counter=int(sig["counter"]), timestamp=ts, received=recv, epoch=int(sig["epoch"]),
+                segment=None if int(sig["segment"]) == NO_SEGMENT else int(sig["segment"]),
+                segment_event=int(sig["segment_event"]))
             with self._cond:
+                listeners = list(self._listeners)
                 if self.signer is not None:
                     if self.signer.epoch != st.epoch:
                         self.signer.epoch = st.epoch
@@ -432,17 +444,30 @@ class Controller(can.Listener):
                 self._seq += 1
                 self.frames_received["CTRL_STATUS"] += 1
                 self._cond.notify_all()
+            for fn in listeners:
+                fn(st)
         else:
             rep = ModelReport(
                 sigma=float(sig["sigma"]), d1=float(sig["d1"]), d2=float(sig["d2"]),
                 rates=tuple(float(sig[f"qd{i}"]) for i in range(1, 7)),
                 normals=tuple((float(sig[f"n{k}x"]), float(sig[f"n{k}y"]), float(sig[f"n{k}z"])) for k in (1, 2, 3)),
                 setpoints=(float(sig["fsp1"]), float(sig["fsp2"]), float(sig["fsp3"])),
-                model_status=int(sig["model_status"]), timestamp=ts, received=recv)
+                model_status=int(sig["model_status"]), timestamp=ts, received=recv,
+                program_error=self._program_errors.get(int(sig["program_error"]), f"?{int(sig['program_error'])}"),
+                program_error_segment=(None if int(sig["program_error"]) == 0
+                                       or int(sig["program_error_segment"]) == NO_SEGMENT
+                                       else int(sig["program_error_segment"])))
             with self._cond:
                 self._model = rep
                 self.frames_received["CTRL_MODEL"] += 1
                 self._cond.notify_all()
+
+    def add_status_listener(self, fn: Callable[[Status], None]) -> None:
+        """Call `fn` with every CTRL_STATUS as it arrives (on the receive
+        thread: keep it short; an exception it raises ends the reception
+        like a bus error, and the next wait raises it)."""
+        with self._cond:
+            self._listeners.append(fn)
 
     # ---- sending ----------------------------------------------------------------------------
 
@@ -480,7 +505,7 @@ class Controller(can.Listener):
 
     def command(self, name: str, arg: int = 0) -> None:
         """Send TASK_CMD `name` (a DBC command name: ARM, START, STOP, ABORT,
-        RESET, RETRACT, CLEAR_DIAG, NONE) with argument `arg`."""
+        RESET, RETRACT, CLEAR_DIAG, PROGRAM, NONE) with argument `arg`."""
         code = busmod.choice_code(self.db, "TASK_CMD", "command", name)
         self.send("TASK_CMD", {"arg": "arg"}, command=code, arg=arg)
 
@@ -650,6 +675,29 @@ class Controller(can.Listener):
                 vals[LOCAL_COMPONENTS.index(str(key).lower())] = v
             values = vals
         return self._motion("LOCAL", values, mask, slot, "set_local(values)")
+
+    def load_program(self, segments: Sequence[programmod.Segment | Mapping[str, Any]]) -> list[can.Message]:
+        """A task program (seamctl.program): per segment TASK_SEGMENT and its
+        TASK_MOTION, then TASK_CMD PROGRAM with their count. Every field is
+        checked before anything is sent; send it after configure() (a new
+        TASK_CONFIG clears the program) and before arm(), which checks it
+        on the controller (a refusal is a CONFIG fault, and
+        ModelReport.program_error names the field). Not while moving."""
+        if isinstance(segments, (str, bytes)) or not isinstance(segments, Sequence):
+            raise FieldError("load_program(segments)", "expected a list of segments")
+        segs = [programmod.segment(s, f"load_program(segments[{i}])") for i, s in enumerate(segments)]
+        frames = programmod.frames(self.db, segs, "load_program(segments)")
+        for name, fields, values in frames:
+            self.encoder.check_values(name, values, fields)
+        self._refuse_if_moving("load_program")
+        sent = [self.send(name, fields, **values) for name, fields, values in frames]
+        self.command("PROGRAM", len(segs))
+        return sent
+
+    def clear_program(self) -> None:
+        """TASK_CMD PROGRAM 0: the next task runs without a program."""
+        self._refuse_if_moving("clear_program")
+        self.command("PROGRAM", 0)
 
     def set_distances(self, targets: Sequence[float | None], mask: int | Iterable[int] | None = None) -> can.Message:
         """TASK_MOTION DISTANCES: position-level distance targets (m) of the

@@ -55,6 +55,7 @@ from typing import IO, Any
 
 from seamctl import bus as busmod
 from seamctl import cliargs
+from seamctl import program as programmod
 from seamctl import secoc
 
 __all__ = ["TaskError", "CheckFailed", "Step", "Task", "ACTIONS", "load", "parse", "execute", "prepare",
@@ -78,6 +79,9 @@ ACTIONS: dict[str, tuple[tuple[str, ...], str]] = {
        for c in _COMMANDS},
     "configure": (_CONFIGURE_KEYS, "TASK_CONFIG, TASK_NORMAL per slot, TASK_FORCE (Controller.configure)"),
     "forces": (("forces",), "TASK_FORCE: set-points of slots 0..2 (N)"),
+    "program": (("segments",), "a task program the controller runs itself (seamctl.program): per segment "
+                "[[step.segments]] with hold, forces, rates (or mode, values, targets, slot, mask) and until "
+                "= [{made = 0}, {distance = 0.03, then = \"fault\"}, ...]; after configure, before arm"),
     "motion": (("mode", "rates", "values", "targets", "mask", "slot", "duration", "keep"),
                "TASK_MOTION; mode rates (default; key rates), local (slot, mask, values) or distances "
                "(targets); with duration: hold that long watching for faults, then zero (rates/local) "
@@ -262,6 +266,15 @@ def _check_step(do: str, a: Mapping[str, Any], where: str) -> None:
             _need(isinstance(a["fault"], str), f"{where}: fault", "expected a fault name")
     if do == "say":
         _need(isinstance(a.get("text"), str), f"{where}: text", "expected a string")
+    if do == "program":
+        segs = a.get("segments")
+        _need(isinstance(segs, list) and 1 <= len(segs) <= programmod.MAX_SEGMENTS, f"{where}: segments",
+              f"expected 1..{programmod.MAX_SEGMENTS} [[step.segments]] tables")
+        for i, seg in enumerate(segs):
+            try:
+                programmod.segment(seg, f"segments[{i}]")
+            except busmod.FieldError as exc:
+                raise TaskError(f"{where}: {exc}") from None
 
 
 def _key_path(doc: Any, path: tuple[Any, ...]) -> str:
@@ -319,6 +332,8 @@ def _show(key: str, value: Any) -> str:
     """A step value for the progress line (bit masks in binary)."""
     if key in ("vertices", "mask", "contacts") and isinstance(value, int) and not isinstance(value, bool):
         return f"0b{value:b}"
+    if key == "segments" and isinstance(value, list):
+        return f"{len(value)} segments"
     return str(value)
 
 
@@ -332,10 +347,27 @@ class Runner:
         self.out = out
         self.every = progress_every
         self.dry = dry_run
+        self._out_lock = threading.Lock()
+        self._segment: int | None = None
 
     def say(self, text: str) -> None:
-        self.out.write(text + "\n")
-        self.out.flush()
+        with self._out_lock:
+            self.out.write(text + "\n")
+            self.out.flush()
+
+    def _on_status(self, st: Any) -> None:
+        """Each program segment transition as it happens (the Controller's
+        receive thread calls this with every CTRL_STATUS)."""
+        seg = getattr(st, "segment", None)
+        if seg == self._segment:
+            return
+        old, self._segment = self._segment, seg
+        why = programmod.describe_event(self.ctl.db, st.segment_event) if old is not None else "contact"
+        if seg is None:
+            self.say(f"    program: segment {old} done ({why}), now {st.state}")
+        else:
+            self.say(f"    program: segment {'-' if old is None else old} -> {seg} ({why}), "
+                     f"cycle {st.cycle}: {_fmt_status(st)}")
 
     def _wait_state(self, step: Step, state: str, timeout: float) -> None:
         if self.dry:
@@ -367,6 +399,8 @@ class Runner:
             ctl.configure(**kwargs)
         elif s.do == "forces":
             ctl.set_forces(a["forces"])
+        elif s.do == "program":
+            ctl.load_program(a["segments"])
         elif s.do == "motion":
             mode = a.get("mode", "rates")
             slot = int(a.get("slot", 0))
@@ -434,6 +468,8 @@ class Runner:
         n = len(self.task.steps)
         t_start = time.monotonic()
         self.say(f"seamctl run: {self.task.name}: {n} steps" + (" (dry run)" if self.dry else ""))
+        if not self.dry and hasattr(self.ctl, "add_status_listener"):
+            self.ctl.add_status_listener(self._on_status)
         for s in self.task.steps:
             desc = ", ".join(f"{k} = {_show(k, v)}" for k, v in s.args.items())
             self.say(f"[{s.index}/{n}] {s.do}" + (f": {desc}" if desc else "")

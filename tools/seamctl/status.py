@@ -14,6 +14,7 @@ import sys
 import time
 from typing import IO, Any
 
+from seamctl import program as programmod
 from seamctl import bus as busmod
 from seamctl import cliargs
 
@@ -74,8 +75,14 @@ def render(ctl: Any, rate: float, color: bool = False) -> list[str]:
         if mo.model_status:
             lines.append(f"model    degenerate ({_status_name(mo.model_status)}): the general model of the same "
                          "contacts runs, LOCAL motion only")
+        if mo.program_error != "NONE":
+            where = "the program" if mo.program_error_segment is None else f"segment {mo.program_error_segment}"
+            lines.append(f"program  refused at ARM: {mo.program_error} of {where}")
     else:
         lines.append(f"travel   {st.travel * 1e3:.1f} mm   (no CTRL_MODEL yet)")
+    if st.segment is not None or st.segment_event:
+        lines.append(f"program  segment {'-' if st.segment is None else st.segment}   last transition: "
+                     f"{programmod.describe_event(ctl.db, st.segment_event)}")
     rej = ", ".join(f"{k} {v}" for k, v in ctl.rx_rejected.items())
     lines.append(f"counters cycle {st.cycle}  rx_errors {st.rx_errors}  rx_dropped {st.rx_dropped}  stale {st.stale}  late {st.late}  "
                  f"exec {st.exec_us:.1f} us" + (f"  (rejected here: {rej})" if rej else ""))
