@@ -291,7 +291,7 @@ typedef struct {
     uint8_t reject_window;               /**< rejects within the last reject_window_cycles cycles, as of the last CTRL_STATUS snapshot */
     uint8_t reset_refused;               /**< fault whose cause still held at the last refused RESET (0: the last RESET was not refused) */
     uint8_t segment;                     /**< active program segment (SC_CTRL_NO_SEGMENT: none runs) */
-    uint8_t segment_event;               /**< the last segment transition: bits 0..3 the condition's ::sc_cond_kind, 4..5 its number, 6..7 its ::sc_cond_action (0: none since ARM) */
+    uint8_t segment_event;               /**< the last segment transition: bits 0..3 the condition's ::sc_cond_kind, 4..5 its number, 6..7 its ::sc_cond_action (0: none since START) */
     uint8_t hold;                        /**< bit k: slot k is held (must be made for the task's model; re-approached when lost) */
     uint8_t program_error;               /**< ::sc_program_error of the last ARM */
     uint8_t program_error_segment;       /**< its segment (SC_CTRL_NO_SEGMENT: the program as a whole) */

@@ -117,6 +117,7 @@ static CTRL_COLD void remade(sc_ctrl *c, unsigned k, sc_real raw)
 {
     c->slot_flags[k] = (uint8_t)((c->slot_flags[k] | SC_CTRL_SLOT_MADE) & ~SC_CTRL_SLOT_LOST);
     if (c->state == SC_CTRL_STATE_CONTACT) {
+        c->seam_ref_valid = 0; /* the model's contacts changed */
         c->lambda_f_n[k] = raw;
         c->force_ref_n[k] = raw;
         c->ramping = (uint8_t)(c->ramping | (1u << k));
@@ -179,6 +180,7 @@ static void update_made(sc_ctrl *c, const ctrl_sense *s, sc_real lambda[SC_CTRL_
             }
             if ((*fl & SC_CTRL_SLOT_MADE) && c->below[k] >= c->params.contact_lost_cycles) {
                 *fl = (uint8_t)(*fl & ~SC_CTRL_SLOT_MADE);
+                c->seam_ref_valid = 0; /* the model's contacts changed */
                 if (c->state == SC_CTRL_STATE_CONTACT && (((unsigned)c->hold >> k) & 1u)) {
                     *fl = (uint8_t)(*fl | SC_CTRL_SLOT_LOST);
                     sc_v3_copy(s->vertex[k], c->lost_ref_base[k]);

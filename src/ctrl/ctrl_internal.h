@@ -230,8 +230,14 @@ CTRL_STAGE sc_status ctrl_task_arm(sc_ctrl *c);
  */
 CTRL_STAGE sc_status ctrl_program_check(sc_ctrl *c);
 
+/** The live motion specification zeroed (every mode's masks and values):
+ *  a segment's entry writes its own; a program's end leaves none behind. O(1). */
+CTRL_STAGE void ctrl_clear_motion(sc_ctrl *c);
+
 /** No segment runs (the start of a task, a stop): the held slots back to
- *  segment 0's (or every slot), the segment diagnostics cleared. O(1). */
+ *  segment 0's (or every slot), the segment diagnostics cleared; with a
+ *  program the live motion zeroed and the set-points segment 0's (the
+ *  approach presses towards them). O(1). */
 CTRL_STAGE void ctrl_program_reset(sc_ctrl *c);
 
 /**

@@ -120,8 +120,24 @@ CTRL_STAGE CTRL_COLD sc_status ctrl_program_check(sc_ctrl *c)
     return SC_OK;
 }
 
+CTRL_STAGE CTRL_COLD void ctrl_clear_motion(sc_ctrl *c)
+{
+    memset(c->motion_mask, 0, sizeof c->motion_mask);
+    memset(c->motion_value, 0, sizeof c->motion_value);
+}
+
 CTRL_STAGE CTRL_COLD void ctrl_program_reset(sc_ctrl *c)
 {
+    if (c->program_len > 0u && c->program_len <= SC_CTRL_SEGMENTS) {
+        /* a task with a program: no live motion left from an earlier task or
+         * program, and the approach presses towards segment 0's set-points */
+        /* memcpy: the loop of these copies between fields of one struct becomes a memmove */
+        const size_t n = c->n_slots * sizeof c->force_sp_n[0];
+        ctrl_clear_motion(c);
+        memcpy(c->force_sp_n, c->program[0].end.force_n, n);
+        memcpy(c->force_ref_n, c->program[0].end.force_n, n);
+        memcpy(c->diag.force_setpoint_n, c->program[0].end.force_n, n);
+    }
     c->segment = SC_CTRL_NO_SEGMENT;
     c->hold = (c->program_len > 0u && c->program_len <= SC_CTRL_SEGMENTS) ? c->program[0].end.hold : all_slots(c);
     c->diag.segment = SC_CTRL_NO_SEGMENT;
@@ -144,10 +160,10 @@ static CTRL_COLD void enter_segment(sc_ctrl *c, const ctrl_sense *s, unsigned i)
     c->segment = (uint8_t)i;
     c->segment_cycles = 0u;
     c->segment_path_m = CM_ZERO;
+    c->seam_ref_valid = 0; /* a distance target refers to the segment's own start */
     sc_v3_copy(s->tool_point, c->segment_prev_base);
     c->motion_mode = (uint8_t)mode;
-    memset(c->motion_mask, 0, sizeof c->motion_mask);
-    memset(c->motion_value, 0, sizeof c->motion_value);
+    ctrl_clear_motion(c);
     if (slot < SC_CTRL_SLOTS) {
         c->motion_mask[mode][slot] = g->motion.mask;
         memcpy(c->motion_value[mode][slot], g->motion.value, sizeof g->motion.value);
@@ -223,21 +239,24 @@ CTRL_STAGE CTRL_COLD int ctrl_program_step(sc_ctrl *c, const ctrl_sense *s, cons
     sc_real d[3];
     unsigned j;
     if (c->segment == SC_CTRL_NO_SEGMENT) {
-        enter_segment(c, s, 0u);
+        enter_segment(c, s, 0u); /* its entry cycle, like every segment's, is cycle 0 */
+    } else {
+        /* one more cycle of the segment's motion done (CYCLES N: after N of them) */
+        if (c->segment_cycles < UINT32_MAX) {
+            ++c->segment_cycles;
+        }
+        sc_v3_sub(s->tool_point, c->segment_prev_base, d);
+        c->segment_path_m += sc_v3_norm(d);
+        sc_v3_copy(s->tool_point, c->segment_prev_base);
     }
     g = &c->program[c->segment];
     for (j = 0; j < c->n_slots; ++j) {
         /* a released slot that let go joins the model when it touches again */
         if ((c->slot_flags[j] & (SC_CTRL_SLOT_RELEASED | SC_CTRL_SLOT_MADE)) == SC_CTRL_SLOT_RELEASED) {
             c->slot_flags[j] = (uint8_t)(c->slot_flags[j] & ~SC_CTRL_SLOT_RELEASED);
+            c->seam_ref_valid = 0; /* the model's contacts changed */
         }
     }
-    if (c->segment_cycles < UINT32_MAX) {
-        ++c->segment_cycles;
-    }
-    sc_v3_sub(s->tool_point, c->segment_prev_base, d);
-    c->segment_path_m += sc_v3_norm(d);
-    sc_v3_copy(s->tool_point, c->segment_prev_base);
     c->diag.segment_cycles = c->segment_cycles;
     c->diag.segment_path_m = c->segment_path_m;
     for (j = 0; j < SC_PROTO_CONDITIONS; ++j) {

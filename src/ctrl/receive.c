@@ -138,6 +138,7 @@ static CTRL_COLD void handle_command(sc_ctrl *c, uint8_t cmd, uint8_t arg)
     case SC_TASK_COMMAND_PROGRAM:
         if (task_editable(c)) {
             c->program_len = arg; /* checked at ARM (program_error LENGTH) */
+            ctrl_clear_motion(c); /* a new program (or none): no motion of an earlier one stays live */
         } else {
             ctrl_fault(c, SC_CTRL_FAULT_COMMAND, SC_ERR_BAD_CONFIG); /* a program cannot change while moving */
         }
@@ -237,8 +238,10 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         if (!task_editable(c)) {
             return SC_ERR_BAD_CONFIG;
         }
-        /* index < SC_CTRL_SEGMENTS: the DBC's range */
+        /* index < SC_CTRL_SEGMENTS: the DBC's range; the segment's motion is
+         * its TASK_MOTION sent after this frame (none: it holds still) */
         memcpy(&c->program[m->u.task_segment.index].end, &m->u.task_segment, sizeof m->u.task_segment);
+        memset(&c->program[m->u.task_segment.index].motion, 0, sizeof c->program[0].motion);
         c->program[m->u.task_segment.index].have = 1u;
         break;
     default:

@@ -164,6 +164,9 @@ static void stop_all(sc_ctrl *c)
     c->start_pending = 0;
     c->enter_pending = 0;
     c->timeout_retract = 0;
+    if (c->segment != SC_CTRL_NO_SEGMENT) {
+        ctrl_clear_motion(c); /* the last segment's motion is not the script's */
+    }
     c->segment = SC_CTRL_NO_SEGMENT;
     c->diag.segment = SC_CTRL_NO_SEGMENT;
     ctrl_hold_clear(c);

@@ -325,6 +325,23 @@ static void test_conditions_and_actions(void **state)
     (void)cl_run(&L, 10u, -1, &st);
     check(&L, st);
     expect_state(&L, SC_CTRL_STATE_IDLE);
+    /* the same task again without a program (PROGRAM 0): no motion of the
+     * last segment is left live, the tool holds still in contact */
+    send_program_len(0u);
+    arm_and_start();
+    (void)cl_run(&L, 20000u, SC_CTRL_STATE_CONTACT, &st);
+    check(&L, st);
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    (void)cl_run(&L, 300u, -1, &st);
+    check(&L, st);
+    for (k = 0; k < 3u; ++k) {
+        first_tp[k] = (double)diag(&L)->tool_point_base[k];
+    }
+    (void)cl_run(&L, 300u, -1, &st);
+    check(&L, st);
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    assert_int_equal(diag(&L)->segment, SC_CTRL_NO_SEGMENT);
+    assert_true(dist3(first_tp, diag(&L)->tool_point_base) < 2e-4); /* 0.3 s at the last segment's 10 mm/s would be 3 mm */
 }
 
 /* One bad field of a program, loaded on the V-groove's task (two slots):

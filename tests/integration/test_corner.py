@@ -50,3 +50,30 @@ def test_corner_reached_one_contact_at_a_time(runs):
     assert all(p <= 1.5 * s for p, s in zip(m["impact_peak_N"], m["force_setpoint_N"])), m["impact_peak_N"]
     assert m["contact_lost_cycles"] == [0, 0, 0], m["contact_lost_cycles"]
     check_moving_force_rms(m, MOTIONS, 6.0)
+
+
+def test_groove_into_end_wall_by_a_task_program(runs):
+    """`corner_wall` (issue 13 items 1, 2 and 6a; tools/examples/corner_wall.task):
+    the controller runs the program itself: the slide along the floor and
+    wall_y's seam (two contacts) until wall_x's tip touches, Rot_i in the
+    three-point model, the slide back until wall_x lets go, 5 mm on, the
+    program's end retracts to IDLE. Criteria (the truth): every segment in
+    order, with the model of its contacts; wall_x reported made within 1 mm of
+    tool travel after it touched; no force above 1.5 times the set-point
+    over the whole contact (every transition); the held contacts' force RMS
+    at most 5 % of the set-point in every segment long enough to settle; no
+    fault; the floor and wall_y held throughout."""
+    m = metrics_of(runs, "corner_wall")
+    assert m["run_ok"], m["run_error"]
+    assert m["faults"] == []
+    segs = m["segments"]
+    assert [s["segment"] for s in segs] == [0, 1, 2, 3], segs
+    assert 2 in segs[0]["models"] and segs[1]["models"] == [3] and 2 in segs[3]["models"], segs
+    assert m["touch_to_made_path_m"][0] is not None and m["touch_to_made_path_m"][0] <= 1e-3, m["touch_to_made_path_m"]
+    assert all(p <= 1.5 * s for p, s in zip(m["contact_peak_N"], m["force_setpoint_N"])), m["contact_peak_N"]
+    held = {0: (1, 2), 1: (0, 1, 2), 3: (1, 2)}
+    for s in segs:
+        if s["segment"] in held and s["force_rms_error_N"] is not None:
+            for k in held[s["segment"]]:
+                assert s["force_rms_error_N"][k] <= 0.05 * m["force_setpoint_N"][k], (s["segment"], k, s)
+    assert m["contact_lost_cycles"][1:] == [0, 0], m["contact_lost_cycles"]

@@ -90,10 +90,10 @@ def test_arm_names_the_missing_segment(fake, ctl):
 def test_program_checked_before_anything_is_sent(fake, ctl):
     fake()
     cases = [
-        ([Segment(until=(Condition("MADE", slot=3),))], r"segments\)\[0\]\.until\[0\]\.slot: expected a contact slot"),
+        ([Segment(until=(Condition("MADE", slot=3),))], r"segments\[0\]\)\.until\[0\]\.slot: expected a contact slot"),
         ([Segment(until=(Condition("FORCE_ABOVE", axis="fw", value=1),))], r"until\[0\]\.axis: 'fw' is not a force axis"),
         ([Segment(until=(Condition("CYCLES", value=2.5),))], r"cycles must be a whole number"),
-        ([Segment(until=(Condition("DISTANCE", value=0),))], r"distance must be > 0"),
+        ([Segment(until=(Condition("DISTANCE", value=0),))], r"distance must be at least 0.0001"),
         ([Segment(until=(Condition("MADE", slot=0, then=4),))], r"then: segment 4 is not in the program"),
         ([Segment(until=(Condition("SOON"),))], r"'SOON' is not one of"),
         ([Segment(forces=(5, 400))], r"forces\[1\]: 400 is outside"),
@@ -101,6 +101,23 @@ def test_program_checked_before_anything_is_sent(fake, ctl):
         ([Segment()] * 17, r"at most 16 segments"),
         ([{"hold": [1], "until": [{"made": 0, "lost": 1}]}], r"expected exactly one of"),
         ([{"hold": [1], "speed": 3}], r"segments\[0\]\)\.speed: unknown key"),
+        # what a task file or a caller may hand over: each a FieldError naming the field, never a traceback
+        ([{"rates": 0.01}], r"segments\[0\]\)\.rates: expected a list, got float"),
+        ([{"forces": 5}], r"\.forces: expected a list, got int"),
+        ([{"hold": 1.5}], r"\.hold: expected a list, got float"),
+        ([{"hold": 9}], r"\.hold: expected a slot mask 0..0b111, got 9"),
+        ([{"until": [{"cycles": float("inf")}]}], r"until\[0\]\.cycles: inf is not a finite number"),
+        ([{"until": [{"distance": 2e-5}]}], r"distance must be at least 0.0001 \(the wire's step\)"),
+        ([{"mode": "local", "rates": [0.01]}], r"\.rates: mode local takes its values in 'values'"),
+        ([{"mode": "distances", "values": [0.01]}], r"\.values: mode distances takes its values in 'targets'"),
+        ([{"mode": "distances", "targets": [0.01] * 5}], r"mask: expected a bit mask 0..15 \(at most four distances\)"),
+        ([Segment(hold=(-1,))], r"\.hold\[0\]: expected a contact slot 0..2, got -1"),
+        ([Segment(hold="01")], r"\.hold: expected a list, got str"),
+        ([Segment(until=(Condition(None),))], r"until\[0\]: None is not one of"),
+        ([Segment(until=(Condition("DISTANCE", value=None),))], r"until\[0\]\.value: expected a number, got NoneType"),
+        ([Segment(forces=None)], r"\.forces: expected a list, got NoneType"),
+        ([Segment(until=None)], r"\.until: expected a list, got NoneType"),
+        ([Segment(rates=("5",))], r"\.rates\[0\]: expected a number, got str"),
     ]
     for segs, text in cases:
         with pytest.raises(seamctl.FieldError, match=text):

@@ -164,6 +164,11 @@ def test_task_program_errors_name_the_segment(tmp_path, capsys):
     bad = PROGRAM_TASK.replace("rates = [0, 0, 0.05]", "ratez = [0, 0, 0.05]")
     assert cli.main(["run", str(write(tmp_path, bad)), "--dry-run"]) == 2
     assert "step 2 (program): segments[1].ratez: unknown key" in capsys.readouterr().err
+    # a JUMP beyond the program is refused when the file is read, before any step is sent
+    bad = PROGRAM_TASK.replace("until = [{cycles = 600}]", "until = [{cycles = 600, then = 5}]")
+    assert cli.main(["run", str(write(tmp_path, bad)), "--dry-run"]) == 2
+    assert "step 2 (program): segments[1].until[0].then: segment 5 is not in the program (0..1)" in \
+        capsys.readouterr().err
 
 
 def test_task_fault_exits_3_naming_the_step(fake, channel, tmp_path, capsys):

@@ -395,6 +395,26 @@ def analyse(sc: Scenario, d: Path, data: tuple[dict[str, Any], Truth, Bus] | Non
             else:
                 between.append(None)
         m["first_touch_step"], m["made_step"], m["touch_to_made_path_m"] = touch, made, between
+        # the largest true force of each contact over the whole contact window (every transition)
+        m["contact_peak_N"] = [_r(float(np.max(truth.force[truth.row(c0):truth.row(c1) + 1, v]))) for v in vertices]
+        # a task program's segments (CTRL_STATUS.segment): the steps each ran, the model it
+        # reported, and the true force RMS of every slot after the segment's first SETTLE_S
+        segs: list[dict[str, Any]] = []
+        for r in bus.status:
+            seg = int(r.get("segment", 255))
+            if seg == 255 or not (c0 <= r["step"] <= c1):
+                continue
+            if not segs or segs[-1]["segment"] != seg:
+                segs.append({"segment": seg, "steps": [int(r["step"]), int(r["step"])], "models": []})
+            segs[-1]["steps"][1] = int(r["step"])
+            if int(r["model"]) not in segs[-1]["models"]:
+                segs[-1]["models"].append(int(r["model"]))
+        for s in segs:
+            ia, ib = truth.row(s["steps"][0] + int(SETTLE_S * 1000)), truth.row(s["steps"][1])
+            s["force_rms_error_N"] = ([_r(math.sqrt(float(np.mean((truth.force[ia:ib, v] - setpoints[k]) ** 2))))
+                                       for k, v in enumerate(vertices)] if ib > ia else None)
+            s["true_contacts"] = [bool(truth.contact[ia:ib, v].all()) if ib > ia else None for v in vertices]
+        m["segments"] = segs
         m["force_rms_error_N"] = rms
         m["force_rms_error_pct"] = [_r(100 * r / s) if r is not None and s else None for r, s in zip(rms, setpoints)]
         m["force_mean_error_N"] = mean

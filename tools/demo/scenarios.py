@@ -56,6 +56,8 @@ class Scenario:
     task: dict[str, Any]                         #: configure() arguments: model, vertices, normals, forces, ...
     phases: list[dict[str, Any]]
     presend_motion: dict[str, Any] | None = None  #: a TASK_MOTION sent with the task, before START
+    #: a task program sent with the task, before ARM (Controller.load_program; the task-file form)
+    program: list[dict[str, Any]] | None = None
     #: start the simulator before the task is sent and wait for its data (the
     #: default sends the task before the simulator's step 0)
     sim_first: bool = False
@@ -318,6 +320,32 @@ def corner_sequence() -> Scenario:
     return sc
 
 
+def corner_wall(speed: float = 0.01, rot: float = 0.05, rot_cycles: int = 600) -> Scenario:
+    """The corner as a groove that ends in a wall, run by a task program
+    (issue 13 item 6a; tools/examples/corner_wall.task): the approach
+    (0, -1, -1) meets the floor and wall_y; segment 0 slides along their
+    seam (two contacts, Slide) until wall_x's tip touches (MADE), segment 1
+    turns Rot_i in the three-point model, segment 2 slides back until
+    wall_x lets go (LOST), segment 3 goes `speed` x 0.5 s further and the
+    program's end retracts to IDLE."""
+    sc = corner(name="corner_wall")
+    a = _unit([0.0, -1.0, -1.0])
+    sc.task = {**sc.task, "approach_dir": a}
+    f = list(sc.task["forces"])
+    sc.program = [
+        {"hold": [1, 2], "forces": f, "rates": [0, 0, 0, speed],
+         "until": [{"made": 0}, {"distance": 0.03, "then": "fault"}]},
+        {"hold": [0, 1, 2], "forces": f, "rates": [0, 0, rot], "until": [{"cycles": rot_cycles}]},
+        {"hold": [1, 2], "forces": f, "rates": [0, 0, 0, -speed],
+         "until": [{"lost": 0}, {"cycles": 3000, "then": "fault"}]},
+        {"hold": [1, 2], "forces": f, "rates": [0, 0, 0, -speed], "until": [{"distance": 0.005}]},
+    ]
+    sc.phases = [{"wait": "CONTACT", "label": "contact"}, {"wait": "IDLE", "label": "program"}]
+    sc.sim_seconds = 2.5 + 1.5 + rot_cycles / 1000 + 1.5 + 2.5
+    sc.tags["approach"] = a
+    return sc
+
+
 def plane_guess(tilt_deg: float = 20.0) -> Scenario:
     """The plane's motions with a TASK_NORMAL `tilt_deg` off the plate (turned
     about base (1, 1, 0): a guess, issue 13 item 4)."""
@@ -473,7 +501,7 @@ def user_scenes() -> list[Scenario]:
 def acceptance() -> list[Scenario]:
     """Every scenario of tests/integration, in run order."""
     return [seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf"), pipe_plate(), pulley(),
-            corner(), corner_sequence(), plane(), plane_guess(), pipe_thin(),
+            corner(), corner_sequence(), corner_wall(), plane(), plane_guess(), pipe_thin(),
             stiff(seam_task("vgroove", "sim/scenes/vgroove.scene", "config/vgroove.conf")), stiff(corner()),
             *faults(), rogue(), rogue_flood(), sensor_auth(), *user_scenes()]
 

@@ -126,6 +126,8 @@ def run_scenario(sc: Scenario, plan: dict[str, Any], dest: Path, progress: Progr
             ctl.wait_until(lambda s: s.cycle >= first.cycle + 50, 120.0, "the simulator's data")
         task = dict(sc.task)
         ctl.configure(**task)
+        if sc.program:
+            ctl.load_program(sc.program)
         if sc.presend_motion:
             ctl.set_motion(**sc.presend_motion)
         ctl.arm()

@@ -469,6 +469,12 @@ class Controller(can.Listener):
         with self._cond:
             self._listeners.append(fn)
 
+    def remove_status_listener(self, fn: Callable[[Status], None]) -> None:
+        """Stop calling `fn` (added by add_status_listener); unknown: nothing happens."""
+        with self._cond:
+            if fn in self._listeners:
+                self._listeners.remove(fn)
+
     # ---- sending ----------------------------------------------------------------------------
 
     def send(self, message: str, fields: Mapping[str, str] | None = None, **signals: Any) -> can.Message:

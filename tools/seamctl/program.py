@@ -31,6 +31,7 @@ the TASK_SEGMENT and TASK_MOTION frames (``segment = index + 1``);
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -88,9 +89,15 @@ class Segment:
     until: tuple[Condition, ...] = field(default_factory=tuple)
 
 
+#: the wire's resolution of a condition's value (TASK_SEGMENT valueN)
+VALUE_RES = 1e-4
+
+
 def _number(v: Any, where: str) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise FieldError(where, f"expected a number, got {type(v).__name__}")
+    if not math.isfinite(v):
+        raise FieldError(where, f"{v} is not a finite number")
     return float(v)
 
 
@@ -98,6 +105,24 @@ def _slot(v: Any, where: str) -> int:
     if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 2:
         raise FieldError(where, f"expected a contact slot 0..2, got {v!r}")
     return v
+
+
+def _list(v: Any, where: str) -> list[Any]:
+    if isinstance(v, (str, bytes)) or not isinstance(v, Sequence):
+        raise FieldError(where, f"expected a list, got {type(v).__name__}")
+    return list(v)
+
+
+def _numbers(v: Any, where: str, *, none: bool = False) -> tuple[Any, ...]:
+    return tuple(None if (none and x is None) else _number(x, f"{where}[{i}]") for i, x in enumerate(_list(v, where)))
+
+
+def _hold(v: Any, where: str) -> tuple[int, ...]:
+    if isinstance(v, int) and not isinstance(v, bool):
+        if not 0 <= v <= 7:
+            raise FieldError(where, f"expected a slot mask 0..0b111, got {v!r}")
+        return tuple(k for k in range(3) if v >> k & 1)
+    return tuple(_slot(h, f"{where}[{i}]") for i, h in enumerate(_list(v, where)))
 
 
 def _condition(c: Any, where: str) -> Condition:
@@ -124,7 +149,30 @@ def _condition(c: Any, where: str) -> Condition:
         raise FieldError(where, f"{kinds[0]} needs an axis ({', '.join(FORCE_AXES)})")
     if not kind.startswith("FORCE") and "axis" in c:
         raise FieldError(f"{where}.axis", f"{kinds[0]} takes no axis")
-    return Condition(kind, value=_number(arg, f"{where}.{kinds[0]}"), axis=c.get("axis"), then=c.get("then", "next"))
+    return _checked_condition(Condition(kind, value=_number(arg, f"{where}.{kinds[0]}"), axis=c.get("axis"),
+                                        then=then), where)
+
+
+def _checked_condition(c: Condition, where: str) -> Condition:
+    """`c` with its fields' types and values checked (FieldError names `where`)."""
+    if not isinstance(c.kind, str) or c.kind.upper() not in KINDS:
+        raise FieldError(where, f"{c.kind!r} is not one of {', '.join(KINDS)}")
+    kind = c.kind.upper()
+    then = c.then
+    if isinstance(then, bool) or not ((isinstance(then, int) and then >= 0)
+                                      or (isinstance(then, str) and then.lower() in _THEN)):
+        raise FieldError(f"{where}.then", f"expected one of {', '.join(_THEN)} or a segment index, got {then!r}")
+    if kind in ("MADE", "LOST"):
+        _slot(c.slot, f"{where}.slot")
+        return c
+    value = _number(c.value, f"{where}.value")
+    if kind.startswith("FORCE"):
+        _axis(c.axis, f"{where}.axis")
+    elif not value >= VALUE_RES:
+        raise FieldError(where, f"{kind.lower()} must be at least {VALUE_RES:g} (the wire's step), got {value}")
+    if kind == "CYCLES" and value != int(value):
+        raise FieldError(where, f"cycles must be a whole number, got {value}")
+    return c
 
 
 def segment(spec: Segment | Mapping[str, Any], where: str = "segment") -> Segment:
@@ -132,7 +180,7 @@ def segment(spec: Segment | Mapping[str, Any], where: str = "segment") -> Segmen
     rates, mode, values, targets, slot, mask, until); a Segment is returned
     as it is. FieldError names `where` and the key."""
     if isinstance(spec, Segment):
-        return spec
+        return _checked_segment(spec, where)
     if not isinstance(spec, Mapping):
         raise FieldError(where, f"expected a table, got {type(spec).__name__}")
     keys = ("hold", "forces", "rates", "mode", "values", "targets", "slot", "mask", "until")
@@ -142,24 +190,42 @@ def segment(spec: Segment | Mapping[str, Any], where: str = "segment") -> Segmen
     mode = str(spec.get("mode", "rates")).lower()
     if mode not in MODES:
         raise FieldError(f"{where}.mode", f"{spec.get('mode')!r} is not one of {', '.join(MODES)}")
-    values = spec.get("targets" if mode == "distances" else "values", ())
-    rates = spec.get("rates", ())
-    if mode == "rates" and values:
-        raise FieldError(f"{where}.values", "mode rates takes rates, not values")
+    key = {"rates": "rates", "local": "values", "distances": "targets"}[mode]
+    for other in ("rates", "values", "targets"):
+        if other != key and other in spec:
+            raise FieldError(f"{where}.{other}", f"mode {mode} takes its values in '{key}'")
     until = spec.get("until", ())
     if isinstance(until, Mapping):
         until = [until]
-    if not isinstance(until, Sequence) or isinstance(until, str):
-        raise FieldError(f"{where}.until", "expected a list of conditions")
-    hold = spec.get("hold", ())
-    if isinstance(hold, int) and not isinstance(hold, bool):
-        hold = [k for k in range(3) if hold >> k & 1]
-    return Segment(hold=tuple(_slot(h, f"{where}.hold") for h in hold),
-                   forces=tuple(_number(f, f"{where}.forces") for f in spec.get("forces", ())),
-                   rates=tuple(None if r is None else _number(r, f"{where}.rates") for r in rates),
-                   mode=mode, values=tuple(None if v is None else _number(v, f"{where}.values") for v in values),
-                   slot=_slot(spec.get("slot", 0), f"{where}.slot"), mask=spec.get("mask"),
-                   until=tuple(_condition(c, f"{where}.until[{i}]") for i, c in enumerate(until)))
+    until = _list(until, f"{where}.until")
+    vals = _numbers(spec.get(key, ()), f"{where}.{key}", none=True)
+    return _checked_segment(Segment(hold=_hold(spec.get("hold", ()), f"{where}.hold"),
+                                    forces=_numbers(spec.get("forces", ()), f"{where}.forces"),
+                                    rates=vals if mode == "rates" else (), mode=mode,
+                                    values=vals if mode != "rates" else (),
+                                    slot=_slot(spec.get("slot", 0), f"{where}.slot"), mask=spec.get("mask"),
+                                    until=tuple(_condition(c, f"{where}.until[{i}]") for i, c in enumerate(until))),
+                            where)
+
+
+def _checked_segment(s: Segment, where: str) -> Segment:
+    """`s` with its fields' types checked (FieldError names `where` and the field)."""
+    _hold(s.hold, f"{where}.hold")
+    _numbers(s.forces, f"{where}.forces")
+    _numbers(s.rates, f"{where}.rates", none=True)
+    _numbers(s.values, f"{where}.values", none=True)
+    if not isinstance(s.mode, str) or s.mode.lower() not in MODES:
+        raise FieldError(f"{where}.mode", f"{s.mode!r} is not one of {', '.join(MODES)}")
+    if s.mode.lower() == "rates" and s.values:
+        raise FieldError(f"{where}.values", "mode rates takes rates, not values")
+    if s.mode.lower() != "rates" and s.rates:
+        raise FieldError(f"{where}.rates", f"mode {s.mode} takes values, not rates")
+    _slot(s.slot, f"{where}.slot")
+    for i, c in enumerate(_list(s.until, f"{where}.until")):
+        if not isinstance(c, Condition):
+            raise FieldError(f"{where}.until[{i}]", f"expected a Condition, got {type(c).__name__}")
+        _checked_condition(c, f"{where}.until[{i}]")
+    return s
 
 
 def _axis(a: Any, where: str) -> int:
@@ -187,7 +253,7 @@ def frames(db: Database, segments: Sequence[Segment], where: str = "program") \
         if len(s.forces) > 3:
             raise FieldError(f"{w}.forces", f"at most 3 set-points, got {len(s.forces)}")
         forces = list(s.forces) + [0.0] * (3 - len(s.forces))
-        sig: dict[str, Any] = {"index": i, "hold": sum(1 << h for h in set(s.hold)),
+        sig: dict[str, Any] = {"index": i, "hold": sum(1 << h for h in set(_hold(s.hold, f"{w}.hold"))),
                                "f1": forces[0], "f2": forces[1], "f3": forces[2]}
         fields = {f"f{k + 1}": f"{w}.forces[{k}]" for k in range(3)}
         for j, c in enumerate(s.until):
@@ -206,10 +272,7 @@ def frames(db: Database, segments: Sequence[Segment], where: str = "program") \
                 arg = _slot(c.slot, f"{cw}.slot")
             elif kind.startswith("FORCE"):
                 arg = _axis(c.axis, f"{cw}.axis")
-            elif kind in ("DISTANCE", "CYCLES", "RESIDUAL") and not c.value > 0:
-                raise FieldError(cw, f"{kind.lower()} must be > 0, got {c.value}")
-            if kind == "CYCLES" and c.value != int(c.value):
-                raise FieldError(cw, f"cycles must be a whole number, got {c.value}")
+            _checked_condition(c, cw)
             k = j + 1
             sig.update({f"kind{k}": busmod.choice_code(db, "TASK_SEGMENT", f"kind{k}", kind), f"arg{k}": arg,
                         f"action{k}": busmod.choice_code(db, "TASK_SEGMENT", f"action{k}", action),
@@ -223,8 +286,9 @@ def frames(db: Database, segments: Sequence[Segment], where: str = "program") \
         if len(vals) > 6:
             raise FieldError(f"{w}.values", f"at most 6 values, got {len(vals)}")
         mask = s.mask if s.mask is not None else sum(1 << c for c, v in enumerate(vals) if v is not None)
-        if isinstance(mask, bool) or not isinstance(mask, int) or not 0 <= mask < 64:
-            raise FieldError(f"{w}.mask", f"expected a bit mask 0..63, got {mask!r}")
+        if isinstance(mask, bool) or not isinstance(mask, int) or not 0 <= mask < (16 if mode == "DISTANCES" else 64):
+            raise FieldError(f"{w}.mask", f"expected a bit mask 0..{15 if mode == 'DISTANCES' else 63} "
+                             f"({'at most four distances' if mode == 'DISTANCES' else 'six values'}), got {mask!r}")
         vals = [0.0 if v is None else v for v in vals] + [0.0] * (6 - len(vals))
         msig = {"mode": busmod.choice_code(db, "TASK_MOTION", "mode", mode), "slot": s.slot, "mask": mask,
                 "segment": i + 1, **{f"v{c + 1}": vals[c] for c in range(6)}}

@@ -270,9 +270,17 @@ def _check_step(do: str, a: Mapping[str, Any], where: str) -> None:
         segs = a.get("segments")
         _need(isinstance(segs, list) and 1 <= len(segs) <= programmod.MAX_SEGMENTS, f"{where}: segments",
               f"expected 1..{programmod.MAX_SEGMENTS} [[step.segments]] tables")
-        for i, seg in enumerate(segs):
-            try:
-                programmod.segment(seg, f"segments[{i}]")
+        try:
+            checked = [programmod.segment(seg, f"segments[{i}]") for i, seg in enumerate(segs)]
+        except busmod.FieldError as exc:
+            raise TaskError(f"{where}: {exc}") from None
+        try:
+            db = busmod.load_dbc()
+        except busmod.SeamctlError:
+            db = None   # no DBC here: the run reports that; the frames are checked when sent
+        if db is not None:
+            try:   # JUMP targets, axes, masks: before any step runs
+                programmod.frames(db, checked, "segments")
             except busmod.FieldError as exc:
                 raise TaskError(f"{where}: {exc}") from None
 
@@ -468,8 +476,17 @@ class Runner:
         n = len(self.task.steps)
         t_start = time.monotonic()
         self.say(f"seamctl run: {self.task.name}: {n} steps" + (" (dry run)" if self.dry else ""))
-        if not self.dry and hasattr(self.ctl, "add_status_listener"):
+        listening = not self.dry and hasattr(self.ctl, "add_status_listener")
+        if listening:
             self.ctl.add_status_listener(self._on_status)
+        try:
+            self._run_steps(n, t_start)
+        finally:
+            if listening:
+                self.ctl.remove_status_listener(self._on_status)
+        self.say(f"seamctl run: {self.task.name}: done in {time.monotonic() - t_start:.1f} s")
+
+    def _run_steps(self, n: int, t_start: float) -> None:
         for s in self.task.steps:
             desc = ", ".join(f"{k} = {_show(k, v)}" for k, v in s.args.items())
             self.say(f"[{s.index}/{n}] {s.do}" + (f": {desc}" if desc else "")
@@ -481,7 +498,6 @@ class Runner:
             except busmod.SeamctlError as exc:
                 exc.args = (f"{self.task.path}: {s.label()}: {exc}",)
                 raise
-        self.say(f"seamctl run: {self.task.name}: done in {time.monotonic() - t_start:.1f} s")
 
 
 def execute(task: Task, ctl: Any, out: IO[str] | None = None, *, dry_run: bool = False,
