@@ -45,8 +45,10 @@ static void friction_columns(const sc_ctrl *c, const ctrl_sense *s, const sc_con
         sc_v3_axpy(v, CM_ONE, tw + 3, v);
         sc_v3_axpy(v, -sc_v3_dot(v, e), e, vt);
         sp = sc_v3_norm(vt);
-        if (!(sp > (sc_real)1e-9) || !(c->slot_flags[k] & SC_CTRL_SLOT_MADE)) {
-            continue; /* no sliding, or no contact: no friction */
+        if (!(sp > (sc_real)1e-9) || (c->state == SC_CTRL_STATE_CONTACT && !(c->slot_flags[k] & SC_CTRL_SLOT_MADE))) {
+            /* no sliding, or (CONTACT) no contact: no friction; in APPROACH
+             * every slot keeps its column as before (docs/controller.md 4.9) */
+            continue;
         }
         lref = c->lambda_f_n[k] > c->params.contact_on_n ? c->lambda_f_n[k] : c->params.contact_on_n;
         a = c->params.friction_damping_n_s_m * sp / lref;

@@ -114,7 +114,8 @@ static sc_status decode_as(unsigned k, const sc_can_frame *f, sc_proto_msg *m, s
     case SC_PROTO_TASK_CONFIG: st = sc_proto_decode_task_config(f, &m->u.task_config, &m->counter); *n = sizeof m->u.task_config; break;
     case SC_PROTO_TASK_NORMAL: st = sc_proto_decode_task_normal(f, &m->u.task_normal, &m->counter); *n = sizeof m->u.task_normal; break;
     case SC_PROTO_TASK_FORCE: st = sc_proto_decode_task_force(f, &m->u.task_force, &m->counter); *n = sizeof m->u.task_force; break;
-    default: st = sc_proto_decode_task_motion(f, &m->u.task_motion, &m->counter); *n = sizeof m->u.task_motion; break;
+    case SC_PROTO_TASK_MOTION: st = sc_proto_decode_task_motion(f, &m->u.task_motion, &m->counter); *n = sizeof m->u.task_motion; break;
+    default: st = sc_proto_decode_task_segment(f, &m->u.task_segment, &m->counter); *n = sizeof m->u.task_segment; break;
     }
     m->kind = (sc_proto_kind)k;
     return st;
