@@ -12,6 +12,8 @@
  *   sense.c      kinematics, compensated wrench, the tare
  *   supervise.c  limits on the measured state and the contact force
  *   contacts.c   force identification, made/lost, travel, normal tracking
+ *   program.c    task programs: the check at ARM, a segment's conditions
+ *                and transitions in CONTACT
  *   model.c      which contact model and basis, the force-controlled twists
  *   twist.c      the motion part of the twist and the force loop
  *   command.c    DLS, acceleration limit, wire rounding, JOINT_CMD
