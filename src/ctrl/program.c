@@ -128,7 +128,8 @@ CTRL_STAGE CTRL_COLD void ctrl_clear_motion(sc_ctrl *c)
 
 CTRL_STAGE CTRL_COLD void ctrl_program_reset(sc_ctrl *c)
 {
-    if (c->program_len > 0u && c->program_len <= SC_CTRL_SEGMENTS) {
+    const int program = c->program_len > 0u && c->program_len <= SC_CTRL_SEGMENTS;
+    if (program) {
         /* a task with a program: no live motion left from an earlier task or
          * program, and the approach presses towards segment 0's set-points */
         /* memcpy: the loop of these copies between fields of one struct becomes a memmove */
@@ -139,7 +140,7 @@ CTRL_STAGE CTRL_COLD void ctrl_program_reset(sc_ctrl *c)
         memcpy(c->diag.force_setpoint_n, c->program[0].end.force_n, n);
     }
     c->segment = SC_CTRL_NO_SEGMENT;
-    c->hold = (c->program_len > 0u && c->program_len <= SC_CTRL_SEGMENTS) ? c->program[0].end.hold : all_slots(c);
+    c->hold = program ? c->program[0].end.hold : all_slots(c);
     c->diag.segment = SC_CTRL_NO_SEGMENT;
     c->diag.hold = c->hold;
     c->diag.segment_event = 0u;

@@ -183,8 +183,7 @@ static sc_status dispatch(sc_ctrl *c, const sc_proto_msg *m)
         c->program_len = 0u; /* a new task has no program until one is sent */
         memset(c->program, 0, sizeof c->program);
         c->motion_mode = c->task.motion_mode;
-        memset(c->motion_mask, 0, sizeof c->motion_mask);
-        memset(c->motion_value, 0, sizeof c->motion_value);
+        ctrl_clear_motion(c);
         break;
     case SC_PROTO_TASK_NORMAL:
         if (!task_editable(c)) {

@@ -139,8 +139,9 @@ sc_status sc_ctrl_step(sc_ctrl *c, sc_ctrl_out *out)
     if (out != NULL) {
         /* every field the step fills is written whole below (frame[0] and
          * each report frame are encoded or copied as whole frames, cmd and
-         * n_frames assigned): zeroing the ~300 bytes first cost a memset of
-         * about 90 instructions a cycle on the Cortex-M4F */
+         * n_frames assigned): zeroing the ~300 bytes first cost 158
+         * instructions of the two-point median on the Cortex-M4F
+         * (docs/firmware.md) */
         out->n_frames = 0u;
     }
     if (c == NULL || out == NULL) {

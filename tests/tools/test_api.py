@@ -220,7 +220,8 @@ def test_errors_name_the_argument(fake, ctl):
     assert ctl.frames_sent == 0          # nothing half-sent: every check runs before the first frame
 
 
-def test_configure_refused_while_moving(fake, ctl):
+def test_configure_and_program_refused_while_moving(fake, ctl):
+    from seamctl.program import Segment
     fake()
     ctl.configure(model=1, normals=[[0, 0, 1]], approach_dir=[0, 0, -1])
     ctl.arm()
@@ -228,6 +229,8 @@ def test_configure_refused_while_moving(fake, ctl):
     ctl.wait_for(state="CONTACT", timeout=2)
     with pytest.raises(seamctl.CommandError, match="in CONTACT"):
         ctl.configure(model=1, normals=[[0, 0, 1]], approach_dir=[0, 0, -1])
+    with pytest.raises(seamctl.CommandError, match="in CONTACT"):
+        ctl.load_program([Segment(hold=(0,))])
 
 
 def test_bad_status_frames_are_rejected(db, channel):

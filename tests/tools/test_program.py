@@ -125,16 +125,6 @@ def test_program_checked_before_anything_is_sent(fake, ctl):
     assert ctl.frames_sent == 0
 
 
-def test_program_refused_while_moving(fake, ctl):
-    fake()
-    ctl.configure(model=1, normals=[[0, 0, 1]], approach_dir=[0, 0, -1])
-    ctl.arm()
-    ctl.start()
-    ctl.wait_for(state="CONTACT", timeout=2)
-    with pytest.raises(seamctl.CommandError, match="in CONTACT"):
-        ctl.load_program([Segment(hold=(0,))])
-
-
 def test_task_file_form():
     s = program.segment({"hold": [1, 2], "forces": [5, 5, 5], "rates": [0, 0, 0, 0.01],
                          "until": [{"made": 0}, {"distance": 0.03, "then": "fault"},

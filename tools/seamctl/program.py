@@ -248,6 +248,7 @@ def frames(db: Database, segments: Sequence[Segment], where: str = "program") \
     n = len(segments)
     for i, s in enumerate(segments):
         w = f"{where}[{i}]"
+        _checked_segment(s, w)   # types, mode, every condition (a Segment built by hand too)
         if len(s.until) > MAX_CONDITIONS:
             raise FieldError(f"{w}.until", f"at most {MAX_CONDITIONS} conditions, got {len(s.until)}")
         if len(s.forces) > 3:
@@ -258,30 +259,22 @@ def frames(db: Database, segments: Sequence[Segment], where: str = "program") \
         fields = {f"f{k + 1}": f"{w}.forces[{k}]" for k in range(3)}
         for j, c in enumerate(s.until):
             cw = f"{w}.until[{j}]"
-            kind = c.kind.upper()
-            if kind not in KINDS:
-                raise FieldError(cw, f"{c.kind!r} is not one of {', '.join(KINDS)}")
-            then = c.then
-            if isinstance(then, bool) or not (isinstance(then, int) or (isinstance(then, str) and then.lower() in _THEN)):
-                raise FieldError(f"{cw}.then", f"expected one of {', '.join(_THEN)} or a segment index, got {then!r}")
-            if isinstance(then, int) and not 0 <= then < n:
+            kind, then = c.kind.upper(), c.then   # checked by _checked_segment
+            if isinstance(then, int) and not then < n:
                 raise FieldError(f"{cw}.then", f"segment {then} is not in the program (0..{n - 1})")
             action = "JUMP" if isinstance(then, int) else then.upper()
             arg = 0
             if kind in ("MADE", "LOST"):
-                arg = _slot(c.slot, f"{cw}.slot")
+                arg = c.slot
             elif kind.startswith("FORCE"):
                 arg = _axis(c.axis, f"{cw}.axis")
-            _checked_condition(c, cw)
             k = j + 1
             sig.update({f"kind{k}": busmod.choice_code(db, "TASK_SEGMENT", f"kind{k}", kind), f"arg{k}": arg,
                         f"action{k}": busmod.choice_code(db, "TASK_SEGMENT", f"action{k}", action),
                         f"target{k}": then if isinstance(then, int) else 0, f"value{k}": c.value})
             fields[f"value{k}"] = f"{cw}.value"
         out.append(("TASK_SEGMENT", fields, sig))
-        mode = MODES.get(s.mode.lower())
-        if mode is None:
-            raise FieldError(f"{w}.mode", f"{s.mode!r} is not one of {', '.join(MODES)}")
+        mode = MODES[s.mode.lower()]
         vals = list(s.rates if mode == "BASIS_RATES" else s.values)
         if len(vals) > 6:
             raise FieldError(f"{w}.values", f"at most 6 values, got {len(vals)}")
