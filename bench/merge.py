@@ -9,7 +9,7 @@ it finds there and adds:
   (bench/controller_step.c) per task: time per step (median, p99, p99.9,
   max over all code layouts and rounds), callgrind instructions per step
   (min / median / max over the counted steps, spread) and fp_ops;
-* ``peers``: the two-point pipeline in Eigen and the arm kinematics in KDL
+* ``peers``: the two-point pipeline in Eigen and the arm kinematics in KDL and Pinocchio
   (bench/peers): agreement with ours, time, instructions, and the ratios;
 * ``limits``: the floating-point operations of one two-point step against
   this CPU's measured scalar peak, and the bus load from the DBC;
@@ -43,6 +43,11 @@ import summarize  # noqa: E402  (bench/summarize.py: Dump, read_disassembly, fp_
 STEP_MEDIAN_LIMIT_NS = 2000.0
 EIGEN_RATIO_LIMIT = 1.0
 KDL_RATIO_LIMIT = 0.2
+# issue 17: the fastest peer, and the host step
+PINOCCHIO_RATIO_LIMIT = 1.0
+STEP_TWO_POINT_FAST_NS = 700.0
+STEP_THREE_POINT_FAST_NS = 1100.0
+EIGEN_RATIO_FAST_LIMIT = 0.5
 STEP_SPREAD_LIMIT = 0.05
 SIM_REALTIME_LIMIT = 10.0
 
@@ -312,6 +317,17 @@ def peers(build: Path, step: dict[str, Any] | None) -> tuple[dict[str, Any] | No
             "time": ratio(v["ours_kinematics"]["median_ns"], v["kdl_kinematics"]["median_ns"]),
             "instructions": ratio(ins("ours_kinematics"), ins("kdl_kinematics")),
         },
+        "fk_jacobian_vs_pinocchio": {
+            "what": ("ours_fk_jacobian (sc_kin_prepared_fk_jacobian + the tool point) / pinocchio_fk_jacobian "
+                     "(computeFrameJacobian WORLD + updateFramePlacement at the tool point frame)"),
+            "time": ratio(v["ours_fk_jacobian"]["median_ns"], v["pinocchio_fk_jacobian"]["median_ns"]),
+            "instructions": ratio(ins("ours_fk_jacobian"), ins("pinocchio_fk_jacobian")),
+        },
+        "kinematics_vs_pinocchio": {
+            "what": "ours_kinematics / pinocchio_kinematics (Pinocchio's FK + frame Jacobian, then the Eigen peer's DLS)",
+            "time": ratio(v["ours_kinematics"]["median_ns"], v["pinocchio_kinematics"]["median_ns"]),
+            "instructions": ratio(ins("ours_kinematics"), ins("pinocchio_kinematics")),
+        },
         "kinematics_vs_eigen": {
             "what": "ours_kinematics / eigen_kinematics (one FK pass that also yields the Jacobian, LLT)",
             "time": ratio(v["ours_kinematics"]["median_ns"], v["eigen_kinematics"]["median_ns"]),
@@ -331,10 +347,12 @@ def peers(build: Path, step: dict[str, Any] | None) -> tuple[dict[str, Any] | No
         "inputs": "the 2000 cycles of the two-point recording's window (bench/controller_step export)",
         "build": {
             "cxx": meta.get("cxx"), "cxxflags": meta.get("cxxflags"), "eigen": meta.get("eigen"),
-            "kdl": meta.get("kdl"),
-            "note": ("C++ at -O2 like the core, no -march (baseline x86-64 for both); KDL is Debian's "
-                     "liborocos-kdl shared library; the Eigen pipeline's own code and Eigen are header-only, "
-                     "compiled into bench_peers"),
+            "kdl": meta.get("kdl"), "pinocchio": meta.get("pinocchio"),
+            "pinocchio_defs": meta.get("pinocchio_defs"), "pinocchio_libs": meta.get("pinocchio_libs"),
+            "note": ("C++ at -O2 -DNDEBUG (a release build), no -march (baseline x86-64, like the core); KDL is "
+                     "Debian's liborocos-kdl shared library; the Eigen pipeline's own code and Eigen are header-only, "
+                     "compiled into bench_peers; Pinocchio is PyPI's libpinocchio, its algorithms compiled from its "
+                     "headers (empty pinocchio_libs) or taken from libpinocchio_default (make bench-peers BX_PIN_INST=1)"),
         },
         "kdl_ik": ("ChainIkSolverVel_wdls, task weight diag(1,1,1,L,L,L) on [v; w] at the tool point (our metric), "
                    "lambda = dls_damping, eps = 1e6 so that every singular value is damped as sc_kin_dls_solve does "
@@ -473,6 +491,18 @@ def new_targets(res: dict[str, Any]) -> dict[str, Any]:
         "kinematics_vs_kdl_ratio": target(
             "FK + Jacobian + DLS, ours / KDL <= 0.2 (at least 5x faster)",
             KDL_RATIO_LIMIT, (pr.get("kinematics_vs_kdl") or {}).get("time")),
+        "fk_jacobian_vs_pinocchio_ratio": target(
+            "FK + frame Jacobian at the tool point, ours / Pinocchio <= 1.0 (issue 17 item 1)",
+            PINOCCHIO_RATIO_LIMIT, (pr.get("fk_jacobian_vs_pinocchio") or {}).get("time")),
+        "controller_step_two_point_fast_ns": target(
+            "whole controller step on the recorded two-point inputs: median <= 700 ns (issue 17 item 2)",
+            STEP_TWO_POINT_FAST_NS, two.get("median_ns")),
+        "controller_step_three_point_fast_ns": target(
+            "whole controller step on the recorded three-point inputs: median <= 1100 ns (issue 17 item 2)",
+            STEP_THREE_POINT_FAST_NS, (step.get("three_point") or {}).get("median_ns")),
+        "controller_step_vs_eigen_ratio_fast": target(
+            "two-point controller step median / Eigen pipeline median <= 0.5 (issue 17 item 2)",
+            EIGEN_RATIO_FAST_LIMIT, (pr.get("step_vs_eigen") or {}).get("time")),
         "controller_step_instruction_spread": target(
             "controller step: (max - min) / median of callgrind instructions per step across the recorded "
             "inputs <= 5 %, worst of the three tasks", STEP_SPREAD_LIMIT, max(known) if known else None,
@@ -524,7 +554,7 @@ def report(res: dict[str, Any], markdown: bool) -> str:
             if markdown:
                 lines.append(f"| `{name}` | {fmt(v['median_ns'])} | {fmt(v['p99_ns'])} | {fmt(ins)} | {fmt(v.get('fp_ops_median'))} |")
             else:
-                lines.append(f"peer {name:<18} median {v['median_ns']:>8.1f} ns  p99 {v['p99_ns']:>8.1f} ns  instructions {fmt(ins)}")
+                lines.append(f"peer {name:<22} median {v['median_ns']:>8.1f} ns  p99 {v['p99_ns']:>8.1f} ns  instructions {fmt(ins)}")
         lines.append("")
         if markdown:
             lines += ["| ratio | time | instructions |", "|---|---:|---:|"]
@@ -532,7 +562,7 @@ def report(res: dict[str, Any], markdown: bool) -> str:
             if markdown:
                 lines.append(f"| {name} ({r['what']}) | {fmt(r['time'], 3)} | {fmt(r['instructions'], 3)} |")
             else:
-                lines.append(f"ratio {name:<22} time {fmt(r['time'], 3):>6}  instructions {fmt(r['instructions'], 3):>6}")
+                lines.append(f"ratio {name:<24} time {fmt(r['time'], 3):>6}  instructions {fmt(r['instructions'], 3):>6}")
         chk = p.get("check") or {}
         lines.append(f"peers agree with ours: {chk.get('pass')} "
                      f"(tolerance {chk.get('tolerance')}, {chk.get('inputs')} recorded inputs, "
@@ -570,7 +600,8 @@ def report(res: dict[str, Any], markdown: bool) -> str:
 
 def new_targets_keys() -> list[str]:
     return ["controller_step_two_point_median_ns", "controller_step_vs_eigen_ratio", "kinematics_vs_kdl_ratio",
-            "controller_step_instruction_spread", "simulation_realtime_factor"]
+            "fk_jacobian_vs_pinocchio_ratio", "controller_step_two_point_fast_ns", "controller_step_three_point_fast_ns",
+            "controller_step_vs_eigen_ratio_fast", "controller_step_instruction_spread", "simulation_realtime_factor"]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -7,15 +7,18 @@
 #                               simulator), timed per step (>= 100k steps per
 #                               task, code layout and round) and counted per
 #                               step under callgrind
-#   make bench-peers            the two-point pipeline in Eigen (fixed-size) and
-#                               the arm kinematics in Orocos KDL: agreement with
-#                               ours (check mode), time, instructions
+#   make bench-peers            the two-point pipeline in Eigen (fixed-size), the
+#                               arm kinematics in Orocos KDL and in Pinocchio:
+#                               agreement with ours (check mode), time,
+#                               instructions
 #   make bench-limits           the scalar floating-point peak of this CPU and the
 #                               bus load from the DBC
 #   make bench-merge            everything -> build/bench/results.json, and a table
 #   make test-bench             pytest tests/bench: the peers agree with ours
 # The peers need g++, libeigen3-dev and liborocos-kdl-dev: `scripts/setup-system.sh
-# peers` installs whichever is missing (root or sudo). Where that is impossible,
+# peers` installs whichever is missing (root or sudo). Pinocchio is PyPI's C++
+# build (libpinocchio and the Boost it links, pinned below), installed with
+# the venv's pip into build/bench/pinocchio. Where that is impossible,
 # bench-peers records why instead of failing `make bench`.
 # Knobs: BX_LAYOUTS (code layouts of the step benchmark), BX_ROUNDS (rounds
 # over them), BX_STEPS (timed steps per task and process), BX_COUNT_STEPS
@@ -23,7 +26,7 @@
 #
 # Included last: uses CORE_LIB, PROTO_LIB, UTIL_LIB, CTRL_LIB, SIM_REL_OBJ, ...
 ## bench-controller-step sc_ctrl_step fed with recorded closed-loop inputs, timed and counted
-## bench-peers           the two-point pipeline in Eigen and the kinematics in KDL against ours
+## bench-peers           the two-point pipeline in Eigen, the kinematics in KDL and Pinocchio, against ours
 ## bench-peers-run       bench-peers once the packages are there (bench-peers calls it)
 ## bench-limits          the CPU's scalar floating-point peak and the bus load
 ## bench-merge           everything -> build/bench/results.json, and a table
@@ -107,34 +110,70 @@ bench-controller-step: $(BX_STEP_BINS) $(BX_STEP) $(BX_RECORDINGS) $(BX_INPUTS)
 
 # ---- peers: Eigen and KDL ----------------------------------------------------
 # C++ at the core's optimisation level ($(OPT) = -O2), no -march (baseline
-# x86-64, like the core); KDL itself is Debian's shared library.
+# x86-64, like the core), -DNDEBUG as the peers' users build a release (Eigen's
+# and Pinocchio's assertions off; the core has none); KDL itself is Debian's
+# shared library.
 BX_CXX      ?= g++
-BX_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Werror -isystem /usr/include/eigen3 -Ibench/peers
+BX_CXXFLAGS := -std=c++17 $(OPT) -DNDEBUG -Wall -Wextra -Werror -isystem /usr/include/eigen3 -Ibench/peers
+# BX_PIN_INST=1: Pinocchio's algorithms from its shared library's explicit
+# instantiations (what its CMake target switches on) instead of its headers
+BX_PIN_INST ?= 0
+BX_PIN_OBJ  := $(BX_OUT)/peers-obj/pinocchio-inst$(BX_PIN_INST).o
+# the knob's last value, rewritten only when it changes: bench_peers relinks then
+BX_PIN_KNOB := $(BX_OUT)/peers-obj/pinocchio-inst.knob
+# (bx-pin-knob-force: no recipe, no file, so always out of date: the classic
+# FORCE idiom; the knob file itself changes only with the value)
+bx-pin-knob-force:
+$(BX_PIN_KNOB): bx-pin-knob-force
+	@mkdir -p $(@D); [ "$$(cat $@ 2>/dev/null)" = "$(BX_PIN_INST)" ] || echo "$(BX_PIN_INST)" > $@
 BX_PEERS_OBJ := $(BX_OUT)/peers-obj/ours.o $(BX_OUT)/peers-obj/inputs.o $(BX_OUT)/peers-obj/eigen.o \
-                $(BX_OUT)/peers-obj/kdl.o $(BX_OUT)/peers-obj/bench_peers.o
+                $(BX_OUT)/peers-obj/kdl.o $(BX_PIN_OBJ) $(BX_OUT)/peers-obj/bench_peers.o
 $(eval $(call compile_rule,$(BX_OUT)/peers-obj,bench/peers,$(BX_CFLAGS) -Ibench/peers))
 $(BX_OUT)/peers-obj/%.o: bench/peers/%.cpp
 	@mkdir -p $(@D)
 	@bash scripts/setup-system.sh peers
 	$(BX_CXX) $(BX_CXXFLAGS) $(BX_NO_CG) $(DEPFLAGS) -c $< -o $@
-BX_PEERS := $(BX_BIN)/bench_peers
-$(BX_PEERS): $(BX_PEERS_OBJ) $(CORE_LIB)
+# Pinocchio from PyPI (C++ headers and libraries), with the definitions its
+# CMake targets carry (lib/cmake/pinocchio/pinocchioTargets.cmake). By default
+# its algorithms are compiled from its headers here, inlined (the faster of
+# the two ways, docs/performance.md); BX_PIN_INST=1 links libpinocchio_default.
+BX_COMMA      := ,
+BX_PIN_PKGS   := libpinocchio==4.1.0 cmeel-boost==1.90.0
+BX_PIN_DIR    := $(BX_OUT)/pinocchio
+BX_PIN_PREFIX := $(abspath $(BX_PIN_DIR))/cmeel.prefix
+BX_PIN_STAMP  := $(BX_PIN_DIR)/.installed
+BX_PIN_DEFS   := -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
+                 -DBOOST_FUSION_INVOKE_MAX_ARITY=12 $(if $(filter 1,$(BX_PIN_INST)),-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION)
+BX_PIN_LIBS   := $(if $(filter 1,$(BX_PIN_INST)),-L$(BX_PIN_PREFIX)/lib -lpinocchio_default -Wl$(BX_COMMA)-rpath$(BX_COMMA)$(BX_PIN_PREFIX)/lib)
+# installed whole or not at all (a failed pip leaves no half tree behind)
+$(BX_PIN_STAMP): | $(VENV)/.installed
+	@rm -rf $(BX_PIN_DIR) $(BX_PIN_DIR).tmp
+	$(VENV)/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --target $(BX_PIN_DIR).tmp $(BX_PIN_PKGS)
+	@mv $(BX_PIN_DIR).tmp $(BX_PIN_DIR) && touch $@
+$(BX_PIN_OBJ): bench/peers/pinocchio.cpp $(BX_PIN_STAMP)
 	@mkdir -p $(@D)
-	$(BX_CXX) $(OPT) $^ -lorocos-kdl -lm -o $@
+	$(BX_CXX) $(BX_CXXFLAGS) -isystem $(BX_PIN_PREFIX)/include $(BX_PIN_DEFS) $(DEPFLAGS) -c $< -o $@
+BX_PEERS := $(BX_BIN)/bench_peers
+$(BX_PEERS): $(BX_PEERS_OBJ) $(CORE_LIB) $(BX_PIN_KNOB)
+	@mkdir -p $(@D)
+	$(BX_CXX) $(OPT) $(BX_PEERS_OBJ) $(CORE_LIB) -lorocos-kdl $(BX_PIN_LIBS) -lm -o $@
 
 # Without the packages (and no way to install them) the peers are skipped
 # and the reason recorded; a disagreement is recorded too (check.json,
 # "pass": false) and fails `make test-bench`, not `make bench`.
 bench-peers: $(BX_INPUTS)
 	@rm -rf $(BX_PEER_DIR) && mkdir -p $(BX_PEER_DIR)
-	@if bash scripts/setup-system.sh peers; then $(MAKE) --no-print-directory bench-peers-run; else \
-	  echo '{"error": "g++, libeigen3-dev or liborocos-kdl-dev missing and not installable (scripts/setup-system.sh peers)"}' \
+	@if bash scripts/setup-system.sh peers && $(MAKE) --no-print-directory $(BX_PIN_STAMP); then \
+	  $(MAKE) --no-print-directory bench-peers-run; else \
+	  echo '{"error": "g++, libeigen3-dev, liborocos-kdl-dev or PyPI'"'"'s $(BX_PIN_PKGS) missing and not installable (scripts/setup-system.sh peers, pip)"}' \
 	    > $(BX_PEER_DIR)/error.json; echo "bench-peers: skipped, see $(BX_PEER_DIR)/error.json" >&2; fi
 bench-peers-run: $(BX_PEERS) $(BX_INPUTS)
 	@mkdir -p $(BX_PEER_DIR)
 	@{ echo "cxx=$$($(BX_CXX) --version | head -n 1)"; echo "cxxflags=$(BX_CXXFLAGS)"; \
 	   echo "eigen=$$(dpkg-query -W -f='$${Version}' libeigen3-dev 2>/dev/null)"; \
-	   echo "kdl=$$(dpkg-query -W -f='$${Version}' liborocos-kdl-dev 2>/dev/null)"; } > $(BX_PEER_DIR)/meta.txt
+	   echo "kdl=$$(dpkg-query -W -f='$${Version}' liborocos-kdl-dev 2>/dev/null)"; \
+	   echo "pinocchio=$$(sed -n 's/^Version: //p' $(BX_PIN_DIR)/libpinocchio-*.dist-info/METADATA) (PyPI libpinocchio)"; \
+	   echo "pinocchio_defs=$(BX_PIN_DEFS)"; echo "pinocchio_libs=$(BX_PIN_LIBS)"; } > $(BX_PEER_DIR)/meta.txt
 	$(BX_PEERS) check $(BX_INPUTS) $(BX_PEER_DIR)/check.json || echo "bench-peers: the peers DISAGREE with ours: $(BX_PEER_DIR)/check.json" >&2
 	$(BX_PEERS) time $(BX_INPUTS) $(BX_PEER_DIR)/time.json
 	@if [ -z "$(BX_NO_CG)" ] && command -v valgrind >/dev/null && command -v objdump >/dev/null; then \

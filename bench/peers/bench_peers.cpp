@@ -1,6 +1,6 @@
-// The peers benchmark: ours (the seamctl core through its C API), Eigen and
-// Orocos KDL on the two-point pipeline of pipeline.h, fed with the inputs
-// of a recorded closed-loop run (bench/controller_step export).
+// The peers benchmark: ours (the seamctl core through its C API), Eigen,
+// Orocos KDL and Pinocchio on the two-point pipeline of pipeline.h, fed with
+// the inputs of a recorded closed-loop run (bench/controller_step export).
 //
 //   bench_peers check INPUTS OUT.json   agreement of every result, per quantity
 //   bench_peers time  INPUTS OUT.json   median / p99 per call of each variant
@@ -9,7 +9,11 @@
 // Variants: ours_pipeline, eigen_pipeline (the whole pipeline), and the
 // kinematics part (FK + Jacobian + DLS for the cycle's commanded twist):
 // ours_kinematics (sc_kin_fk, sc_kin_jacobian, sc_kin_dls_factor/solve, as the controller
-// calls them), eigen_kinematics, kdl_kinematics.
+// calls them), eigen_kinematics, kdl_kinematics, pinocchio_kinematics
+// (Pinocchio's FK + frame Jacobian, then the Eigen peer's DLS); and FK +
+// Jacobian at the tool point alone: ours_fk_jacobian
+// (sc_kin_prepared_fk_jacobian and the tool point), pinocchio_fk_jacobian
+// (computeFrameJacobian + updateFramePlacement).
 //
 // time: ROUNDS rounds; in each round every variant makes CALLS calls on
 // consecutive inputs (starting at a different input each round), each call
@@ -56,6 +60,7 @@ struct bench_ctx {
     bp_ours *ours = nullptr;
     bp_eigen *eig = nullptr;
     bp_kdl *kdl = nullptr;
+    bp_pin *pin = nullptr;
     std::vector<std::array<double, 6>> twist;  // ours' commanded twist per input
 };
 
@@ -73,7 +78,8 @@ static void bench_setup(bench_ctx &c, const char *path)
     c.ours = bp_ours_create(&c.cfg);
     c.eig = bp_eigen_create(&c.cfg);
     c.kdl = bp_kdl_create(&c.cfg);
-    if (c.ours == nullptr || c.eig == nullptr || c.kdl == nullptr) {
+    c.pin = bp_pin_create(&c.cfg, c.eig);
+    if (c.ours == nullptr || c.eig == nullptr || c.kdl == nullptr || c.pin == nullptr) {
         bench_fail("out of memory");
     }
     c.twist.resize(c.n);
@@ -133,10 +139,28 @@ static void bench_kdl_jac_to_ours(const bp_kin_output &k, double out[6][6])
     }
 }
 
+// Pinocchio against ours: ko/kp the kinematics (FK + Jacobian + DLS) of ours
+// and of Pinocchio + the Eigen DLS, fo/fp FK + Jacobian alone; fo must also
+// be exactly the first half of ko (the same core calls)
+template <class Dev>
+static void bench_pin_devs(Dev &d, const std::string &prefix, const std::string &what, const bp_kin_output &ko,
+                           const bp_kin_output &kp, const bp_kin_output &fo, const bp_kin_output &fp)
+{
+    auto q = [&](const char *name, const char *unit, const char *text) -> bench_dev & {
+        return d((prefix + name).c_str(), unit, (what + text).c_str());
+    };
+    q("tool_rot", "1", "flange rotation, Pinocchio").add(&fo.tool_rot[0][0], &fp.tool_rot[0][0], 9);
+    q("tool_point", "m", "tool point, Pinocchio (its frame's placement)").add(fo.tool_point, fp.tool_point, 3);
+    q("jacobian", "1, m", "frame Jacobian, Pinocchio WORLD (halves swapped to [w; v])").add(&fo.jac[0][0], &fp.jac[0][0], 36);
+    q("qd", "rad/s", "DLS joint velocities, Pinocchio + the Eigen DLS").add(ko.qd, kp.qd, 6);
+    q("scale", "1", "limit factor, Pinocchio + the Eigen DLS").add(&ko.scale, &kp.scale, 1);
+    q("ours_fk_jacobian", "1, m", "ours: FK + Jacobian alone = the kinematics' own").add(&ko.jac[0][0], &fo.jac[0][0], 36);
+}
+
 static int bench_check(bench_ctx &c, const char *out_path)
 {
     std::vector<bench_dev> dev;
-    auto d = [&dev](const char *name, const char *unit, const char *what) -> bench_dev & {
+    auto d = [&dev](const std::string &name, const char *unit, const char *what) -> bench_dev & {
         for (auto &x : dev) {
             if (x.name == name) {
                 return x;
@@ -149,13 +173,16 @@ static int bench_check(bench_ctx &c, const char *out_path)
     unsigned bad_status = 0, recorded_limited = 0;
     for (unsigned i = 0; i < c.n; ++i) {
         bp_output o, e;
-        bp_kin_output ko, ke, kk;
+        bp_kin_output ko, ke, kk, kp, fo, fp;
         const int so = bp_ours_pipeline(c.ours, &c.in[i], &o);
         const int se = bp_eigen_pipeline(c.eig, &c.in[i], &e);
         const int sko = bp_ours_kinematics(c.ours, c.in[i].q, c.twist[i].data(), &ko);
         const int ske = bp_eigen_kinematics(c.eig, c.in[i].q, c.twist[i].data(), &ke);
         const int skk = bp_kdl_kinematics(c.kdl, c.in[i].q, c.twist[i].data(), &kk);
-        bad_status += (so != 0) + (se != 0) + (sko != 0) + (ske != 0) + (skk != 0);
+        const int skp = bp_pin_kinematics(c.pin, c.in[i].q, c.twist[i].data(), &kp);
+        const int sfo = bp_ours_fk_jacobian(c.ours, c.in[i].q, &fo);
+        const int sfp = bp_pin_fk_jacobian(c.pin, c.in[i].q, &fp);
+        bad_status += (so != 0) + (se != 0) + (sko != 0) + (ske != 0) + (skk != 0) + (skp != 0) + (sfo != 0) + (sfp != 0);
         recorded_limited += o.scale < 1.0;
         // ours (core API) against the controller's own numbers of that cycle
         d("ctrl.twist_meas", "rad/s, m/s", "J qd: ours vs the controller's diagnostics").add(o.twist_meas, c.in[i].ctrl_twist_meas, 6);
@@ -188,6 +215,7 @@ static int bench_check(bench_ctx &c, const char *out_path)
         d("kdl.jacobian", "1, m", "geometric Jacobian, KDL (moved to [w; v at the base origin])").add(&ko.jac[0][0], &jk[0][0], 36);
         d("kdl.qd", "rad/s", "DLS joint velocities, KDL wdls").add(ko.qd, kk.qd, 6);
         d("kdl.scale", "1", "limit factor, KDL").add(&ko.scale, &kk.scale, 1);
+        bench_pin_devs(d, "pin.", "", ko, kp, fo, fp);
     }
     // the kinematics away from the recorded pose: random joint angles over
     // the whole range, random twists up to 20 times the limits (so the
@@ -203,7 +231,7 @@ static int bench_check(bench_ctx &c, const char *out_path)
     unsigned limited = 0;
     for (unsigned i = 0; i < RANDOM_POSES; ++i) {
         double q[6], t[6];
-        bp_kin_output ko, ke, kk;
+        bp_kin_output ko, ke, kk, kp, fo, fp;
         for (int j = 0; j < 6; ++j) {
             q[j] = uniform(-3.1, 3.1);
         }
@@ -212,7 +240,8 @@ static int bench_check(bench_ctx &c, const char *out_path)
             t[3 + j] = uniform(-10.0, 10.0) * c.cfg.speed_max;
         }
         bad_status += (bp_ours_kinematics(c.ours, q, t, &ko) != 0) + (bp_eigen_kinematics(c.eig, q, t, &ke) != 0) +
-                      (bp_kdl_kinematics(c.kdl, q, t, &kk) != 0);
+                      (bp_kdl_kinematics(c.kdl, q, t, &kk) != 0) + (bp_pin_kinematics(c.pin, q, t, &kp) != 0) +
+                      (bp_ours_fk_jacobian(c.ours, q, &fo) != 0) + (bp_pin_fk_jacobian(c.pin, q, &fp) != 0);
         limited += ko.scale < 1.0;
         double jk[6][6];
         bench_kdl_jac_to_ours(kk, jk);
@@ -223,6 +252,41 @@ static int bench_check(bench_ctx &c, const char *out_path)
         d("random.kdl_jacobian", "1, m", "random poses: Jacobian, KDL").add(&ko.jac[0][0], &jk[0][0], 36);
         d("random.kdl_qd", "rad/s", "random poses and twists: limited DLS, KDL").add(ko.qd, kk.qd, 6);
         d("random.kdl_scale", "1", "random poses: limit factor, KDL").add(&ko.scale, &kk.scale, 1);
+        bench_pin_devs(d, "random.pin_", "random poses: ", ko, kp, fo, fp);
+    }
+    // the same arm with non-zero joint offsets (sc_arm_ur5e()'s are all zero,
+    // so the recorded arm cannot tell whether a peer applies them): ours,
+    // KDL and Pinocchio built again from it, FK + Jacobian at random poses
+    {
+        bp_config cfg = c.cfg;
+        const double offsets[6] = {0.3, -1.2, 0.7, 2.5, -0.4, 1.9};
+        std::copy(offsets, offsets + 6, cfg.offset);
+        bp_ours *ours = bp_ours_create(&cfg);
+        bp_kdl *kdl = bp_kdl_create(&cfg);
+        bp_pin *pin = bp_pin_create(&cfg, c.eig);
+        if (ours == nullptr || kdl == nullptr || pin == nullptr) {
+            bench_fail("out of memory");
+        }
+        const double zero[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+        for (unsigned i = 0; i < RANDOM_POSES / 10; ++i) {
+            double q[6];
+            for (int j = 0; j < 6; ++j) {
+                q[j] = uniform(-3.1, 3.1);
+            }
+            bp_kin_output fo, fp, kk;
+            bad_status += (bp_ours_fk_jacobian(ours, q, &fo) != 0) + (bp_pin_fk_jacobian(pin, q, &fp) != 0) +
+                          (bp_kdl_kinematics(kdl, q, zero, &kk) != 0);
+            double jk[6][6];
+            bench_kdl_jac_to_ours(kk, jk);
+            d("offsets.kdl_tool_point", "m", "joint offsets: tool point, KDL").add(fo.tool_point, kk.tool_point, 3);
+            d("offsets.kdl_jacobian", "1, m", "joint offsets: Jacobian, KDL").add(&fo.jac[0][0], &jk[0][0], 36);
+            d("offsets.pin_tool_rot", "1", "joint offsets: flange rotation, Pinocchio").add(&fo.tool_rot[0][0], &fp.tool_rot[0][0], 9);
+            d("offsets.pin_tool_point", "m", "joint offsets: tool point, Pinocchio").add(fo.tool_point, fp.tool_point, 3);
+            d("offsets.pin_jacobian", "1, m", "joint offsets: Jacobian, Pinocchio").add(&fo.jac[0][0], &fp.jac[0][0], 36);
+        }
+        bp_pin_destroy(pin);
+        bp_kdl_destroy(kdl);
+        bp_ours_destroy(ours);
     }
     bool all = bad_status == 0 && span_max <= TOL && limited > RANDOM_POSES / 2;
     FILE *f = std::fopen(out_path, "w");
@@ -261,9 +325,10 @@ static uint64_t bench_now_ns()
 
 static volatile double g_sink;
 
-enum { V_OURS, V_EIGEN, V_OURS_KIN, V_EIGEN_KIN, V_KDL_KIN, V_COUNT };
-static const char *const variant_name[V_COUNT] = {"ours_pipeline", "eigen_pipeline", "ours_kinematics", "eigen_kinematics",
-                                           "kdl_kinematics"};
+enum { V_OURS, V_EIGEN, V_OURS_KIN, V_EIGEN_KIN, V_KDL_KIN, V_PIN_KIN, V_OURS_FKJ, V_PIN_FKJ, V_COUNT };
+static const char *const variant_name[V_COUNT] = {"ours_pipeline",        "eigen_pipeline",   "ours_kinematics",
+                                                  "eigen_kinematics",     "kdl_kinematics",   "pinocchio_kinematics",
+                                                  "ours_fk_jacobian",     "pinocchio_fk_jacobian"};
 
 static void bench_call(bench_ctx &c, int v, unsigned i)
 {
@@ -287,9 +352,21 @@ static void bench_call(bench_ctx &c, int v, unsigned i)
         st = bp_eigen_kinematics(c.eig, c.in[i].q, c.twist[i].data(), &k);
         g_sink = k.qd[0];
         break;
-    default:
+    case V_KDL_KIN:
         st = bp_kdl_kinematics(c.kdl, c.in[i].q, c.twist[i].data(), &k);
         g_sink = k.qd[0];
+        break;
+    case V_PIN_KIN:
+        st = bp_pin_kinematics(c.pin, c.in[i].q, c.twist[i].data(), &k);
+        g_sink = k.qd[0];
+        break;
+    case V_OURS_FKJ:
+        st = bp_ours_fk_jacobian(c.ours, c.in[i].q, &k);
+        g_sink = k.jac[5][5];
+        break;
+    default:
+        st = bp_pin_fk_jacobian(c.pin, c.in[i].q, &k);
+        g_sink = k.jac[5][5];
         break;
     }
     if (st != 0) {
@@ -402,6 +479,7 @@ int main(int argc, char **argv)
         bench_fail("unknown mode");
         rc = 2;
     }
+    bp_pin_destroy(c.pin);
     bp_kdl_destroy(c.kdl);
     bp_eigen_destroy(c.eig);
     bp_ours_destroy(c.ours);

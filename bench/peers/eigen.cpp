@@ -312,3 +312,15 @@ int bp_eigen_kinematics(const bp_eigen *ep, const double q_in[6], const double t
     out->scale = scale;
     return out->status;
 }
+
+int bp_eigen_dls_solve(const bp_eigen *e, const double jac[6][6], const double tool_point[3], const double twist[6],
+                       double qd_out[6], double *scale)
+{
+    Vec6 qd;
+    *scale = 0.0;
+    const int st = dls(*e, Eigen::Map<const Mat6>(&jac[0][0]), Eigen::Map<const Vec3>(tool_point),
+                       Eigen::Map<const Vec6>(twist), false, qd, *scale);
+    Eigen::Map<Vec6> out(qd_out);
+    out = qd;
+    return st;
+}

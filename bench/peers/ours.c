@@ -238,13 +238,43 @@ int bp_ours_pipeline(const bp_ours *o, const bp_input *in, bp_output *out)
     return out->status = (int)st;
 }
 
+/* the kinematics' outputs: flange rotation, tool point, Jacobian */
+static void ours_kin_out(const sc_frame *flange, const sc_real tool_point[3], const sc_basis *jac, bp_kin_output *out)
+{
+    unsigned i, k;
+    for (i = 0; i < 3u; ++i) {
+        for (k = 0; k < 3u; ++k) {
+            out->tool_rot[i][k] = flange->rot[i][k];
+        }
+        out->tool_point[i] = tool_point[i];
+    }
+    for (i = 0; i < 6u; ++i) {
+        for (k = 0; k < 6u; ++k) {
+            out->jac[i][k] = jac->col[i][k];
+        }
+    }
+}
+
+int bp_ours_fk_jacobian(const bp_ours *o, const double q[6], bp_kin_output *out)
+{
+    sc_frame flange;
+    sc_basis jac;
+    sc_real tool_point[3];
+    const sc_status st = sc_kin_prepared_fk_jacobian(&o->kin, q, &flange, &jac);
+    if (st != SC_OK) {
+        return out->status = (int)st;
+    }
+    ours_to_parent(&flange, o->tool_point_flange, tool_point);
+    ours_kin_out(&flange, tool_point, &jac, out);
+    return out->status = 0;
+}
+
 int bp_ours_kinematics(const bp_ours *o, const double q[6], const double twist[6], bp_kin_output *out)
 {
     sc_frame flange;
     sc_basis jac;
     sc_metric metric;
     sc_status st;
-    unsigned i, k;
     sc_kin_dls_factored fac;
     st = sc_kin_prepared_fk_jacobian(&o->kin, q, &flange, &jac);
     if (st != SC_OK) {
@@ -256,16 +286,6 @@ int bp_ours_kinematics(const bp_ours *o, const double q[6], const double twist[6
     if (st == SC_OK) {
         st = sc_kin_dls_solve(&fac, o->kin.qd_max_rad_s, &o->lim, twist, out->qd, &out->scale);
     }
-    for (i = 0; i < 3u; ++i) {
-        for (k = 0; k < 3u; ++k) {
-            out->tool_rot[i][k] = flange.rot[i][k];
-        }
-        out->tool_point[i] = metric.origin[i];
-    }
-    for (i = 0; i < 6u; ++i) {
-        for (k = 0; k < 6u; ++k) {
-            out->jac[i][k] = jac.col[i][k];
-        }
-    }
+    ours_kin_out(&flange, metric.origin, &jac, out);
     return out->status = (int)st;
 }

@@ -1,8 +1,9 @@
 /*
- * The two-point pipeline of one controller cycle, three times: ours (the
- * seamctl core's C API, ours.c), Eigen (fixed-size matrices, eigen.cpp) and,
- * for the arm kinematics only, Orocos KDL (kdl.cpp). bench_peers.cpp checks
- * that they agree and times them; docs/performance.md has the results.
+ * The two-point pipeline of one controller cycle, twice: ours (the seamctl
+ * core's C API, ours.c) and Eigen (fixed-size matrices, eigen.cpp); its arm
+ * kinematics also with Orocos KDL (kdl.cpp) and Pinocchio (pinocchio.cpp).
+ * bench_peers.cpp checks that they agree and times them;
+ * docs/performance.md has the results.
  *
  * One cycle, as sc_ctrl_step() runs it in CONTACT with two made contacts
  * (src/ctrl/: sense.c, contacts.c force identification, model.c and
@@ -90,7 +91,7 @@ typedef struct {
 typedef struct {
     double tool_rot[3][3];       /* flange (= tool) orientation */
     double tool_point[3];        /* the metric point, base frame */
-    double jac[6][6];            /* ours, Eigen: [w; v at the base origin]; KDL: its own [v at the tool point; w] */
+    double jac[6][6];            /* ours, Eigen, Pinocchio: [w; v at the base origin]; KDL: its own [v at the tool point; w] */
     double qd[6];
     double scale;
     int status;
@@ -109,12 +110,29 @@ typedef struct bp_eigen bp_eigen;
 bp_eigen *bp_eigen_create(const bp_config *cfg);
 int bp_eigen_pipeline(const bp_eigen *e, const bp_input *in, bp_output *out);
 int bp_eigen_kinematics(const bp_eigen *e, const double q[6], const double twist[6], bp_kin_output *out);
+/** The Eigen peer's DLS alone (as in bp_eigen_kinematics, no refinement), on
+ *  a Jacobian jac[i] = column i, [w; v at the base origin], about tool_point. */
+int bp_eigen_dls_solve(const bp_eigen *e, const double jac[6][6], const double tool_point[3], const double twist[6],
+                       double qd[6], double *scale);
 void bp_eigen_destroy(bp_eigen *e);
 
 typedef struct bp_kdl bp_kdl;
 bp_kdl *bp_kdl_create(const bp_config *cfg);
 int bp_kdl_kinematics(bp_kdl *k, const double q[6], const double twist[6], bp_kin_output *out);
 void bp_kdl_destroy(bp_kdl *k);
+
+/** Pinocchio (pinocchio.cpp): the arm as a pinocchio::Model. fk_jacobian
+ *  fills tool_rot, tool_point and jac (moved to ours' [w; v at the base
+ *  origin]); kinematics adds the Eigen peer's DLS (`dls`, kept, not owned). */
+typedef struct bp_pin bp_pin;
+bp_pin *bp_pin_create(const bp_config *cfg, const bp_eigen *dls);
+int bp_pin_fk_jacobian(bp_pin *p, const double q[6], bp_kin_output *out);
+int bp_pin_kinematics(bp_pin *p, const double q[6], const double twist[6], bp_kin_output *out);
+void bp_pin_destroy(bp_pin *p);
+
+/** Ours' FK + Jacobian alone (sc_kin_prepared_fk_jacobian and the tool point):
+ *  fills tool_rot, tool_point and jac; qd and scale are left alone. */
+int bp_ours_fk_jacobian(const bp_ours *o, const double q[6], bp_kin_output *out);
 
 /** The core's compiler-visible facts, for the report: sc_real is double? */
 int bp_ours_real_is_double(void);

@@ -3,7 +3,7 @@
 Run by ``make test-bench`` (bench/module.mk), which builds the binaries and
 the recorded inputs first and passes their paths in the environment:
 
-* BENCH_PEERS: build/bench/bin/bench_peers (Eigen, KDL and ours, bench/peers/)
+* BENCH_PEERS: build/bench/bin/bench_peers (Eigen, KDL, Pinocchio and ours, bench/peers/)
 * BENCH_INPUTS: build/bench/recordings/two_point.inputs (controller_step export)
 * BENCH_STEP: build/bench/bin/controller_step; BENCH_RECORDINGS: build/bench/recordings
 
@@ -81,8 +81,24 @@ def test_tolerance_is_tight(check: dict) -> None:
     expected = {"eigen.flange_rot", "eigen.jacobian", "eigen.wrench_env", "eigen.forces", "eigen.basis",
                 "eigen.normal_twist", "eigen.twist_motion", "eigen.twist_cmd", "eigen.qd_cmd",
                 "kdl.tool_rot", "kdl.tool_point", "kdl.jacobian", "kdl.qd",
-                "random.kdl_jacobian", "random.kdl_qd", "random.eigen_qd"}
+                "random.kdl_jacobian", "random.kdl_qd", "random.eigen_qd",
+                "pin.tool_rot", "pin.tool_point", "pin.jacobian", "pin.qd", "pin.ours_fk_jacobian",
+                "random.pin_tool_rot", "random.pin_tool_point", "random.pin_jacobian", "random.pin_qd"}
     assert expected <= set(check["quantities"])
+
+
+@needs_peers
+def test_pinocchio_model_is_the_arm(check: dict) -> None:
+    # Pinocchio's model is built independently from the DH table (joint
+    # placements, a tool frame), also for an arm with non-zero joint offsets
+    # (sc_arm_ur5e()'s are zero); an error in one placement or in the
+    # [v; w] -> [w; v] swap shows at every random pose, not at rounding
+    for k in ("random.pin_tool_rot", "random.pin_tool_point", "random.pin_jacobian",
+              "offsets.pin_tool_rot", "offsets.pin_tool_point", "offsets.pin_jacobian",
+              "offsets.kdl_tool_point", "offsets.kdl_jacobian"):
+        assert check["quantities"][k]["max_rel"] <= 1e-12, k
+    # ours' FK + Jacobian alone is exactly the kinematics' own first half
+    assert check["quantities"]["random.pin_ours_fk_jacobian"]["max_abs"] == 0.0
 
 
 @needs_peers
