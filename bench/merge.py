@@ -283,7 +283,10 @@ def peers(build: Path, step: dict[str, Any] | None) -> tuple[dict[str, Any] | No
     counts: dict[str, Any] = {}
     if (d / "callgrind").exists():
         for name, recs in count_dumps(d / "callgrind", d / "bench_peers.dis", "bench_peers").items():
-            counts[name] = count_stats(recs, with_fp=name != "kdl_kinematics")
+            # shared-library code is not in the disassembly: no fp ops for KDL,
+            # nor for Pinocchio when it is linked (pinocchio_libs not empty)
+            linked = name == "kdl_kinematics" or (name.startswith("pinocchio_") and bool(meta.get("pinocchio_libs")))
+            counts[name] = count_stats(recs, with_fp=not linked)
     v = timing["variants"]
     for name in v:
         if name in counts:
@@ -351,8 +354,8 @@ def peers(build: Path, step: dict[str, Any] | None) -> tuple[dict[str, Any] | No
             "pinocchio_defs": meta.get("pinocchio_defs"), "pinocchio_libs": meta.get("pinocchio_libs"),
             "note": ("C++ at -O2 -DNDEBUG (a release build), no -march (baseline x86-64, like the core); KDL is "
                      "Debian's liborocos-kdl shared library; the Eigen pipeline's own code and Eigen are header-only, "
-                     "compiled into bench_peers; Pinocchio is PyPI's libpinocchio, its algorithms compiled from its "
-                     "headers (empty pinocchio_libs) or taken from libpinocchio_default (make bench-peers BX_PIN_INST=1)"),
+                     "compiled into bench_peers; Pinocchio is PyPI's libpinocchio, its algorithms taken from "
+                     "libpinocchio_default (pinocchio_libs) or compiled from its headers (make bench-peers BX_PIN_INST=0)"),
         },
         "kdl_ik": ("ChainIkSolverVel_wdls, task weight diag(1,1,1,L,L,L) on [v; w] at the tool point (our metric), "
                    "lambda = dls_damping, eps = 1e6 so that every singular value is damped as sc_kin_dls_solve does "

@@ -115,9 +115,10 @@ bench-controller-step: $(BX_STEP_BINS) $(BX_STEP) $(BX_RECORDINGS) $(BX_INPUTS)
 # shared library.
 BX_CXX      ?= g++
 BX_CXXFLAGS := -std=c++17 $(OPT) -DNDEBUG -Wall -Wextra -Werror -isystem /usr/include/eigen3 -Ibench/peers
-# BX_PIN_INST=1: Pinocchio's algorithms from its shared library's explicit
-# instantiations (what its CMake target switches on) instead of its headers
-BX_PIN_INST ?= 0
+# BX_PIN_INST=1 (default): Pinocchio's algorithms from its shared library's
+# explicit instantiations, as its CMake target links them; 0: compiled here
+# from its headers (the same speed, docs/performance.md)
+BX_PIN_INST ?= 1
 BX_PIN_OBJ  := $(BX_OUT)/peers-obj/pinocchio-inst$(BX_PIN_INST).o
 # the knob's last value, rewritten only when it changes: bench_peers relinks then
 BX_PIN_KNOB := $(BX_OUT)/peers-obj/pinocchio-inst.knob
@@ -134,9 +135,8 @@ $(BX_OUT)/peers-obj/%.o: bench/peers/%.cpp
 	@bash scripts/setup-system.sh peers
 	$(BX_CXX) $(BX_CXXFLAGS) $(BX_NO_CG) $(DEPFLAGS) -c $< -o $@
 # Pinocchio from PyPI (C++ headers and libraries), with the definitions its
-# CMake targets carry (lib/cmake/pinocchio/pinocchioTargets.cmake). By default
-# its algorithms are compiled from its headers here, inlined (the faster of
-# the two ways, docs/performance.md); BX_PIN_INST=1 links libpinocchio_default.
+# CMake targets carry (lib/cmake/pinocchio/pinocchioTargets.cmake), and
+# libpinocchio_default linked (BX_PIN_INST=1) or not (0).
 BX_COMMA      := ,
 BX_PIN_PKGS   := libpinocchio==4.1.0 cmeel-boost==1.90.0
 BX_PIN_DIR    := $(BX_OUT)/pinocchio

@@ -19,10 +19,12 @@
 // Reference frame: pinocchio::WORLD, whose Jacobian columns are the joints'
 // unit twists in the base frame with the linear part at the base origin,
 // [v; w]: ours is [w; v] with v at the base origin, so only the two halves
-// swap (no shift). Pinocchio is PyPI's libpinocchio; its algorithms are
-// compiled here from its headers (-O2 -DNDEBUG like the other peers), or,
-// with BX_PIN_INST=1 (bench/module.mk), taken from its shared library's
-// explicit instantiations (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION).
+// swap (no shift). Pinocchio is PyPI's libpinocchio; its algorithms come
+// from its shared library's explicit instantiations, as its CMake target
+// links them (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION; they exist for
+// q = VectorXd and J = Matrix6x, hence those types), or with BX_PIN_INST=0
+// (bench/module.mk) are compiled here from its headers (-O2 -DNDEBUG, like
+// the other peers).
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/multibody.hpp>
@@ -53,7 +55,7 @@ struct bp_pin {
     pinocchio::Model model;
     pinocchio::Data *data = nullptr;
     pinocchio::FrameIndex tool = 0;
-    Eigen::Matrix<double, 6, 1> q;
+    Eigen::VectorXd q;              // Pinocchio's configuration type (its instantiations take it)
     pinocchio::Data::Matrix6x jac;  // [v; w], WORLD
     const bp_eigen *dls = nullptr;  // the Eigen peer, for its DLS
 };
@@ -82,6 +84,7 @@ bp_pin *bp_pin_create(const bp_config *cfg, const bp_eigen *dls)
         bp_pin_destroy(p);
         return nullptr;
     }
+    p->q = Eigen::VectorXd::Zero(6);
     p->jac = pinocchio::Data::Matrix6x::Zero(6, 6);
     p->dls = dls;
     return p;
