@@ -230,6 +230,7 @@ typedef struct {
     /* tare */
     uint32_t tare_cycles;              /**< samples averaged for the sensor bias at ARM [cycles] */
     sc_real tare_speed_max_radps;      /**< the arm counts as still below this joint speed [rad/s] */
+    sc_real bias_track_tau_s;          /**< free-space bias tracking: while ARMED, or in APPROACH / CONTACT with no slot made, and the compensated force below contact_off_n, the bias follows the reading minus the tool's weight with this time constant (0: off, the bias is tared at ARM only) [s] */
     /* retract */
     sc_real retract_distance_m;        /**< STOP / RETRACT moves this far away, then IDLE [m] */
     sc_real retract_speed_mps;         /**< retract speed; <= speed_max_mps [m/s] */
@@ -614,8 +615,9 @@ void sc_ctrl_report_rx_dropped(sc_ctrl *ctrl, uint32_t dropped);
 
 /**
  * A JOINT_CMD with mode STOP and zero velocities answering the last joint
- * state (for a clean exit). Uses the JOINT_CMD alive counter.
- * @retval SC_OK, SC_ERR_NULL_ARG. Cost: one encode.
+ * state (for a clean exit). Uses the JOINT_CMD alive counter; signed as the
+ * step signs its JOINT_CMD (sealed unsigned without the drives' epoch).
+ * @retval SC_OK, SC_ERR_NULL_ARG. Cost: one pack, one CRC, one MAC.
  */
 sc_status sc_ctrl_stop_frame(sc_ctrl *ctrl, sc_can_frame *frame);
 

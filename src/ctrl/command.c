@@ -157,6 +157,18 @@ static void stop_cmd(const sc_ctrl *c, sc_proto_joint_cmd *cmd, int16_t qd_raw[6
     cmd->mode = SC_JOINT_MODE_STOP;
 }
 
+/* A packed JOINT_CMD sent: the alive counter advanced, the frame
+ * authenticated for the drives' epoch, which seals it (its CRC follows the
+ * tag); before DRIVE_STATUS announced the epoch (or without a drive key) it
+ * goes out unsigned, sealed here, and the drives reject it. */
+static void joint_cmd_send(sc_ctrl *c, sc_can_frame *frame)
+{
+    (void)sc_e2e_tx_next(&c->tx_cmd);
+    if (sc_secoc_sign(&c->sec_tx, frame) != SC_OK) {
+        (void)sc_e2e_seal(frame);
+    }
+}
+
 CTRL_STAGE void ctrl_joint_cmd(sc_ctrl *c, sc_ctrl_out *out)
 {
     int moving = ctrl_moving(c->state);
@@ -208,13 +220,7 @@ CTRL_STAGE void ctrl_joint_cmd(sc_ctrl *c, sc_ctrl_out *out)
         stop_cmd(c, &cmd, qd_raw);
         (void)sc_proto_pack_joint_cmd_raw(qd_raw, cmd.step, cmd.mode, c->tx_cmd.next, &out->frame[0]);
     }
-    (void)sc_e2e_tx_next(&c->tx_cmd);
-    /* authenticated for the drives' epoch, which seals it (its CRC follows
-     * the tag); before DRIVE_STATUS announced the epoch (or without a drive
-     * key) the frame goes out unsigned, sealed here, and the drives reject it */
-    if (sc_secoc_sign(&c->sec_tx, &out->frame[0]) != SC_OK) {
-        (void)sc_e2e_seal(&out->frame[0]);
-    }
+    joint_cmd_send(c, &out->frame[0]);
     out->n_frames = 1u;
     out->cmd = cmd;
     for (i = 0; i < 6u; ++i) {
@@ -233,10 +239,9 @@ sc_status sc_ctrl_stop_frame(sc_ctrl *c, sc_can_frame *frame)
         return SC_ERR_NULL_ARG;
     }
     stop_cmd(c, &cmd, qd_raw);
-    st = sc_proto_encode_joint_cmd(&cmd, c->tx_cmd.next, frame);
+    st = sc_proto_pack_joint_cmd_raw(qd_raw, cmd.step, cmd.mode, c->tx_cmd.next, frame);
     if (st == SC_OK) {
-        (void)sc_e2e_tx_next(&c->tx_cmd);
-        (void)sc_secoc_sign(&c->sec_tx, frame);
+        joint_cmd_send(c, frame);
     }
     return st;
 }

@@ -282,6 +282,19 @@ CTRL_STAGE sc_status ctrl_sense_read(sc_ctrl *c, ctrl_sense *s);
  * fires and `s` is sensed again with the new bias. Returns 0 on a fault.
  */
 CTRL_STAGE int ctrl_tare(sc_ctrl *c, ctrl_sense *s);
+/**
+ * Free-space tracking of the sensor bias (params.bias_track_tau_s > 0;
+ * docs/controller.md, 4.1 step 2): called in ARMED, and in APPROACH and
+ * CONTACT after the contacts' update (a faulty or saturated sensor has
+ * faulted in ctrl_supervise() before). While no slot is made and the
+ * compensated force |F_s| is below contact_off_n, the bias moves towards
+ * `reading - gravity_s` by period / tau of the difference (a first-order
+ * filter of time constant tau); otherwise it is left alone. This cycle's
+ * wrench is not recomputed: the new bias acts from the next. Cold (a call
+ * makes its block unlikely): call it under `bias_track_tau_s > 0`, never
+ * unconditionally in the contact cycle. Cost: ~30 flops and one division.
+ */
+CTRL_STAGE CTRL_COLD void ctrl_bias_track(sc_ctrl *c, const ctrl_sense *s);
 
 /** Contact k of each expected slot: tracked normal, vertex centre - radius * normal. */
 CTRL_STAGE void ctrl_build_contacts(const sc_ctrl *c, const ctrl_sense *s, sc_contact out[SC_CTRL_SLOTS]);

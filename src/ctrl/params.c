@@ -38,21 +38,24 @@ typedef union {
 
 typedef struct {
     const char *name;       /* the key */
-    uint16_t offset, flag;  /* of the field in sc_ctrl_params; flag: PARAM_POINT's int */
-    uint8_t kind;           /* PARAM_* */
+    uint16_t offset;        /* of the field in sc_ctrl_params */
+    uint16_t kind_flag;     /* PARAM_* << 12 | the offset of PARAM_POINT's int (16 bytes a row, not 20) */
     param_bound min, max;   /* PARAM_U32: .u; PARAM_REAL: .r; PARAM_POINT: max.r bounds the norm */
 } param_row;
+#define PARAM_KF(kind, flag) ((uint16_t)((unsigned)(kind) << 12 | (unsigned)(flag)))
+/* every offset fits in kind_flag's 12 bits */
+typedef char param_offsets_fit[sizeof(sc_ctrl_params) <= 0xFFFu ? 1 : -1];
 
 #define PARAM_OFF(name) ((uint16_t)offsetof(sc_ctrl_params, name))
 static const param_row param_rows[] = {
 #define SC_PARAM_U32(name, unit, def, min, max, doc) \
-    {#name, PARAM_OFF(name), 0u, PARAM_U32, {.u = (uint32_t)(min)}, {.u = (uint32_t)(max)}},
+    {#name, PARAM_OFF(name), PARAM_KF(PARAM_U32, 0u), {.u = (uint32_t)(min)}, {.u = (uint32_t)(max)}},
 #define SC_PARAM_REAL(name, unit, def, min, max, doc) \
-    {#name, PARAM_OFF(name), 0u, PARAM_REAL, {.r = (sc_real)(min)}, {.r = (sc_real)(max)}},
-#define SC_PARAM_SIGN(name, def, doc) {#name, PARAM_OFF(name), 0u, PARAM_SIGN, {.u = 0u}, {.u = 0u}},
-#define SC_PARAM_BOOL(name, def, doc) {#name, PARAM_OFF(name), 0u, PARAM_BOOL, {.u = 0u}, {.u = 0u}},
+    {#name, PARAM_OFF(name), PARAM_KF(PARAM_REAL, 0u), {.r = (sc_real)(min)}, {.r = (sc_real)(max)}},
+#define SC_PARAM_SIGN(name, def, doc) {#name, PARAM_OFF(name), PARAM_KF(PARAM_SIGN, 0u), {.u = 0u}, {.u = 0u}},
+#define SC_PARAM_BOOL(name, def, doc) {#name, PARAM_OFF(name), PARAM_KF(PARAM_BOOL, 0u), {.u = 0u}, {.u = 0u}},
 #define SC_PARAM_POINT(name, flag, key, unit, norm_max, doc) \
-    {#key, PARAM_OFF(name), PARAM_OFF(flag), PARAM_POINT, {.u = 0u}, {.r = (sc_real)(norm_max)}},
+    {#key, PARAM_OFF(name), PARAM_KF(PARAM_POINT, PARAM_OFF(flag)), {.u = 0u}, {.r = (sc_real)(norm_max)}},
 #include "seamctl/ctrl_params.def"
 };
 #undef PARAM_OFF
@@ -61,7 +64,7 @@ static const param_row param_rows[] = {
 static int param_row_ok(const sc_ctrl_params *p, const param_row *r)
 {
     const char *at = (const char *)p + r->offset;
-    switch (r->kind) {
+    switch (r->kind_flag >> 12) {
     case PARAM_U32: {
         const uint32_t v = *(const uint32_t *)(const void *)at;
         return v >= r->min.u && v <= r->max.u;
@@ -74,7 +77,7 @@ static int param_row_ok(const sc_ctrl_params *p, const param_row *r)
         return *(const int *)(const void *)at == 0 || *(const int *)(const void *)at == 1;
     default: {
         const sc_real *v = (const sc_real *)(const void *)at;
-        const int given = *(const int *)(const void *)((const char *)p + r->flag);
+        const int given = *(const int *)(const void *)((const char *)p + (r->kind_flag & 0xFFFu));
         return (given == 0 || given == 1) && cm_finite(v, 3u) && sc_v3_norm(v) <= r->max.r;
     }
     }

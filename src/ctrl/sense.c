@@ -1,7 +1,8 @@
 /*
  * Sensing: the kinematics of the joint state (flange, sensor, tool point,
  * vertex centres, Jacobian, measured twist) and the compensated wrench of
- * the environment on the tool; the tare of the sensor bias at ARM.
+ * the environment on the tool; the tare of the sensor bias at ARM, and its
+ * tracking while the tool is free.
  */
 #include "ctrl_internal.h"
 #include "seamctl/screw.h"
@@ -86,6 +87,29 @@ CTRL_STAGE int ctrl_tare(sc_ctrl *c, ctrl_sense *s)
         return 0;
     }
     return 1;
+}
+
+CTRL_STAGE CTRL_COLD void ctrl_bias_track(sc_ctrl *c, const ctrl_sense *s)
+{
+    const sc_real tau = c->params.bias_track_tau_s, off = c->params.contact_off_n;
+    sc_real a;
+    unsigned k;
+    /* |F| of the wrench in the base frame is |F_s|: a force that may be a
+     * contact's is never taken for bias */
+    if (!(tau > CM_ZERO) || !(sc_v3_dot(s->wrench_env, s->wrench_env) < off * off)) {
+        return;
+    }
+    for (k = 0; k < c->n_slots; ++k) {
+        if ((c->slot_flags[k] & SC_CTRL_SLOT_MADE) != 0u) {
+            return;
+        }
+    }
+    a = c->period_s / tau;
+    a = a < CM_ONE ? a : CM_ONE;
+    for (k = 0; k < 6u; ++k) {
+        c->bias_sensor[k] += a * (s->reading[k] - c->bias_sensor[k] - s->gravity_sensor[k]);
+        c->diag.bias_sensor[k] = c->bias_sensor[k];
+    }
 }
 
 CTRL_STAGE void ctrl_build_contacts(const sc_ctrl *c, const ctrl_sense *s, sc_contact out[SC_CTRL_SLOTS])

@@ -106,6 +106,10 @@ static void run_cycle(sc_ctrl *c)
         if (!ctrl_contacts_update(c, &s, lambda)) {
             return;
         }
+        if (c->params.bias_track_tau_s > CM_ZERO) {
+            /* cold, out of line: only this branch is laid out as such */
+            ctrl_bias_track(c, &s);
+        }
         if (c->program_len != 0u && c->state == SC_CTRL_STATE_CONTACT && !ctrl_program_step(c, &s, lambda, residual)) {
             if (c->state != SC_CTRL_STATE_RETRACT) {
                 return; /* the CONDITION fault */
@@ -119,6 +123,9 @@ static void run_cycle(sc_ctrl *c)
         break;
     case SC_CTRL_STATE_RETRACT:
         retract_twist(c, &s, speed_lim, twist);
+        break;
+    case SC_CTRL_STATE_ARMED:
+        ctrl_bias_track(c, &s);
         break;
     default:
         break;

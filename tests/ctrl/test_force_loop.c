@@ -184,7 +184,7 @@ static void expect_impact_and_step(const case_result *r, unsigned n)
  * 10 mm/s slows down where it must */
 static void stated(const char *scene, const char *config, double k, unsigned n)
 {
-    const cl_env env = {k, k, -1.0, 0.0};
+    const cl_env env = {k, k, -1.0, 0.0, 0.0};
     const case_result r = run_case(scene, config, &env, 0.01);
     expect_impact_and_step(&r, n);
     /* the estimate stays within 25 % of the environment's stiffness */
@@ -235,7 +235,7 @@ static void test_vgroove_2e6(void **state)
  * loop has its bandwidth. */
 static void test_unknown_stiff(void **state)
 {
-    const cl_env env = {2e6, -1.0, -1.0, 0.0};
+    const cl_env env = {2e6, -1.0, -1.0, 0.0, 0.0};
     case_result r;
     (void)state;
     r = run_case("sim/scenes/plane.scene", "config/plane.conf", &env, 0.001);
@@ -252,7 +252,7 @@ static void test_unknown_stiff(void **state)
  * contact's impedance at the bandwidth, |k + j w c|. */
 static void test_unknown_soft(void **state)
 {
-    const cl_env env = {2e3, -1.0, -1.0, 0.0};
+    const cl_env env = {2e3, -1.0, -1.0, 0.0, 0.0};
     const sc_ctrl_diag *d;
     double kf, c, a, p, w, kest;
     case_result r;
@@ -283,7 +283,7 @@ static void test_unknown_soft(void **state)
 static void test_margin_at_bound(void **state)
 {
     sc_ctrl_params p;
-    cl_env env = {2e5, 2e5, 0.0, 0.0};
+    cl_env env = {2e5, 2e5, 0.0, 0.0, 0.0};
     case_result r;
     double bound, bw;
     (void)state;
@@ -327,7 +327,7 @@ static double ident_error(const cl_loop *l, unsigned n)
 static void test_bias_drift_tared_again_at_arm(void **state)
 {
     const double ramp = 0.05, hold_s = 4.0;
-    const cl_env env = {-1.0, -1.0, -1.0, ramp};
+    const cl_env env = {-1.0, -1.0, -1.0, ramp, 0.0};
     double e0, e1, e_mean = 0.0;
     unsigned i;
     sc_status st;
@@ -359,6 +359,63 @@ static void test_bias_drift_tared_again_at_arm(void **state)
     }
 }
 
+/* A bias drifting while the tool is free: ARM (the tare), a wait in ARMED,
+ * then START and the approach. Without tracking the drift of the whole wait
+ * reaches the contact forces; with bias_track_tau_s it is followed while
+ * free (the filter lags a ramp by ramp x tau), and only the drift since the
+ * first contact remains. */
+static double drift_at_contact(double tau_s, double ramp, double wait_s)
+{
+    const cl_env env = {-1.0, -1.0, -1.0, ramp, tau_s};
+    sc_real bias[6];
+    double e = 0.0;
+    unsigned i;
+    sc_status st;
+    setup_scene("sim/scenes/vgroove.scene", "config/vgroove.conf", &env, SETPOINT_N);
+    check(&L, cl_send_cmd(&L, SC_TASK_COMMAND_ARM));
+    (void)cl_run(&L, 1000u, SC_CTRL_STATE_ARMED, &st);
+    check(&L, st);
+    (void)cl_run(&L, (unsigned)(wait_s * 1000.0), -1, &st);
+    check(&L, st);
+    expect_state(&L, SC_CTRL_STATE_ARMED);
+    check(&L, cl_send_cmd(&L, SC_TASK_COMMAND_START));
+    (void)cl_run(&L, 60000u, SC_CTRL_STATE_CONTACT, &st);
+    check(&L, st);
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    (void)cl_run(&L, 400u, -1, &st); /* the force loop settles */
+    check(&L, st);
+    memcpy(bias, diag(&L)->bias_sensor, sizeof bias);
+    for (i = 0; i < 100u; ++i) {
+        check(&L, cl_cycle(&L));
+        e += ident_error(&L, 2u) / 100.0;
+    }
+    expect_state(&L, SC_CTRL_STATE_CONTACT);
+    /* with contacts made the bias is left alone: a contact's force is never
+     * taken for bias */
+    assert_memory_equal(bias, diag(&L)->bias_sensor, sizeof bias);
+    cl_destroy(&L);
+    return e;
+}
+
+static void test_bias_drift_tracked_while_free(void **state)
+{
+    const double ramp = 0.05, wait_s = 8.0, tau_s = 0.5;
+    /* the wait's drift split over the two flanks (z along the bisector) */
+    const double per_contact = ramp * wait_s / (2.0 * cos(SC_PI / 4.0));
+    double e_off, e_on;
+    (void)state;
+    e_off = drift_at_contact(0.0, ramp, wait_s);
+    e_on = drift_at_contact(tau_s, ramp, wait_s);
+    assert_true(e_off >= 0.5 * per_contact);
+    assert_true(e_on <= 0.15);
+    assert_true(e_off - e_on >= 0.5 * per_contact);
+    if (table_on()) {
+        printf("bias drift %.2f N/s, %.0f s in ARMED: identified - true %.3f N without tracking, "
+               "%.3f N with bias_track_tau_s = %.1f s (mean of 0.1 s, 0.4 s after contact)\n",
+               ramp, wait_s, e_off, e_on, tau_s);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -366,6 +423,7 @@ int main(void)
         cmocka_unit_test_teardown(test_unknown_soft, teardown),
         cmocka_unit_test_teardown(test_margin_at_bound, teardown),
         cmocka_unit_test_teardown(test_bias_drift_tared_again_at_arm, teardown),
+        cmocka_unit_test_teardown(test_bias_drift_tracked_while_free, teardown),
         cmocka_unit_test_teardown(test_plane_2e4, teardown),   cmocka_unit_test_teardown(test_plane_2e5, teardown),
         cmocka_unit_test_teardown(test_plane_2e6, teardown),   cmocka_unit_test_teardown(test_vgroove_2e4, teardown),
         cmocka_unit_test_teardown(test_vgroove_2e5, teardown), cmocka_unit_test_teardown(test_vgroove_2e6, teardown),

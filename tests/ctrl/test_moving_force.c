@@ -154,7 +154,7 @@ static const motion CORNER[] = {
 static void expect_moving(const char *scene, const char *config, double stiffness_n_m, int bounded, const motion *m,
                           unsigned n)
 {
-    const cl_env env = {stiffness_n_m, stiffness_n_m, -1.0, 0.0};
+    const cl_env env = {stiffness_n_m, stiffness_n_m, -1.0, 0.0, 0.0};
     const moving_result r = run_motions(scene, config, &env, m, n);
     if (bounded) {
         assert_true(r.loop_rms <= LOOP_RMS_MAX);
@@ -192,7 +192,7 @@ static const motion VROLL[] = {
 };
 static void test_vgroove_roll_30_degrees(void **state)
 {
-    const cl_env env = {-1.0, -1.0, -1.0, 0.0};
+    const cl_env env = {-1.0, -1.0, -1.0, 0.0, 0.0};
     moving_result r;
     (void)state;
     r = run_motions("sim/scenes/vgroove.scene", "config/vgroove.conf", &env, VROLL, 2u);

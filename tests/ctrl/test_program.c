@@ -235,7 +235,7 @@ static void test_groove_into_end_wall(void **state)
 /* the same program on 10x stiffer surfaces (the controller told) */
 static void test_groove_into_end_wall_stiff(void **state)
 {
-    const cl_env env = {2e5, 2e5, -1.0, 0.0};
+    const cl_env env = {2e5, 2e5, -1.0, 0.0, 0.0};
     (void)state;
     groove_into_end_wall(&env);
 }

@@ -38,6 +38,9 @@ static sc_status load_ctrl(cl_loop *l, const char *config, int sensor_auth, cons
     if (env->bandwidth_radps >= 0.0) {
         l->params.force_bandwidth_radps = (sc_real)env->bandwidth_radps;
     }
+    if (env->bias_track_tau_s > 0.0) {
+        l->params.bias_track_tau_s = (sc_real)env->bias_track_tau_s;
+    }
     st = sc_kv_load(&tkv, tool_path);
     if (st == SC_OK) {
         st = sc_ctrl_tool_from_kv(&tkv, &tool);
@@ -57,7 +60,7 @@ sc_status cl_setup(cl_loop *l, const char *scene_path, const char *config_path)
 
 sc_status cl_setup_opts(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts)
 {
-    const cl_env keep = {-1.0, -1.0, -1.0, 0.0};
+    const cl_env keep = {-1.0, -1.0, -1.0, 0.0, 0.0};
     return cl_setup_env(l, scene_path, config_path, opts, &keep);
 }
 

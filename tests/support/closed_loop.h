@@ -60,6 +60,7 @@ typedef struct {
     double expected_n_m;     /**< the controller's contact_stiffness_n_m (N/m) */
     double bandwidth_radps;  /**< the controller's force_bandwidth_radps (rad/s) */
     double bias_ramp_fz_n_per_s; /**< added to the sensor's force bias drift along its z (N/s; 0: the scene's) */
+    double bias_track_tau_s;     /**< the controller's bias_track_tau_s (s; <= 0: the configuration's) */
 } cl_env;
 /** cl_setup_opts in the environment `env`. */
 sc_status cl_setup_env(cl_loop *l, const char *scene_path, const char *config_path, unsigned opts, const cl_env *env);
