@@ -1,4 +1,5 @@
 /* Shared internal helpers of the core (declared in internal.h). */
+#include <stdint.h>
 #include "seamctl/two_point.h"
 #include "internal.h"
 
@@ -252,9 +253,16 @@ void sc_sincos(sc_real x, sc_real *s, sc_real *c)
             *c = *s;
             return;
         }
-        x -= 6.28318548f * floorf(x * 0.159154937f);
+        k = x * 0.159154937f; /* turns */
+        if (fabsf(k) < 8388608.0f) {
+            /* floor(k) by truncation, exact below 2^23 (newlib's floorf,
+             * 148 B of flash, is not linked for this cold path) */
+            float f = (float)(int32_t)k;
+            f -= (f > k) ? 1.0f : 0.0f;
+            x -= 6.28318548f * f;
+        }
         if (!(fabsf(x) <= SC_SINCOS_REDUCE_MAX)) {
-            x = 0.0f; /* beyond 2^24 turns no bit of the phase is left */
+            x = 0.0f; /* beyond 2^23 turns no bit of the phase is left */
         }
     }
     q = (int)(x * SC_TWO_OVER_PI + ((x >= 0.0f) ? 0.5f : -0.5f));

@@ -196,9 +196,12 @@ CTRL_STAGE void ctrl_joint_cmd(sc_ctrl *c, sc_ctrl_out *out)
                  * otherwise sit in the rounding dead band). In wire steps:
                  * |r| <= lim_steps, an integer below the DBC's maximum, so
                  * the raw value is exact and the encoder needs no scaling */
-                const sc_real lim_steps = CM_FLOOR(cm_min(cap, QD_SAFE_MAX) / QD_RES);
+                const sc_real lim_steps = cm_floor_bounded(cm_min(cap, QD_SAFE_MAX) / QD_RES);
                 const sc_real want = q + c->qd_residual_radps[i];
-                const sc_real r = cm_clamp(CM_ROUND(want / QD_RES), -lim_steps, lim_steps);
+                /* |want| <= cap * 1.000001 + QD_RES (checked above, and the
+                 * residual's clamp): far inside the int32 range the exact
+                 * inline rounding needs */
+                const sc_real r = cm_clamp(cm_round_bounded(want / QD_RES), -lim_steps, lim_steps);
                 const sc_real qw = r * QD_RES;
                 c->qd_residual_radps[i] = cm_clamp(want - qw, -QD_RES, QD_RES);
                 cmd.qd_radps[i] = qw;

@@ -17,14 +17,10 @@
 #define CM_SQRT(x) sqrtf(x)
 #define CM_FABS(x) fabsf(x)
 #define CM_COS(x) cosf(x)
-#define CM_ROUND(x) roundf(x)
-#define CM_FLOOR(x) floorf(x)
 #else
 #define CM_SQRT(x) sqrt(x)
 #define CM_FABS(x) fabs(x)
 #define CM_COS(x) cos(x)
-#define CM_ROUND(x) round(x)
-#define CM_FLOOR(x) floor(x)
 #endif
 
 #define CM_ZERO ((sc_real)0)
@@ -67,6 +63,27 @@ static inline sc_real cm_normalise3(sc_real a[3])
         a[2] /= n;
     }
     return n;
+}
+
+/* round(x) (half away from zero) for |x| < 2^31, which the caller bounds:
+ * the conversion to int32_t truncates exactly, x - t is exact (Sterbenz),
+ * and the half is decided on it, so the result is round()'s for every such
+ * x, also just below a half, where floor(x + 0.5) is off by one. Replaces
+ * libm's round()/roundf() in the cycle (a call, and 76 B of newlib). */
+static inline sc_real cm_round_bounded(sc_real x)
+{
+    const sc_real t = (sc_real)(int32_t)x;
+    const sc_real d = x - t;
+    if (d >= (sc_real)0.5) {
+        return t + CM_ONE;
+    }
+    return d <= (sc_real)-0.5 ? t - CM_ONE : t;
+}
+
+/* floor(x) for 0 <= x < 2^31 (truncation is floor there) */
+static inline sc_real cm_floor_bounded(sc_real x)
+{
+    return (sc_real)(int32_t)x;
 }
 
 /* lo <= x <= hi, false for NaN */

@@ -50,7 +50,7 @@ $(eval $(call archive,$(CTRL_LIB_F),$(CTRL_STEP_OBJ_rel-f) $(BUILD)/ctrl/rel-f/c
 # ---- tests ------------------------------------------------------------------
 # Both precisions, like the core: build/tests/ctrl/NAME (double) and
 # build/tests/ctrl/f/NAME (float, -DSC_REAL_FLOAT: what the firmware runs).
-CTRL_TEST_NAMES := test_controller test_faults test_config test_state test_params test_auth
+CTRL_TEST_NAMES := test_controller test_faults test_config test_state test_params test_auth test_ctrl_math
 CTRL_TEST_CFLAGS := $(TEST_PROG_CFLAGS) -Itests/ctrl -Itests/support -D_POSIX_C_SOURCE=200809L
 $(eval $(call compile_rule,$(BUILD)/tests/ctrl/obj-d,tests/ctrl,$(CTRL_TEST_CFLAGS)))
 $(eval $(call compile_rule,$(BUILD)/tests/ctrl/obj-f,tests/ctrl,$(CTRL_TEST_CFLAGS) -DSC_REAL_FLOAT))

@@ -75,11 +75,50 @@ static void test_atan2_special_values(void **state)
     TU_TRUE(sc_atan2(nan, nan) != sc_atan2(nan, nan));
 }
 
+#if SC_REAL_IS_FLOAT
+/* sc_sincos beyond SC_SINCOS_REDUCE_MAX (1024 rad, never reached by the
+ * kinematics): the coarse reduction into one turn, x - 2 pi_f floor(x / 2 pi_f),
+ * whose floor is now a truncation. Checked against the same formula with
+ * libm's floorf on both sides of zero up to 2^23 turns, where it must agree
+ * bit for bit, and beyond, where no bit of the phase is left: (0, 1). */
+static void test_sincos_large_arguments(void **state)
+{
+    unsigned i;
+    (void)state;
+    for (i = 0; i < 400000u; ++i) {
+        const float mag = 1024.5f * powf(1.0000445f, (float)i); /* 1024 .. ~5.4e10 */
+        unsigned sign;
+        for (sign = 0; sign < 2u; ++sign) {
+            const float x = sign ? -mag : mag;
+            const float t = x * 0.159154937f;
+            float s, c, sr, cr, y = x;
+            sc_sincos(x, &s, &c);
+            if (fabsf(t) < 8388608.0f) {
+                y = x - 6.28318548f * floorf(t);
+            }
+            if (!(fabsf(y) <= 1024.0f)) {
+                y = 0.0f;
+            }
+            sc_sincos(y, &sr, &cr);
+            if (s != sr || c != cr) {
+                tu_ctx("x %.9g: %.9g %.9g, reference %.9g %.9g", (double)x, (double)s, (double)c, (double)sr,
+                       (double)cr);
+                TU_TRUE(s == sr && c == cr);
+                return;
+            }
+        }
+    }
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_atan2_accuracy),
         cmocka_unit_test(test_atan2_special_values),
+#if SC_REAL_IS_FLOAT
+        cmocka_unit_test(test_sincos_large_arguments),
+#endif
     };
     return cmocka_run_group_tests_name(SC_REAL_IS_FLOAT ? "util (float)" : "util (double)", tests, NULL, NULL);
 }
