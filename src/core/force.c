@@ -83,15 +83,16 @@ sc_status sc_force_identify(const sc_basis *wrench_basis, const sc_metric *metri
         }
         m = *metric;
     }
-    if (!sc_basis_finite(wrench_basis) || !sc_all_finite(wrench, 6u)) {
-        return SC_ERR_NONFINITE_INPUT;
-    }
     for (c = 0; c < n; ++c) {
         wrench_to_metric(&m, wrench_basis->col[c], cols[c]);
     }
     wrench_to_metric(&m, wrench, fs);
     if (!sc_all_finite(&cols[0][0], 6u * n) || !sc_all_finite(fs, 6u)) {
-        return SC_ERR_NONFINITE_RESULT;
+        /* [F; (M - o x F) / L] keeps every non-finite entry of [F; M]
+         * non-finite (F as it is, M_i with the factor 1/L), so the inputs
+         * are checked only here, to name the cause */
+        return (!sc_basis_finite(wrench_basis) || !sc_all_finite(wrench, 6u)) ? SC_ERR_NONFINITE_INPUT
+                                                                              : SC_ERR_NONFINITE_RESULT;
     }
     if (n == 2u) {
         return lsq2((const sc_real(*)[6])cols, fs, force_n, residual_n);

@@ -68,8 +68,8 @@ void sc_covector_to_metric(const sc_metric *m, const sc_real row[6], sc_real rs[
     sc_v3_copy(row + 3, rs + 3);
 }
 
-sc_status sc_constraint_rows(const sc_contact *c, unsigned k, const sc_metric *metric, sc_basis *wrench,
-                             sc_real a[][6])
+void sc_constraint_rows(const sc_contact *c, unsigned k, const sc_metric *metric, sc_basis *wrench,
+                        sc_real a[][6])
 {
     unsigned i;
     for (i = 0; i < k; ++i) {
@@ -83,8 +83,8 @@ sc_status sc_constraint_rows(const sc_contact *c, unsigned k, const sc_metric *m
         }
         sc_covector_to_metric(metric, row, a[i]);
     }
-    return sc_all_finite(&a[0][0], 6u * k) ? SC_OK : SC_ERR_NONFINITE_RESULT;
 }
+
 
 /* The force-controlled twists from the k constraint rows a (metric
  * coordinates): column i is the least-norm x with a[i] . x = 1 and
@@ -153,10 +153,8 @@ sc_status sc_general_normal_twists(const sc_contact *c, unsigned k, const sc_met
     if (st != SC_OK || k == 0u) {
         return st;
     }
-    st = sc_constraint_rows(c, k, metric, 0, a);
-    if (st == SC_OK) {
-        st = normal_twists(a, k, metric, normal_twist);
-    }
+    sc_constraint_rows(c, k, metric, 0, a);
+    st = normal_twists(a, k, metric, normal_twist);
     if (st != SC_OK) {
         sc_basis_clear(normal_twist);
         return st;
@@ -209,10 +207,8 @@ sc_status sc_general_compute(const sc_contact *c, unsigned k, const sc_metric *m
         }
     } else {
         sc_real a[SC_MAX_CONTACTS][6];
-        st = sc_constraint_rows(c, k, &out->metric, &out->wrench, a);
-        if (st == SC_OK) {
-            st = normal_twists(a, k, &out->metric, &out->normal_twist);
-        }
+        sc_constraint_rows(c, k, &out->metric, &out->wrench, a);
+        st = normal_twists(a, k, &out->metric, &out->normal_twist);
         if (st == SC_OK) {
             st = twist_space(a, k, &out->metric, &out->twist);
         }

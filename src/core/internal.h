@@ -115,9 +115,11 @@ void sc_qrs_solve_transposed(const sc_qrs *f, const sc_real y[], sc_real x[6]);
 
 /* The k constraint rows [p x e; e] of contacts c (checked) as covectors in
  * metric coordinates, a[i] (row . t = e . (v + w x p)); the wrench columns
- * [e; p x e] too if `wrench` is not NULL. Fails with
- * SC_ERR_NONFINITE_RESULT. Cost: ~30 k flops. */
-sc_status sc_constraint_rows(const sc_contact *c, unsigned k, const sc_metric *metric, sc_basis *wrench,
+ * [e; p x e] too if `wrench` is not NULL. Not checked for finiteness: checked
+ * contacts (points within sc_point_in_range(), unit normals) and a checked
+ * metric give finite rows; the twists computed from them are checked by
+ * their callers all the same. Cost: ~30 k flops. */
+void sc_constraint_rows(const sc_contact *c, unsigned k, const sc_metric *metric, sc_basis *wrench,
                              sc_real a[][6]);
 
 /* Finite check of n consecutive reals. */

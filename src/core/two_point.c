@@ -151,9 +151,7 @@ static sc_status normal_twists_checked(const sc_contact c[2], const sc_metric *m
     sc_qr2 f;
     unsigned i;
     /* the constraint rows, as sc_general_normal_twists() */
-    if (sc_constraint_rows(c, 2u, metric, 0, a) != SC_OK) {
-        return SC_ERR_NONFINITE_RESULT;
-    }
+    sc_constraint_rows(c, 2u, metric, 0, a);
     sc_qr2_factor((const sc_real(*)[6])a, &f);
     if (f.rank < 2u) {
         return SC_ERR_DEPENDENT_CONTACTS;

@@ -282,12 +282,15 @@ sc_status sc_proto_pack_joint_cmd_raw(const int16_t qd_raw[6], uint16_t step, ui
     if (qd_raw == NULL || out == NULL) {
         return SC_ERR_NULL_ARG;
     }
-    memset(&raw, 0, sizeof raw);
+    /* every member of raw is written (no memset of it: this is the cycle's
+     * path); fv and mac are the SecOC fields, written by the signing */
     ok = ENC_INT(joint_cmd, qd1, qd_raw[0]) && ENC_INT(joint_cmd, qd2, qd_raw[1]) &&
          ENC_INT(joint_cmd, qd3, qd_raw[2]) && ENC_INT(joint_cmd, qd4, qd_raw[3]) &&
          ENC_INT(joint_cmd, qd5, qd_raw[4]) && ENC_INT(joint_cmd, qd6, qd_raw[5]) &&
          ENC_INT(joint_cmd, step, step) && ENC_INT(joint_cmd, mode, mode);
     raw.counter = counter;
+    raw.fv = 0u;
+    raw.mac = 0u;
     raw.crc = 0u;
     return pack_tail(ok, ok ? seamctl_dbc_joint_cmd_pack(out->data, &raw, sizeof out->data) : 0,
                      SC_PROTO_JOINT_CMD_ID, (uint8_t)SC_PROTO_JOINT_CMD_LEN, out);
