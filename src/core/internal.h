@@ -85,6 +85,14 @@ void sc_qr2_factor(const sc_real a[2][6], sc_qr2 *f);
 #define SC_NOINLINE
 #endif
 
+/* A loop of stores GCC must not turn into a memset call (clang and others:
+ * nothing). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define SC_NO_MEMSET_IDIOM __attribute__((optimize("no-tree-loop-distribute-patterns")))
+#else
+#define SC_NO_MEMSET_IDIOM
+#endif
+
 /* Thin QR of the 6 x n matrix [a[0] .. a[n-1]], 1 <= n <= 6, with column
  * pivoting, by modified Gram-Schmidt with one re-orthogonalisation of each
  * column (orthogonal to rounding, as a Householder Q; sc_qr2_factor() is its
@@ -146,7 +154,9 @@ sc_real sc_atan2(sc_real y, sc_real x);
 #define SC_REAL_STRUCT_FINITE(ptr) \
     sc_all_finite((const sc_real *)(const void *)(ptr), (unsigned)(sizeof(*(ptr)) / (sizeof(sc_real))))
 
-/* Zero n consecutive reals. */
+/* Zero n consecutive reals: plain stores, not a call of memset (GCC's
+ * idiom recognition turned the loop into one, ~30 instructions of call for
+ * the 2 to 12 reals the core zeroes; SC_NO_MEMSET_IDIOM). */
 void sc_zero(sc_real *x, unsigned n);
 
 /* Zero a basis and set its count. */

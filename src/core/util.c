@@ -20,7 +20,7 @@ int sc_all_finite(const sc_real *x, unsigned n)
     return (z0 + z1) == SC_ZERO;
 }
 
-void sc_zero(sc_real *x, unsigned n)
+SC_NO_MEMSET_IDIOM void sc_zero(sc_real *x, unsigned n)
 {
     unsigned i;
     for (i = 0; i < n; ++i) {
