@@ -106,12 +106,25 @@ sc_status sc_contact_frame(const sc_contact *contact, const sc_real x_hint[3], s
     return SC_OK;
 }
 
+/* The fast path's band of |e|^2: |e| within half of SC_TOL_UNIT of 1, so
+ * that everything it accepts (its rounding is ~1e-7 relative) the exact
+ * test |len - 1| <= SC_TOL_UNIT accepts too. */
+#define UNIT2_LO ((SC_ONE - SC_TOL_UNIT / 2) * (SC_ONE - SC_TOL_UNIT / 2))
+#define UNIT2_HI ((SC_ONE + SC_TOL_UNIT / 2) * (SC_ONE + SC_TOL_UNIT / 2))
+
 sc_status sc_contact_check(const sc_contact *contact)
 {
-    sc_real len;
+    sc_real len, n2;
     if (contact == 0) {
         return SC_ERR_NULL_ARG;
     }
+    /* the common case first, without the square root: a point in range (so
+     * finite) and a unit normal (NaN and infinities fail the band) */
+    n2 = sc_v3_dot(contact->normal, contact->normal);
+    if (sc_point_in_range(contact->point) && n2 >= UNIT2_LO && n2 <= UNIT2_HI) {
+        return SC_OK;
+    }
+    /* else the checks in order, to name the first that fails */
     if (!v3_finite(contact->point) || !v3_finite(contact->normal)) {
         return SC_ERR_NONFINITE_INPUT;
     }

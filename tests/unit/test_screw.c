@@ -3,6 +3,7 @@
  * reciprocal product is the power, which no change of frame may alter. */
 #include "testutil.h"
 
+#include <math.h>
 #include <string.h>
 
 /* x_B = R x_A + o */
@@ -332,6 +333,58 @@ static void test_contact_frame_errors(void **state)
     expect_frame_failure(&c, hint, SC_ERR_NONUNIT_NORMAL);
 }
 
+/* sc_contact_check's rule written plainly (docs: finite, in range, a
+ * normal of length within SC_TOL_UNIT of 1 and at least 1e-3): its fast
+ * path (no square root) must give the same status for every contact. */
+static sc_status contact_rule(const sc_contact *c)
+{
+    const double n = sqrt((double)c->normal[0] * (double)c->normal[0] + (double)c->normal[1] * (double)c->normal[1] +
+                          (double)c->normal[2] * (double)c->normal[2]);
+    unsigned i;
+    for (i = 0; i < 3u; ++i) {
+        if (!tu_isfinite(c->point[i]) || !tu_isfinite(c->normal[i])) {
+            return SC_ERR_NONFINITE_INPUT;
+        }
+    }
+    for (i = 0; i < 3u; ++i) {
+        if (!(fabs((double)c->point[i]) <= (double)SC_MAX_COORD_M)) {
+            return SC_ERR_RANGE;
+        }
+    }
+    if (n < 1e-3) {
+        return SC_ERR_ZERO_NORMAL;
+    }
+    return fabs(n - 1.0) > (double)SC_TOL_UNIT ? SC_ERR_NONUNIT_NORMAL : SC_OK;
+}
+
+/* lengths swept across both edges of the unit band (1 -+ SC_TOL_UNIT), in
+ * steps of a twentieth of the tolerance, in random directions; the exact
+ * edges are left out (there the rule's double and the check's sc_real
+ * rounding may differ by an ulp) */
+static void test_contact_check_band(void **state)
+{
+    tu_rng rng;
+    unsigned n;
+    int k;
+    sc_contact c;
+    (void)state;
+    tu_rng_seed(&rng, 109u);
+    for (n = 0; n < TU_CASES; ++n) {
+        tu_rand_contact(&rng, &c);
+        for (k = -60; k <= 60; ++k) {
+            sc_contact d = c;
+            const double len = 1.0 + (double)k * (double)SC_TOL_UNIT / 20.0;
+            if (k == -20 || k == 20) {
+                continue;
+            }
+            tu_scale3(c.normal, (sc_real)len, d.normal);
+            tu_ctx_clear();
+            tu_ctx_contacts(&d, 1u);
+            TU_STATUS(sc_contact_check(&d), contact_rule(&d));
+        }
+    }
+}
+
 static void test_contact_check(void **state)
 {
     tu_rng rng;
@@ -392,6 +445,7 @@ int main(void)
         cmocka_unit_test(test_contact_frame_fallback),
         cmocka_unit_test(test_contact_frame_errors),
         cmocka_unit_test(test_contact_check),
+        cmocka_unit_test(test_contact_check_band),
     };
     return cmocka_run_group_tests_name(SC_REAL_IS_FLOAT ? "screw (float)" : "screw (double)", tests, NULL, NULL);
 }
