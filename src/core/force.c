@@ -87,30 +87,34 @@ sc_status sc_force_identify(const sc_basis *wrench_basis, const sc_metric *metri
         wrench_to_metric(&m, wrench_basis->col[c], cols[c]);
     }
     wrench_to_metric(&m, wrench, fs);
-    if (!sc_all_finite(&cols[0][0], 6u * n) || !sc_all_finite(fs, 6u)) {
-        /* [F; (M - o x F) / L] keeps every non-finite entry of [F; M]
-         * non-finite (F as it is, M_i with the factor 1/L), so the inputs
-         * are checked only here, to name the cause */
-        return (!sc_basis_finite(wrench_basis) || !sc_all_finite(wrench, 6u)) ? SC_ERR_NONFINITE_INPUT
-                                                                              : SC_ERR_NONFINITE_RESULT;
-    }
+    /* No finiteness check before the solve: a non-finite entry of the
+     * inputs stays non-finite in the metric columns ([F; (M - o x F) / L]
+     * keeps F as it is and M_i with the factor 1/L), and a non-finite column
+     * ends the solve in a failed rank test or a non-finite result, both
+     * checked; only then are the inputs checked, to name the cause. */
     if (n == 2u) {
-        return lsq2((const sc_real(*)[6])cols, fs, force_n, residual_n);
-    }
-    sc_qrs_factor((const sc_real(*)[6])cols, n, &qr);
-    if (qr.rank < n) {
-        return SC_ERR_DEPENDENT_CONTACTS;
-    }
-    {
+        st = lsq2((const sc_real(*)[6])cols, fs, force_n, residual_n);
+    } else {
         sc_real res = SC_ZERO;
-        sc_qrs_lsq(&qr, fs, force_n, &res);
-        if (!sc_all_finite(force_n, n) || !SC_ISFINITE(res)) {
-            sc_zero(force_n, n);
-            return SC_ERR_NONFINITE_RESULT;
+        sc_qrs_factor((const sc_real(*)[6])cols, n, &qr);
+        st = SC_ERR_DEPENDENT_CONTACTS;
+        if (qr.rank == n) {
+            sc_qrs_lsq(&qr, fs, force_n, &res);
+            st = (sc_all_finite(force_n, n) && SC_ISFINITE(res)) ? SC_OK : SC_ERR_NONFINITE_RESULT;
         }
-        if (residual_n != 0) {
+        if (st == SC_OK && residual_n != 0) {
             *residual_n = res;
         }
+    }
+    if (st != SC_OK) {
+        sc_zero(force_n, n);
+        if (!sc_basis_finite(wrench_basis) || !sc_all_finite(wrench, 6u)) {
+            return SC_ERR_NONFINITE_INPUT;
+        }
+        if (!sc_all_finite(&cols[0][0], 6u * n) || !sc_all_finite(fs, 6u)) {
+            return SC_ERR_NONFINITE_RESULT;
+        }
+        return st;
     }
     return SC_OK;
 }

@@ -281,10 +281,28 @@ static void test_force_dependent_and_errors(void **state)
         tu_contact_wrench(&c[a], g.col[a]);
     }
     expect_force_failure(&g, NULL, f, SC_ERR_DEPENDENT_CONTACTS);
+    /* a non-finite input is named as such before the dependence (the
+     * inputs are checked when the solve fails) */
+    {
+        const sc_real keep = f[2];
+        f[2] = tu_nan();
+        expect_force_failure(&g, NULL, f, SC_ERR_NONFINITE_INPUT);
+        f[2] = keep;
+    }
     g.n = 3u;
     {
         sc_real got[3];
         TU_STATUS(sc_force_identify(&g, NULL, f, got, NULL), SC_OK);
+    }
+    /* the same for three columns (the thin-QR path): in the wrench, in a column */
+    {
+        const sc_real keep_f = f[0], keep_g = g.col[2][4];
+        f[0] = tu_inf();
+        expect_force_failure(&g, NULL, f, SC_ERR_NONFINITE_INPUT);
+        f[0] = keep_f;
+        g.col[2][4] = tu_nan();
+        expect_force_failure(&g, NULL, f, SC_ERR_NONFINITE_INPUT);
+        g.col[2][4] = keep_g;
     }
     /* counts, pointers and numbers */
     g.n = 0u;
