@@ -85,7 +85,6 @@ void sc_constraint_rows(const sc_contact *c, unsigned k, const sc_metric *metric
     }
 }
 
-
 /* The force-controlled twists from the k constraint rows a (metric
  * coordinates): column i is the least-norm x with a[i] . x = 1 and
  * a[l] . x = 0 for l != i, back in twist coordinates. The rows' small QR

@@ -128,7 +128,7 @@ void sc_qrs_solve_transposed(const sc_qrs *f, const sc_real y[], sc_real x[6]);
  * metric give finite rows; the twists computed from them are checked by
  * their callers all the same. Cost: ~30 k flops. */
 void sc_constraint_rows(const sc_contact *c, unsigned k, const sc_metric *metric, sc_basis *wrench,
-                             sc_real a[][6]);
+                        sc_real a[][6]);
 
 /* Finite check of n consecutive reals. */
 int sc_all_finite(const sc_real *x, unsigned n);

@@ -253,12 +253,12 @@ void sc_sincos(sc_real x, sc_real *s, sc_real *c)
             *c = *s;
             return;
         }
-        k = x * 0.159154937f; /* turns */
-        if (fabsf(k) < 8388608.0f) {
-            /* floor(k) by truncation, exact below 2^23 (newlib's floorf,
-             * 148 B of flash, is not linked for this cold path) */
-            float f = (float)(int32_t)k;
-            f -= (f > k) ? 1.0f : 0.0f;
+        const float turns = x * 0.159154937f;
+        if (fabsf(turns) < 8388608.0f) {
+            /* floor(turns) by truncation, exact below 2^23 (newlib's
+             * floorf, 148 B of flash, is not linked for this cold path) */
+            float f = (float)(int32_t)turns;
+            f -= (f > turns) ? 1.0f : 0.0f;
             x -= 6.28318548f * f;
         }
         if (!(fabsf(x) <= SC_SINCOS_REDUCE_MAX)) {

@@ -1,7 +1,8 @@
 /*
  * Small helpers of the controller (private to src/ctrl/), on top of the
  * shared 3-vector and frame helpers of seamctl/vec3.h and seamctl/frame.h:
- * 6-vectors, finite checks, normalising, clamping.
+ * 6-vectors, finite checks, normalising, clamping, and the exact rounding
+ * of values the caller bounds.
  * All are static inline, bounded by 3 or 6, and cannot fail.
  * Precision-generic: sc_real is double, or float with -DSC_REAL_FLOAT.
  */
